@@ -1,0 +1,87 @@
+# SPDX-License-Identifier: MIT
+cmake_minimum_required(VERSION 3.16)
+
+# The version lives in one place: include/asee/version.hpp.
+file(READ "${CMAKE_CURRENT_SOURCE_DIR}/include/asee/version.hpp" _asee_version_hpp)
+foreach(_part MAJOR MINOR PATCH)
+  string(REGEX MATCH "#define ASEE_VERSION_${_part} ([0-9]+)" _m "${_asee_version_hpp}")
+  set(_asee_${_part} "${CMAKE_MATCH_1}")
+endforeach()
+project(asee VERSION ${_asee_MAJOR}.${_asee_MINOR}.${_asee_PATCH} LANGUAGES CXX)
+
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
+  set(ASEE_TOP_LEVEL ON)
+else()
+  set(ASEE_TOP_LEVEL OFF)
+endif()
+
+option(ASEE_BUILD_TESTS "Build the GoogleTest suite" ${ASEE_TOP_LEVEL})
+option(ASEE_BUILD_EXAMPLES "Build the examples and the reference app" ${ASEE_TOP_LEVEL})
+option(ASEE_BUILD_BENCHMARKS "Build the Google Benchmark suite" ${ASEE_TOP_LEVEL})
+option(ASEE_ENABLE_SANITIZERS "Build everything with AddressSanitizer and UBSan" OFF)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# ---- the library: header-only, C++17, Eigen only -------------------------------------------
+add_library(asee INTERFACE)
+add_library(asee::asee ALIAS asee)
+target_include_directories(asee INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(asee INTERFACE cxx_std_17)
+target_link_libraries(asee INTERFACE Eigen3::Eigen)
+
+# ---- project-wide flags for our own binaries (never pushed on consumers) --------------------
+# No -march=native and nothing that changes Eigen's alignment: Debian's PCL is built without it.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+add_library(asee_project_flags INTERFACE)
+target_compile_options(asee_project_flags INTERFACE -Wall -Wextra -Wpedantic)
+if(ASEE_ENABLE_SANITIZERS)
+  target_compile_options(asee_project_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                      -fno-sanitize-recover=undefined)
+  target_link_options(asee_project_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+# PCL is optional for the core; the adapter headers in include/asee/pcl need it.
+find_package(PCL 1.10 QUIET COMPONENTS common io filters kdtree search features sample_consensus)
+if(PCL_FOUND)
+  message(STATUS "asee: PCL ${PCL_VERSION} found; building PCL adapter tests and the PCL reference chain")
+endif()
+
+if(ASEE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ASEE_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(ASEE_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND AND PCL_FOUND)
+    add_subdirectory(benchmarks)
+  else()
+    message(STATUS "asee: Google Benchmark or PCL not found; benchmarks skipped")
+  endif()
+endif()
+
+# ---- install and package ---------------------------------------------------------------------
+install(TARGETS asee EXPORT aseeTargets)
+install(DIRECTORY include/asee DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(ASEE_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/asee)
+install(EXPORT aseeTargets NAMESPACE asee:: DESTINATION ${ASEE_CMAKE_DIR})
+configure_package_config_file(cmake/aseeConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/aseeConfig.cmake
+  INSTALL_DESTINATION ${ASEE_CMAKE_DIR})
+# Header-only: the version file must not check the consumer's pointer size.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/aseeConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/aseeConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/aseeConfigVersion.cmake
+  DESTINATION ${ASEE_CMAKE_DIR})
+install(FILES LICENSE README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: MIT
+// Status codes returned by every per-frame and control call. No call in the loop throws;
+// each returns one of these, and an output that is not kOk is never to be acted upon.
+#pragma once
+
+#include <cstdint>
+
+namespace asee {
+
+enum class Status : std::uint8_t {
+  kOk = 0,            ///< the output is valid
+  kEmptyInput,        ///< the input held no points, or no finite point
+  kNonFiniteInput,    ///< an input value was NaN or Inf
+  kInvalidArgument,   ///< a setting or argument is outside its domain (dt <= 0, window 0, ...)
+  kTooFewPoints,      ///< fewer points than the stage's minimum
+  kEmptyRoi,          ///< no point fell in the region of interest under the probe tip
+  kDegenerate,        ///< geometry is degenerate (collinear neighbours, rank-deficient input)
+  kCapacityExceeded,  ///< more points than the preallocated capacity; the input was truncated
+  kWatchdogTimeout,   ///< no valid normal for longer than the watchdog timeout; orientation held
+  kForceStale,        ///< the force reading is older than its timeout; z motion stopped
+  kForceCapExceeded,  ///< the measured force is above the cap; retracting along -z
+  kNearSingular,      ///< Jacobian close to singular; damped least squares was used
+  kNotInitialized,    ///< a filter or law has no state yet (e.g. moving average with no sample)
+};
+
+/// Short, stable, lower-case name of a status ("ok", "empty_roi", ...).
+constexpr const char* to_string(Status s) noexcept {
+  switch (s) {
+    case Status::kOk: return "ok";
+    case Status::kEmptyInput: return "empty_input";
+    case Status::kNonFiniteInput: return "non_finite_input";
+    case Status::kInvalidArgument: return "invalid_argument";
+    case Status::kTooFewPoints: return "too_few_points";
+    case Status::kEmptyRoi: return "empty_roi";
+    case Status::kDegenerate: return "degenerate";
+    case Status::kCapacityExceeded: return "capacity_exceeded";
+    case Status::kWatchdogTimeout: return "watchdog_timeout";
+    case Status::kForceStale: return "force_stale";
+    case Status::kForceCapExceeded: return "force_cap_exceeded";
+    case Status::kNearSingular: return "near_singular";
+    case Status::kNotInitialized: return "not_initialized";
+  }
+  return "unknown";
+}
+
+/// True when the status allows the output to be used.
+constexpr bool ok(Status s) noexcept { return s == Status::kOk; }
+
+}  // namespace asee

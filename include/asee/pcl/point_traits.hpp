@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: MIT
+// PCL adapter: asee's point traits for pcl::PointCloud<P> (any P with float x, y, z members,
+// e.g. PointXYZ, PointXYZRGBA, PointNormal) and for its shared pointers. The only place besides
+// include/asee/pcl/ where PCL may be included is the user's own code.
+#pragma once
+
+#include "asee/points/traits.hpp"
+
+#include <pcl/point_cloud.h>
+
+#include <memory>
+
+namespace asee {
+namespace traits {
+
+template <class P>
+struct Traits<pcl::PointCloud<P>> {
+  static std::size_t size(const pcl::PointCloud<P>& c) { return c.size(); }
+  static Eigen::Vector3f point(const pcl::PointCloud<P>& c, std::size_t i) {
+    const P& p = c[i];
+    return Eigen::Vector3f(p.x, p.y, p.z);
+  }
+  static std::size_t width(const pcl::PointCloud<P>& c) { return c.width; }
+  static std::size_t height(const pcl::PointCloud<P>& c) { return c.height; }
+};
+
+template <class P>
+struct Traits<std::shared_ptr<pcl::PointCloud<P>>> {
+  using Cloud = std::shared_ptr<pcl::PointCloud<P>>;
+  static std::size_t size(const Cloud& c) { return c ? c->size() : 0; }
+  static Eigen::Vector3f point(const Cloud& c, std::size_t i) { return Traits<pcl::PointCloud<P>>::point(*c, i); }
+  static std::size_t width(const Cloud& c) { return c ? c->width : 0; }
+  static std::size_t height(const Cloud& c) { return c ? c->height : 0; }
+};
+
+template <class P>
+struct Traits<std::shared_ptr<const pcl::PointCloud<P>>> {
+  using Cloud = std::shared_ptr<const pcl::PointCloud<P>>;
+  static std::size_t size(const Cloud& c) { return c ? c->size() : 0; }
+  static Eigen::Vector3f point(const Cloud& c, std::size_t i) { return Traits<pcl::PointCloud<P>>::point(*c, i); }
+  static std::size_t width(const Cloud& c) { return c ? c->width : 0; }
+  static std::size_t height(const Cloud& c) { return c ? c->height : 0; }
+};
+
+}  // namespace traits
+}  // namespace asee
