@@ -33,3 +33,7 @@ add_test(NAME package.find_package_consumer
     -DASEE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT 600)
+
+asee_add_test(asee_perception_test SOURCES perception/stages_test.cpp perception/filters_test.cpp
+                                           perception/normals_test.cpp)
+target_include_directories(asee_perception_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)

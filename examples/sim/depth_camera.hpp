@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: MIT
+// A simulated Intel RealSense D405: renders an organized depth image of a Scene by ray casting,
+// with a D405-like noise model: depth noise sigma_z = k_z * z^2, random dropouts, flying pixels at
+// depth edges, and the 7-50 cm working range. Example-side code, not part of the library.
+#pragma once
+
+#include "sim/surfaces.hpp"
+
+#include <asee/perception/depth_to_cloud.hpp>
+#include <asee/points/organized_cloud.hpp>
+
+#include <cstdint>
+#include <random>
+
+namespace asee::sim {
+
+struct D405Noise {
+  double k_z = 0.002;           ///< depth noise sigma = k_z * z^2 [1/m] (0.08 mm at 20 cm)
+  double dropout = 0.01;        ///< probability a pixel reads no depth [1]
+  double flying = 0.5;          ///< probability an edge pixel takes a depth between its neighbours [1]
+  double edge_jump = 0.01;      ///< depth step that counts as an edge [m]
+  double z_min = 0.07, z_max = 0.50;  ///< working range [m]; outside it the pixel reads 0
+  bool enabled = true;
+};
+
+/// D405 intrinsics at 848x480 (fx ~ 426 px, 87 x 58 deg FOV), scaled to other resolutions.
+inline Intrinsics d405_intrinsics(int width = 848, int height = 480) {
+  Intrinsics in;
+  in.width = width;
+  in.height = height;
+  const double s = static_cast<double>(width) / 848.0;
+  in.fx = static_cast<float>(426.0 * s);
+  in.fy = static_cast<float>(426.0 * s);
+  in.ppx = static_cast<float>(0.5 * (width - 1));
+  in.ppy = static_cast<float>(0.5 * (height - 1));
+  in.depth_unit = 0.0001f;
+  return in;
+}
+
+class DepthCamera {
+ public:
+  Intrinsics intrinsics = d405_intrinsics();
+  D405Noise noise;
+
+  /// Renders world_T_cam's view into a depth image (counts of depth_unit; 0 = no depth).
+  void render(const Scene& scene, const Eigen::Isometry3d& world_T_cam, std::vector<std::uint16_t>& depth,
+              std::mt19937_64& rng, std::vector<int>* surface_id = nullptr) const {
+    const int w = intrinsics.width, h = intrinsics.height;
+    z_.assign(static_cast<std::size_t>(w) * h, 0.0);
+    if (surface_id) surface_id->assign(z_.size(), -1);
+    const Eigen::Matrix3d R = world_T_cam.linear();
+    const Eigen::Vector3d o = world_T_cam.translation();
+    Hit hit;
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        const Eigen::Vector3d ray_cam((u - intrinsics.ppx) / intrinsics.fx, (v - intrinsics.ppy) / intrinsics.fy, 1.0);
+        const double len = ray_cam.norm();
+        if (!scene.intersect(o, R * (ray_cam / len), hit)) continue;
+        const double z = hit.t / len;  // depth along the optical axis
+        const std::size_t i = static_cast<std::size_t>(v) * w + u;
+        z_[i] = z;
+        if (surface_id) (*surface_id)[i] = hit.surface;
+      }
+    }
+    depth.assign(z_.size(), 0);
+    std::normal_distribution<double> gauss(0.0, 1.0);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * w + u;
+        double z = z_[i];
+        if (z <= 0.0) continue;
+        if (noise.enabled) {
+          if (uni(rng) < noise.dropout) continue;
+          if (u + 1 < w && v + 1 < h && noise.flying > 0.0) {  // flying pixel across a depth edge
+            const double zr = z_[i + 1], zd = z_[i + w];
+            const double zn = std::fabs(zr - z) > std::fabs(zd - z) ? zr : zd;
+            if (zn > 0.0 && std::fabs(zn - z) > noise.edge_jump && uni(rng) < noise.flying) z += uni(rng) * (zn - z);
+          }
+          z += noise.k_z * z * z * gauss(rng);
+          if (z < noise.z_min || z > noise.z_max) continue;
+        }
+        const double counts = std::round(z / intrinsics.depth_unit);
+        if (counts >= 1.0 && counts < 65535.0) depth[i] = static_cast<std::uint16_t>(counts);
+      }
+    }
+  }
+
+  /// Renders straight to an organized cloud in the camera frame (NaN = no depth).
+  void render_cloud(const Scene& scene, const Eigen::Isometry3d& world_T_cam, OrganizedCloud& cloud,
+                    std::mt19937_64& rng) const {
+    render(scene, world_T_cam, depth_, rng);
+    DepthToCloud<std::uint16_t> d2c;
+    d2c.settings.intrinsics = intrinsics;
+    d2c.apply(depth_.data(), depth_.size(), cloud);
+  }
+
+ private:
+  mutable std::vector<double> z_;
+  mutable std::vector<std::uint16_t> depth_;
+};
+
+}  // namespace asee::sim

@@ -1,0 +1,171 @@
+// SPDX-License-Identifier: MIT
+// Analytic surfaces for the simulated A-SEE 2.0 rig: each gives the first ray hit and the exact
+// outward normal there, in the world frame [m]. Example-side code, not part of the library.
+#pragma once
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <vector>
+
+namespace asee::sim {
+
+struct Hit {
+  double t = std::numeric_limits<double>::infinity();  ///< ray parameter [m] (unit direction)
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();   ///< outward unit normal, world frame
+  int surface = -1;                                    ///< index in the Scene, -1 = miss
+};
+
+class Surface {
+ public:
+  virtual ~Surface() = default;
+  /// First hit with t > t_min along origin + t * dir (dir unit); false on a miss.
+  virtual bool intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_min, Hit& hit) const = 0;
+};
+
+/// Infinite plane through `point` with outward `normal`, optionally bounded to a disc.
+class Plane final : public Surface {
+ public:
+  Plane(const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double radius = 0.0)
+      : p_(point), n_(normal.normalized()), radius_(radius) {}
+  void set(const Eigen::Vector3d& point, const Eigen::Vector3d& normal) {
+    p_ = point;
+    n_ = normal.normalized();
+  }
+  const Eigen::Vector3d& normal() const { return n_; }
+  const Eigen::Vector3d& point() const { return p_; }
+  bool intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, Hit& hit) const override {
+    const double den = n_.dot(d);
+    if (std::fabs(den) < 1e-12) return false;
+    const double t = n_.dot(p_ - o) / den;
+    if (!(t > t_min) || t >= hit.t) return false;
+    if (radius_ > 0.0 && (o + t * d - p_).squaredNorm() > radius_ * radius_) return false;
+    hit.t = t;
+    hit.normal = n_;
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d p_, n_;
+  double radius_;
+};
+
+/// Axis-aligned ellipsoid (centre c, semi-axes r) under a rigid pose; superquadric-free torso model.
+class Ellipsoid final : public Surface {
+ public:
+  Ellipsoid(const Eigen::Isometry3d& world_T_body, const Eigen::Vector3d& semi_axes)
+      : T_(world_T_body), Tinv_(world_T_body.inverse()), r_(semi_axes) {}
+  bool intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, Hit& hit) const override {
+    const Eigen::Vector3d ob = (Tinv_ * o).cwiseQuotient(r_), db = (Tinv_.linear() * d).cwiseQuotient(r_);
+    const double a = db.squaredNorm(), b = 2.0 * ob.dot(db), c = ob.squaredNorm() - 1.0;
+    const double disc = b * b - 4.0 * a * c;
+    if (disc < 0.0) return false;
+    const double sq = std::sqrt(disc);
+    double t = (-b - sq) / (2.0 * a);
+    if (!(t > t_min)) t = (-b + sq) / (2.0 * a);
+    if (!(t > t_min) || t >= hit.t) return false;
+    const Eigen::Vector3d pb = Tinv_ * (o + t * d);
+    hit.t = t;
+    hit.normal = (T_.linear() * pb.cwiseQuotient(r_.cwiseProduct(r_))).normalized();
+    return true;
+  }
+  /// Outward normal at the surface point nearest to the ray from the centre through p [world].
+  Eigen::Vector3d normal_at(const Eigen::Vector3d& p_world) const {
+    const Eigen::Vector3d pb = Tinv_ * p_world;
+    return (T_.linear() * pb.cwiseQuotient(r_.cwiseProduct(r_))).normalized();
+  }
+  const Eigen::Isometry3d& pose() const { return T_; }
+  const Eigen::Vector3d& semi_axes() const { return r_; }
+
+ private:
+  Eigen::Isometry3d T_, Tinv_;
+  Eigen::Vector3d r_;
+};
+
+/// Elliptic cylinder along body x (semi-axes ry, rz across it), length `length`, e.g. a forearm.
+class EllipticCylinder final : public Surface {
+ public:
+  EllipticCylinder(const Eigen::Isometry3d& world_T_body, double ry, double rz, double length)
+      : T_(world_T_body), Tinv_(world_T_body.inverse()), ry_(ry), rz_(rz), half_len_(0.5 * length) {}
+  bool intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, Hit& hit) const override {
+    const Eigen::Vector3d ob = Tinv_ * o, db = Tinv_.linear() * d;
+    const double oy = ob.y() / ry_, oz = ob.z() / rz_, dy = db.y() / ry_, dz = db.z() / rz_;
+    const double a = dy * dy + dz * dz, b = 2.0 * (oy * dy + oz * dz), c = oy * oy + oz * oz - 1.0;
+    if (a < 1e-15) return false;
+    const double disc = b * b - 4.0 * a * c;
+    if (disc < 0.0) return false;
+    const double sq = std::sqrt(disc);
+    for (double t : {(-b - sq) / (2.0 * a), (-b + sq) / (2.0 * a)}) {
+      if (!(t > t_min) || t >= hit.t) continue;
+      const Eigen::Vector3d pb = ob + t * db;
+      if (std::fabs(pb.x()) > half_len_) continue;
+      hit.t = t;
+      hit.normal = (T_.linear() * Eigen::Vector3d(0.0, pb.y() / (ry_ * ry_), pb.z() / (rz_ * rz_))).normalized();
+      return true;
+    }
+    return false;
+  }
+  /// Outward normal at the surface point above body-frame x-y location of p (top half).
+  Eigen::Vector3d normal_at(const Eigen::Vector3d& p_world) const {
+    const Eigen::Vector3d pb = Tinv_ * p_world;
+    return (T_.linear() * Eigen::Vector3d(0.0, pb.y() / (ry_ * ry_), pb.z() / (rz_ * rz_))).normalized();
+  }
+  const Eigen::Isometry3d& pose() const { return T_; }
+  double ry() const { return ry_; }
+  double rz() const { return rz_; }
+
+ private:
+  Eigen::Isometry3d T_, Tinv_;
+  double ry_, rz_, half_len_;
+};
+
+/// A sphere; the simplest curved test surface.
+class Sphere final : public Surface {
+ public:
+  Sphere(const Eigen::Vector3d& centre, double radius) : c_(centre), r_(radius) {}
+  bool intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, Hit& hit) const override {
+    const Eigen::Vector3d oc = o - c_;
+    const double b = oc.dot(d), c = oc.squaredNorm() - r_ * r_;
+    const double disc = b * b - c;
+    if (disc < 0.0) return false;
+    const double sq = std::sqrt(disc);
+    double t = -b - sq;
+    if (!(t > t_min)) t = -b + sq;
+    if (!(t > t_min) || t >= hit.t) return false;
+    hit.t = t;
+    hit.normal = (o + t * d - c_) / r_;
+    return true;
+  }
+  const Eigen::Vector3d& centre() const { return c_; }
+  double radius() const { return r_; }
+
+ private:
+  Eigen::Vector3d c_;
+  double r_;
+};
+
+/// A set of surfaces; a ray sees the nearest one.
+class Scene {
+ public:
+  template <class S, class... Args>
+  S& add(Args&&... args) {
+    surfaces_.push_back(std::make_unique<S>(std::forward<Args>(args)...));
+    return static_cast<S&>(*surfaces_.back());
+  }
+  bool intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit& hit, double t_min = 1e-6) const {
+    hit = Hit{};
+    for (std::size_t i = 0; i < surfaces_.size(); ++i) {
+      if (surfaces_[i]->intersect(o, d, t_min, hit)) hit.surface = static_cast<int>(i);
+    }
+    return hit.surface >= 0;
+  }
+  std::size_t size() const { return surfaces_.size(); }
+  void clear() { surfaces_.clear(); }
+
+ private:
+  std::vector<std::unique_ptr<Surface>> surfaces_;
+};
+
+}  // namespace asee::sim

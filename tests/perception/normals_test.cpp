@@ -1,0 +1,208 @@
+// SPDX-License-Identifier: MIT
+// Local normals and the ROI probe normal (eq. 1) against analytic surfaces: tilted planes,
+// spheres and cylinders rendered by simulated D405s with depth noise growing with z^2.
+#include <asee/perception/downsample.hpp>
+#include <asee/perception/fusion.hpp>
+#include <asee/perception/organized_normal.hpp>
+#include <asee/perception/probe_exclusion.hpp>
+#include <asee/perception/roi_normal.hpp>
+#include <asee/perception/statistical_outlier_removal.hpp>
+#include <asee/perception/voxel_grid.hpp>
+#include <asee/perception/z_crop.hpp>
+#include <gtest/gtest.h>
+
+#include "support/rig_scenes.hpp"
+
+using namespace asee;
+using asee::test::angle_deg;
+
+namespace {
+// Stages b-h in the paper's order on one frame pair.
+NormalEstimate run_chain(const OrganizedCloud& c1, const OrganizedCloud& c2, std::vector<Eigen::Vector3f>* filtered = nullptr) {
+  const test::RigFrames rig;
+  ZCrop crop;
+  Downsample ds;
+  Fusion fuse;
+  fuse.settings.cam1_T_cam2 = rig.cam1_T_cam2;
+  ProbeExclusion ex;
+  ex.settings.cam1_T_probe = rig.cam1_T_probe;
+  VoxelGrid vg;
+  StatisticalOutlierRemoval sor;
+  RoiNormal roi;
+  roi.settings.cam1_T_probe = rig.cam1_T_probe;
+  std::vector<std::uint32_t> i1, i2, s1, s2, kept;
+  crop.apply(c1, i1);
+  crop.apply(c2, i2);
+  ds.apply(i1, s1);
+  ds.apply(i2, s2);
+  FusedCloud fused;
+  fuse.apply(c1, s1, c2, s2, fused);
+  ex.apply(fused);
+  std::vector<Eigen::Vector3f> vox, clean;
+  vg.apply(fused, vox);
+  sor.apply(vox, kept);
+  for (auto i : kept) clean.push_back(vox[i]);
+  if (filtered) *filtered = clean;
+  return roi.apply(clean);
+}
+}  // namespace
+
+TEST(LocalNormals, TiltedPlanesWithDepthNoise) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<float> g(0.0f, 1.0f);
+  std::uniform_real_distribution<float> u(-0.05f, 0.05f);
+  for (int deg = 0; deg <= 60; deg += 15) {
+    const Eigen::Vector3f n = Eigen::AngleAxisf(float(deg) * kRadPerDeg<float>, Eigen::Vector3f(1, 2, 0).normalized()) *
+                              Eigen::Vector3f::UnitZ();
+    const Eigen::Vector3f c(0, 0, 0.2f);
+    std::vector<Eigen::Vector3f> pts;
+    const Eigen::Vector3f e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+    for (int i = 0; i < 6000; ++i) {
+      Eigen::Vector3f p = c + u(rng) * e1 + u(rng) * e2;
+      p.z() += 0.002f * p.z() * p.z() * g(rng);  // sigma = k z^2 along the viewing axis
+      pts.push_back(p);
+    }
+    LocalNormals ln;
+    std::vector<Eigen::Vector3f> normals;
+    ASSERT_EQ(ln.apply(pts, normals).status, Status::kOk);
+    // Error of a PCA normal ~ sigma / (r_rms sqrt(N)): 8e-5 / (0.0085 * sqrt(25)) = 0.1 deg; 5x margin.
+    for (std::size_t i = 0; i < pts.size(); i += 97) {
+      if (!normals[i].allFinite()) continue;
+      const double e = std::min(angle_deg(normals[i].cast<double>(), n.cast<double>()),
+                                angle_deg(-normals[i].cast<double>(), n.cast<double>()));
+      EXPECT_LT(e, 0.5) << "tilt " << deg << " point " << i;
+    }
+  }
+}
+
+TEST(LocalNormals, SphereAndCylinderNormalsAreRadial) {
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Eigen::Vector3d c(0, 0, 0.3);
+  const double R = 0.08;
+  std::vector<Eigen::Vector3f> sphere, cyl;
+  for (int i = 0; i < 40000; ++i) {
+    Eigen::Vector3d d(u(rng), u(rng), u(rng));
+    if (d.norm() < 1e-3) continue;
+    sphere.push_back((c + R * d.normalized()).cast<float>());
+    const double th = kPi<double> * u(rng);
+    cyl.push_back(Eigen::Vector3d(0.1 * u(rng), 0.03 * std::cos(th), 0.2 + 0.03 * std::sin(th)).cast<float>());
+  }
+  LocalNormals ln;
+  ln.settings.radius = 0.01f;
+  std::vector<Eigen::Vector3f> ns;
+  ASSERT_EQ(ln.apply(sphere, ns).status, Status::kOk);
+  // Curvature bias of a symmetric cap is zero; residual from float coordinates and sampling.
+  for (std::size_t i = 0; i < sphere.size(); i += 101) {
+    if (!ns[i].allFinite()) continue;
+    const Eigen::Vector3d truth = (sphere[i].cast<double>() - c).normalized();
+    EXPECT_LT(std::min(angle_deg(ns[i].cast<double>(), truth), angle_deg(-ns[i].cast<double>(), truth)), 1.0);
+  }
+  ASSERT_EQ(ln.apply(cyl, ns).status, Status::kOk);
+  for (std::size_t i = 0; i < cyl.size(); i += 101) {
+    if (!ns[i].allFinite() || std::fabs(cyl[i].x()) > 0.09f) continue;
+    const Eigen::Vector3d truth = Eigen::Vector3d(0, cyl[i].y(), cyl[i].z() - 0.2).normalized();
+    EXPECT_LT(std::min(angle_deg(ns[i].cast<double>(), truth), angle_deg(-ns[i].cast<double>(), truth)), 1.5);
+  }
+}
+
+TEST(RoiNormal, WholeChainOnTiltedPlanesAtTheRigGeometry) {
+  // Tilts 0-60 deg about several probe-frame axes; the plane passes through the probe tip.
+  const Eigen::Vector3d axes[] = {{1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {-1, 2, 0}};
+  int cases = 0;
+  for (int deg = 0; deg <= 60; deg += 15) {
+    for (const auto& axis : axes) {
+      if (deg == 0 && cases > 0) break;
+      sim::Scene scene;
+      const Eigen::Vector3d truth = test::tilted_normal_probe(deg, axis);
+      test::add_plane_under_tip(scene, truth);
+      OrganizedCloud c1, c2;
+      test::render_pair(scene, c1, c2, 100 + cases, 424, 240);
+      const NormalEstimate est = run_chain(c1, c2);
+      ASSERT_EQ(est.status, Status::kOk) << "tilt " << deg << " " << to_string(est.status);
+      EXPECT_GE(est.normal_probe.z(), 0.0f);                          // eq. (1)
+      EXPECT_NEAR(est.normal_probe.norm(), 1.0f, 1e-6f);              // renormalized
+      EXPECT_LT(angle_deg(est.normal_probe.cast<double>(), truth), 0.5) << "tilt " << deg << " axis " << axis.transpose();
+      EXPECT_GE(est.points_used, 300u);
+      EXPECT_LT(est.spread_deg, 5.0f);
+      ++cases;
+    }
+  }
+  EXPECT_EQ(cases, 17);
+}
+
+TEST(RoiNormal, SignRuleSurvivesAFlippedProbeFrame) {
+  sim::Scene scene;
+  const Eigen::Vector3d truth = test::tilted_normal_probe(20, {1, 0, 0});
+  test::add_plane_under_tip(scene, truth);
+  OrganizedCloud c1, c2;
+  test::render_pair(scene, c1, c2, 3, 424, 240);
+  std::vector<Eigen::Vector3f> filtered;
+  const NormalEstimate a = run_chain(c1, c2, &filtered);
+  ASSERT_TRUE(a.valid());
+  // Same ROI, probe frame turned upside down (z flips): the sign rule still gives z >= 0.
+  RoiNormal roi;
+  roi.settings.cam1_T_probe = test::RigFrames().cam1_T_probe * Eigen::AngleAxisf(kPi<float>, Eigen::Vector3f::UnitX());
+  const NormalEstimate b = roi.apply(filtered);
+  ASSERT_TRUE(b.valid());
+  EXPECT_GE(b.normal_probe.z(), 0.0f);
+  // Rx(pi) maps (x, y, z) to (x, -y, -z); eq. (1) then flips the whole vector.
+  const Eigen::Vector3f expect(-a.normal_probe.x(), a.normal_probe.y(), a.normal_probe.z());
+  EXPECT_LT((b.normal_probe - expect).norm(), 1e-5f);
+  // Averager: mixed-sign inputs average as if all had z >= 0.
+  NormalAverager avg;
+  const Eigen::Vector3d n = truth;
+  for (int i = 0; i < 10; ++i) avg.add(i % 2 ? n : Eigen::Vector3d(-n));
+  NormalEstimate e;
+  e.points_in_roi = 10;
+  avg.finish(1, Eigen::Matrix3f::Identity(), e);
+  ASSERT_TRUE(e.valid());
+  EXPECT_LT(angle_deg(e.normal_probe.cast<double>(), n), 1e-4);
+  EXPECT_NEAR(e.spread_deg, 0.0f, 0.1f);
+}
+
+TEST(RoiNormal, InvalidStatusesNeverInventANormal) {
+  RoiNormal roi;
+  roi.settings.cam1_T_probe = test::RigFrames().cam1_T_probe;
+  std::vector<Eigen::Vector3f> far{{1, 1, 0.2f}, {1.001f, 1, 0.2f}, {1, 1.001f, 0.2f}};
+  NormalEstimate e = roi.apply(far);
+  EXPECT_EQ(e.status, Status::kEmptyRoi);
+  EXPECT_EQ(e.normal_probe, Eigen::Vector3f::Zero());
+  std::vector<Eigen::Vector3f> few;
+  const Eigen::Vector3f tip = roi.settings.cam1_T_probe.translation();
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j) few.push_back(tip + Eigen::Vector3f(0.003f * i, 0.003f * j, 0));
+  e = roi.apply(few);
+  EXPECT_EQ(e.status, Status::kTooFewPoints);  // 100 < 300
+  EXPECT_EQ(e.points_in_roi, 100u);
+  EXPECT_EQ(e.normal_probe, Eigen::Vector3f::Zero());
+  few.push_back({NAN, 0, 0});
+  EXPECT_EQ(roi.apply(few).status, Status::kNonFiniteInput);
+  EXPECT_EQ(roi.apply({}).status, Status::kEmptyInput);
+  roi.settings.roi.half_x = 0.0f;
+  EXPECT_EQ(roi.apply(far).status, Status::kInvalidArgument);
+}
+
+TEST(OrganizedRoiNormal, ImageSpaceFastPathOnTiltedPlanes) {
+  const test::RigFrames rig;
+  OrganizedRoiNormal org;
+  org.settings.cam1_T_probe = rig.cam1_T_probe;
+  org.settings.cam1_T_cam2 = rig.cam1_T_cam2;
+  for (int deg = 0; deg <= 60; deg += 20) {
+    sim::Scene scene;
+    const Eigen::Vector3d truth = test::tilted_normal_probe(deg, {1, -1, 0});
+    test::add_plane_under_tip(scene, truth);
+    OrganizedCloud c1, c2;
+    test::render_pair(scene, c1, c2, 40 + deg);
+    const NormalEstimate est = org.apply(c1, c2);
+    ASSERT_EQ(est.status, Status::kOk) << deg;
+    EXPECT_LT(angle_deg(est.normal_probe.cast<double>(), truth), 0.5) << deg;
+    // One camera dropped: still valid from the other.
+    OrganizedCloud none;
+    EXPECT_TRUE(org.apply(c1, none).valid());
+  }
+  std::vector<Eigen::Vector3f> flat(10, Eigen::Vector3f(0, 0, 0.1f));
+  OrganizedCloud none;
+  EXPECT_EQ(org.apply(flat, none).status, Status::kInvalidArgument);  // not organized
+  EXPECT_EQ(org.apply(none, none).status, Status::kEmptyInput);
+}

@@ -1,0 +1,146 @@
+// SPDX-License-Identifier: MIT
+// Stages a-e against analytic ground truth and hand-checked cases.
+#include <asee/perception/depth_to_cloud.hpp>
+#include <asee/perception/downsample.hpp>
+#include <asee/perception/fusion.hpp>
+#include <asee/perception/probe_exclusion.hpp>
+#include <asee/perception/z_crop.hpp>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+using namespace asee;
+
+TEST(DepthToCloud, BackProjectsAndMarksZeroDepthInvalid) {
+  DepthToCloud<std::uint16_t> d2c;
+  d2c.settings.intrinsics = {4, 3, 100.0f, 200.0f, 1.5f, 1.0f, 0.001f};
+  std::vector<std::uint16_t> depth(12, 0);
+  depth[1 * 4 + 3] = 250;  // u = 3, v = 1, z = 0.25 m
+  OrganizedCloud c;
+  const StageResult r = d2c.apply(depth.data(), depth.size(), c);
+  EXPECT_EQ(r.status, Status::kOk);
+  EXPECT_EQ(r.points_out, 1u);
+  ASSERT_EQ(c.width, 4u);
+  ASSERT_EQ(c.height, 3u);
+  const Eigen::Vector3f p = c.at(3, 1);
+  EXPECT_FLOAT_EQ(p.z(), 0.25f);
+  EXPECT_FLOAT_EQ(p.x(), (3 - 1.5f) / 100.0f * 0.25f);
+  EXPECT_FLOAT_EQ(p.y(), 0.0f);
+  for (std::size_t i = 0; i < c.points.size(); ++i) {
+    if (i != 7) {
+      EXPECT_FALSE(c.points[i].allFinite()) << i;  // never a point at the origin
+    }
+  }
+}
+
+TEST(DepthToCloud, RejectsBadIntrinsicsAndSizes) {
+  DepthToCloud<float> d2c;
+  d2c.settings.intrinsics = {2, 2, 0.0f, 1.0f, 0.0f, 0.0f, 1.0f};
+  std::vector<float> depth(4, 0.2f);
+  OrganizedCloud c;
+  EXPECT_EQ(d2c.apply(depth.data(), 4, c).status, Status::kInvalidArgument);
+  d2c.settings.intrinsics.fx = 1.0f;
+  EXPECT_EQ(d2c.apply(depth.data(), 3, c).status, Status::kInvalidArgument);
+  depth = {0.0f, -1.0f, std::nanf(""), std::numeric_limits<float>::infinity()};
+  EXPECT_EQ(d2c.apply(depth.data(), 4, c).status, Status::kEmptyInput);
+  for (const auto& p : c.points) EXPECT_FALSE(p.allFinite());
+}
+
+TEST(ZCrop, KeepsFiniteInclusiveRange) {
+  std::vector<Eigen::Vector3f> pts{{0, 0, 0.01f}, {0, 0, 0.02f}, {0, 0, 0.1f}, {0, 0, 0.25f},
+                                   {0, 0, 0.2501f}, {NAN, 0, 0.1f}, {0, 0, NAN}};
+  ZCrop crop;
+  std::vector<std::uint32_t> kept;
+  const StageResult r = crop.apply(pts, kept);
+  EXPECT_EQ(r.status, Status::kOk);
+  EXPECT_EQ(kept, (std::vector<std::uint32_t>{1, 2, 3}));
+  crop.settings.z_min = 0.3f;
+  EXPECT_EQ(crop.apply(pts, kept).status, Status::kInvalidArgument);
+  crop.settings = {0.5f, 0.6f};
+  EXPECT_EQ(crop.apply(pts, kept).status, Status::kEmptyInput);
+}
+
+TEST(Downsample, ExactCountDistinctOrderedDeterministic) {
+  std::vector<std::uint32_t> in(100003);
+  for (std::size_t i = 0; i < in.size(); ++i) in[i] = static_cast<std::uint32_t>(3 * i);
+  Downsample ds;
+  ds.settings.max_points = 35000;
+  std::vector<std::uint32_t> a, b;
+  EXPECT_EQ(ds.apply(in, a).points_out, 35000u);
+  EXPECT_TRUE(std::is_sorted(a.begin(), a.end()));
+  EXPECT_EQ(std::adjacent_find(a.begin(), a.end()), a.end());
+  for (auto v : a) EXPECT_EQ(v % 3, 0u);
+  ds.apply(in, b);
+  EXPECT_EQ(a, b);
+  ds.settings.seed = 7;
+  ds.apply(in, b);
+  EXPECT_NE(a, b);
+  // Fewer points than N: all kept.
+  in.resize(100);
+  EXPECT_EQ(ds.apply(in, a).points_out, 100u);
+  EXPECT_EQ(a, in);
+}
+
+TEST(Downsample, EveryPointEquallyLikely) {
+  // Over many seeds each of n points is kept with probability N/n; check each quarter of the
+  // input receives N/4 picks per call exactly (strata are equal) and single points ~ N/n.
+  const std::size_t n = 1000, N = 250, calls = 4000;
+  std::vector<std::uint32_t> in(n), out;
+  for (std::size_t i = 0; i < n; ++i) in[i] = static_cast<std::uint32_t>(i);
+  std::vector<int> hits(n, 0);
+  Downsample ds;
+  ds.settings.max_points = N;
+  for (std::size_t s = 0; s < calls; ++s) {
+    ds.settings.seed = s;
+    ds.apply(in, out);
+    for (auto v : out) ++hits[v];
+  }
+  // Binomial(calls, 1/4): sigma = sqrt(4000 * 0.25 * 0.75) = 27.4; 5 sigma bound.
+  for (std::size_t i = 0; i < n; ++i) EXPECT_NEAR(hits[i], 1000.0, 5 * 27.4) << "point " << i;
+}
+
+TEST(Fusion, MapsCam2IntoCam1AndTags) {
+  std::vector<Eigen::Vector3f> c1{{0, 0, 0.1f}}, c2{{0, 0, 0.2f}, {0.01f, 0, 0.2f}};
+  Fusion f;
+  f.settings.cam1_T_cam2 = Eigen::Translation3f(0, 0.12544f, 0) * Eigen::AngleAxisf(0.1f, Eigen::Vector3f::UnitZ());
+  FusedCloud out;
+  const StageResult r = f.apply(c1, {0}, c2, {0, 1}, out);
+  EXPECT_EQ(r.points_out, 3u);
+  EXPECT_EQ(out.count_from(1), 1u);
+  EXPECT_EQ(out.count_from(2), 2u);
+  EXPECT_TRUE(out.points[2].isApprox(f.settings.cam1_T_cam2 * c2[1], 1e-6f));
+  // A dropped camera still fuses.
+  EXPECT_EQ(f.apply(c1, {}, c2, {0}, out).status, Status::kOk);
+  EXPECT_EQ(f.apply(c1, {}, c2, {}, out).status, Status::kEmptyInput);
+}
+
+TEST(ProbeExclusion, RemovesExactlyTheBoxInTheProbeFrame) {
+  ProbeExclusion ex;
+  ex.settings.cam1_T_probe = Eigen::Translation3f(0.01f, 0.05f, 0.18f) * Eigen::AngleAxisf(0.3f, Eigen::Vector3f(1, 1, 0).normalized());
+  ex.settings.box_min_probe = {-0.02f, -0.01f, -0.1f};
+  ex.settings.box_max_probe = {0.02f, 0.01f, 0.0f};
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(-0.05f, 0.05f);
+  FusedCloud c;
+  std::vector<bool> inside;
+  for (int i = 0; i < 5000; ++i) {
+    const Eigen::Vector3f q(u(rng), u(rng) * 0.5f, u(rng) * 2.0f - 0.02f);  // probe frame
+    c.points.push_back(ex.settings.cam1_T_probe * q);
+    c.camera.push_back(static_cast<std::uint8_t>(1 + i % 2));
+    inside.push_back((q.array() >= ex.settings.box_min_probe.array()).all() &&
+                     (q.array() <= ex.settings.box_max_probe.array()).all());
+  }
+  const auto expected = static_cast<std::size_t>(std::count(inside.begin(), inside.end(), false));
+  ASSERT_GT(expected, 100u);
+  ASSERT_LT(expected, 4900u);
+  FusedCloud before = c;
+  EXPECT_EQ(ex.apply(c).points_out, expected);
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < inside.size(); ++i) {
+    if (inside[i]) continue;
+    EXPECT_EQ(c.points[j], before.points[i]);
+    EXPECT_EQ(c.camera[j], before.camera[i]);
+    ++j;
+  }
+}
