@@ -51,7 +51,10 @@ if(ASEE_ENABLE_SANITIZERS)
 endif()
 
 # PCL is optional for the core; the adapter headers in include/asee/pcl need it.
-find_package(PCL 1.10 QUIET COMPONENTS common io filters kdtree search features sample_consensus)
+# PCL's config pulls in VTK, whose Debian build needs MPI's imported targets; asee uses no
+# PCL component that needs VTK, so keep VTK out.
+set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)
+find_package(PCL 1.10 QUIET COMPONENTS common filters kdtree search features sample_consensus)
 if(PCL_FOUND)
   message(STATUS "asee: PCL ${PCL_VERSION} found; building PCL adapter tests and the PCL reference chain")
 endif()

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 namespace asee {
 
@@ -50,7 +51,7 @@ class StatisticalOutlierRemoval {
       return r;
     }
     mean_dist_.resize(n);
-    mean_distances(points, kk);
+    mean_distances(kk);
     // Sample mean and standard deviation, accumulated in double as PCL does.
     double sum = 0.0, sq = 0.0;
     for (float d : mean_dist_) {
@@ -74,27 +75,31 @@ class StatisticalOutlierRemoval {
   double threshold() const { return threshold_; }
 
  private:
-  // Cell edge near the expected k-th neighbour distance of a surface sampled over the cloud's
-  // x-y footprint; any value is exact, this one keeps the candidate lists short.
-  static float cell_for(const std::vector<Eigen::Vector3f>& pts, std::size_t k) {
+  // Cell edge: half the k-th neighbour distance seen in the last frame (a block of 5 x 5 x 5
+  // cells then nearly always holds the k nearest), or an estimate from the x-y footprint on the
+  // first frame. Any value is exact; this one keeps the candidate lists short.
+  float cell_for(const std::vector<Eigen::Vector3f>& pts, std::size_t k) const {
+    if (last_mean_dk_ > 0.0) return static_cast<float>(1.3 * last_mean_dk_ / kRing);
     Eigen::Vector3f lo = pts[0], hi = pts[0];
     for (const auto& p : pts) {
       lo = lo.cwiseMin(p);
       hi = hi.cwiseMax(p);
     }
     const Eigen::Vector3f e = (hi - lo).cwiseMax(Eigen::Vector3f::Constant(1e-6f));
-    // Footprint: the two largest extents (a surface seen by a camera).
-    float a = e.x(), b = e.y(), c = e.z();
+    float a = e.x(), b = e.y(), c = e.z();  // footprint: the two largest extents
     if (a < b) std::swap(a, b);
     if (b < c) std::swap(b, c);
     const double density = static_cast<double>(pts.size()) / (static_cast<double>(a) * b);  // [1/m^2]
     const double dk = std::sqrt(static_cast<double>(k + 1) / (3.14159265358979 * density));
-    return static_cast<float>(std::max(dk, 1e-6));
+    return static_cast<float>(std::max(dk / kRing, 1e-6));
   }
 
-  void mean_distances(const std::vector<Eigen::Vector3f>& points, std::size_t kk) {
+  void mean_distances(std::size_t kk) {
     const Eigen::Vector3i dims = grid_.dims();
     const std::size_t kq = kk + 1;  // the point itself is among the candidates
+    double dk_sum = 0.0;
+    Eigen::Vector3f q_prev = Eigen::Vector3f::Zero();  // the bound carries across cells
+    float dk_prev = -1.0f;
     for (int cz = 0; cz < dims.z(); ++cz) {
       for (int cy = 0; cy < dims.y(); ++cy) {
         for (int cx = 0; cx < dims.x(); ++cx) {
@@ -102,9 +107,9 @@ class StatisticalOutlierRemoval {
           const std::uint32_t lin = grid_.linear(c);
           const std::uint32_t qb = grid_.start(lin), qe = grid_.start(lin + 1);
           if (qb == qe) continue;
-          // Candidates: the 3x3x3 block around the cell, as contiguous x-runs of the CSR arrays.
-          const Eigen::Vector3i c0 = (c.array() - 1).max(0).matrix();
-          const Eigen::Vector3i c1 = (c.array() + 1).min(dims.array() - 1).matrix();
+          // Candidates: the block of cells around this one, as contiguous x-runs of the CSR arrays.
+          const Eigen::Vector3i c0 = (c.array() - kRing).max(0).matrix();
+          const Eigen::Vector3i c1 = (c.array() + kRing).min(dims.array() - 1).matrix();
           cx_.clear();
           cy_.clear();
           cz_.clear();
@@ -119,10 +124,11 @@ class StatisticalOutlierRemoval {
           }
           const std::size_t nc = cx_.size();
           d2_.resize(nc);
+          sel_.resize(nc);
           for (std::uint32_t qi = qb; qi < qe; ++qi) {
             const Eigen::Vector3f q(grid_.xs()[qi], grid_.ys()[qi], grid_.zs()[qi]);
             const std::uint32_t id = grid_.ids()[qi];
-            bool exact = false;
+            float dk2 = -1.0f;
             if (nc >= kq) {
               const float* X = cx_.data();
               const float* Y = cy_.data();
@@ -132,23 +138,109 @@ class StatisticalOutlierRemoval {
                 const float dx = X[j] - q.x(), dy = Y[j] - q.y(), dz = Z[j] - q.z();
                 D[j] = dx * dx + dy * dy + dz * dz;
               }
-              std::nth_element(d2_.begin(), d2_.begin() + static_cast<std::ptrdiff_t>(kq - 1), d2_.end());
+              // The previous query's k-th distance plus the step bounds this one's from above, and
+              // minus the step from below (triangle inequality): only candidates inside the upper
+              // bound can be among the k + 1 nearest.
+              float* S = D;
+              std::size_t m = nc;
+              float lo = -1.0f, hi = std::numeric_limits<float>::infinity();
+              if (dk_prev >= 0.0f) {
+                const float step = (q - q_prev).norm();
+                const float up = (dk_prev + step) * 1.0001f + 1e-9f;
+                const float down = (dk_prev - step) * 0.9999f - 1e-9f;
+                float* T = sel_.data();
+                std::size_t t = 0;
+                const float up2 = up * up;
+                for (std::size_t j = 0; j < nc; ++j) {
+                  T[t] = D[j];
+                  t += D[j] <= up2;
+                }
+                if (t >= kq) {
+                  S = T;
+                  m = t;
+                  hi = up2;
+                  if (down > 0.0f) lo = down * down;
+                }
+              }
+              float kth2 = 0.0f;
+              const double sum = sum_roots_of_smallest(S, m, kq, lo, hi, kth2);
               const float g = grid_.guaranteed_radius(q, c0, c1);
-              if (d2_[kq - 1] <= g * g) {
-                mean_dist_[id] = mean_of_roots(d2_.data(), kq, kk);
-                exact = true;
+              if (kth2 <= g * g) {
+                dk2 = kth2;
+                mean_dist_[id] = static_cast<float>(sum / static_cast<double>(kk));
               }
             }
-            if (!exact) {  // the block did not hold the k nearest for sure: widen the search
+            if (dk2 < 0.0f) {  // the block did not hold the k nearest for sure: widen the search
               knn_.resize(kq);
-              const std::size_t got = grid_.knn_sq_dists(q, kq, scratch_, knn_.data());
+              const std::size_t got = grid_.knn_sq_dists(q, kq, scratch_, knn_.data(), kRing + 1);
               mean_dist_[id] = mean_of_roots(knn_.data(), got, kk);
+              dk2 = got > 0 ? knn_[got - 1] : 0.0f;
             }
-            (void)points;
+            dk_prev = std::sqrt(dk2);
+            q_prev = q;
+            dk_sum += dk_prev;
           }
         }
       }
     }
+    last_mean_dk_ = dk_sum / static_cast<double>(grid_.size());
+  }
+
+  // Sum of sqrt over the kq smallest of d[0..m) (m >= kq), and the kq-th smallest in kth.
+  // Bisection on the value with branch-free counting: count(d <= lo) < kq <= count(d <= hi)
+  // holds throughout; it ends when {d <= hi} has exactly kq members, or when lo and hi are
+  // adjacent floats (ties at hi, each contributing sqrt(hi)). Exact, no reordering.
+  static double sum_roots_of_smallest(const float* d, std::size_t m, std::size_t kq, float lo, float hi, float& kth) {
+    auto count_le = [d, m](float x) {
+      std::size_t c = 0;
+      for (std::size_t j = 0; j < m; ++j) c += d[j] <= x;
+      return c;
+    };
+    if (!(lo < hi) || count_le(lo) >= kq) lo = -1.0f;  // nothing is <= -1
+    std::size_t chi = count_le(hi);
+    if (chi < kq) {
+      hi = *std::max_element(d, d + m);
+      chi = m;
+    }
+    while (chi != kq) {
+      const float mid = lo + 0.5f * (hi - lo);
+      if (!(mid > lo && mid < hi)) break;  // lo and hi are adjacent floats
+      const std::size_t c = count_le(mid);
+      if (c >= kq) {
+        hi = mid;
+        chi = c;
+      } else {
+        lo = mid;
+      }
+    }
+    // Branch-free masked sum in four float lanes (sqrt of a float, as pcl sums them).
+    const float cut = chi == kq ? hi : lo;
+    float acc[4] = {0.0f, 0.0f, 0.0f, 0.0f}, top4[4] = {-1.0f, -1.0f, -1.0f, -1.0f};
+    std::size_t below = 0, j = 0;
+    for (; j + 4 <= m; j += 4) {
+      for (int l = 0; l < 4; ++l) {
+        const float v = d[j + l];
+        const bool in = v <= cut;
+        acc[l] += in ? std::sqrt(v) : 0.0f;
+        top4[l] = in && v > top4[l] ? v : top4[l];
+        below += in;
+      }
+    }
+    for (; j < m; ++j) {
+      const float v = d[j];
+      const bool in = v <= cut;
+      acc[0] += in ? std::sqrt(v) : 0.0f;
+      top4[0] = in && v > top4[0] ? v : top4[0];
+      below += in;
+    }
+    double sum = static_cast<double>(acc[0]) + acc[1] + acc[2] + acc[3];
+    float top = std::max(std::max(top4[0], top4[1]), std::max(top4[2], top4[3]));
+    if (chi != kq) {  // ties at hi fill the remaining places
+      sum += static_cast<double>(kq - below) * std::sqrt(hi);
+      top = hi;
+    }
+    kth = top;
+    return sum;
   }
 
   // Mean of sqrt over the m smallest squared distances, one of which is the point's own zero.
@@ -159,7 +251,9 @@ class StatisticalOutlierRemoval {
   }
 
   GridIndex grid_;
-  std::vector<float> mean_dist_, cx_, cy_, cz_, d2_, knn_, scratch_;
+  static constexpr int kRing = 2;  // cells searched on each side of the query's cell
+  std::vector<float> mean_dist_, cx_, cy_, cz_, d2_, sel_, knn_, scratch_;
+  double last_mean_dk_ = 0.0;
   double threshold_ = 0.0;
 };
 

@@ -110,14 +110,15 @@ class GridIndex {
   }
 
   /// Squared distances of the k nearest points to q (q itself included if it is in the set),
-  /// ascending, written to dist2[0..returned). Returns min(k, size()). Exact. `scratch` is reused.
-  std::size_t knn_sq_dists(const Eigen::Vector3f& q, std::size_t k, std::vector<float>& scratch,
-                           float* dist2) const {
+  /// ascending, written to dist2[0..returned). Returns min(k, size()). Exact for any first_ring
+  /// (the shell to start from, >= 1; callers that know the answer lies farther skip ahead).
+  std::size_t knn_sq_dists(const Eigen::Vector3f& q, std::size_t k, std::vector<float>& scratch, float* dist2,
+                           int first_ring = 1) const {
     if (n_ == 0 || k == 0) return 0;
     k = std::min(k, n_);
     const Eigen::Vector3i c = cell_coords(q);
     const int max_ring = dims_.maxCoeff();
-    for (int ring = 1;; ++ring) {
+    for (int ring = std::max(first_ring, 1);; ++ring) {
       const Eigen::Vector3i c0 = (c.array() - ring).max(0).matrix();
       const Eigen::Vector3i c1 = (c.array() + ring).min(dims_.array() - 1).matrix();
       scratch.clear();

@@ -1,0 +1,139 @@
+// SPDX-License-Identifier: MIT
+// PerceptionPipeline: the paper's per-frame chain (Sec. II-C) as a policy-template composition:
+// z-crop -> downsample (per camera) -> fusion -> probe exclusion -> voxel grid -> statistical
+// outlier removal -> normal estimator (ROI average with the sign rule of eq. 1 by default).
+// Each stage is a public member whose `settings` may be changed between frames. All buffers are
+// members and reused, so after the first frames of a given size nothing is allocated.
+#pragma once
+
+#include "asee/core/asee2_rig.hpp"
+#include "asee/perception/downsample.hpp"
+#include "asee/perception/fusion.hpp"
+#include "asee/perception/probe_exclusion.hpp"
+#include "asee/perception/roi_normal.hpp"
+#include "asee/perception/statistical_outlier_removal.hpp"
+#include "asee/perception/voxel_grid.hpp"
+#include "asee/perception/z_crop.hpp"
+
+#include <chrono>
+#include <limits>
+
+namespace asee {
+
+/// Points left after each stage [points].
+struct StageCounts {
+  std::size_t cam1_in = 0, cam2_in = 0;            ///< pixels/points offered
+  std::size_t cam1_cropped = 0, cam2_cropped = 0;  ///< after the z-crop (b)
+  std::size_t cam1_sampled = 0, cam2_sampled = 0;  ///< after the downsample (c)
+  std::size_t fused = 0;                           ///< after fusion (d)
+  std::size_t after_probe_exclusion = 0;           ///< (e)
+  std::size_t after_voxel_grid = 0;                ///< (f)
+  std::size_t after_outlier_removal = 0;           ///< (g)
+};
+
+/// Wall time of each stage [s].
+struct StageTimings {
+  double crop = 0, downsample = 0, fusion = 0, probe_exclusion = 0, voxel_grid = 0, outlier_removal = 0,
+         normal = 0, total = 0;
+};
+
+struct PerceptionResult {
+  NormalEstimate estimate;  ///< the probe normal (h) with its status and diagnostics (i)
+  StageCounts counts;
+  StageTimings timings;
+  /// min over the filtered cloud of z in cam1 [m] (eq. 4's min(d_z)); NaN when the cloud is empty.
+  float min_dz = std::numeric_limits<float>::quiet_NaN();
+};
+
+template <class Crop = ZCrop, class Sampler = Downsample, class Fuse = Fusion, class Exclude = ProbeExclusion,
+          class Voxel = VoxelGrid, class Outlier = StatisticalOutlierRemoval, class Estimator = RoiNormal>
+class PerceptionPipeline {
+ public:
+  Crop crop;
+  Sampler downsample;
+  Fuse fusion;
+  Exclude probe_exclusion;
+  Voxel voxel_grid;
+  Outlier outlier_removal;
+  Estimator estimator;
+
+  PerceptionPipeline() { set_rig(asee2::cam1_T_cam2<float>(), asee2::cam1_T_probe<float>()); }
+
+  /// Sets the rig transforms on every stage that uses them [m].
+  void set_rig(const Eigen::Isometry3f& cam1_T_cam2, const Eigen::Isometry3f& cam1_T_probe) {
+    fusion.settings.cam1_T_cam2 = cam1_T_cam2;
+    probe_exclusion.settings.cam1_T_probe = cam1_T_probe;
+    estimator.settings.cam1_T_probe = cam1_T_probe;
+  }
+
+  /// Runs one frame pair. Either camera may be empty (a dropped camera); each cloud is in its
+  /// own camera's frame. The returned reference stays valid until the next call.
+  template <class Cloud1, class Cloud2>
+  const PerceptionResult& process(const Cloud1& cam1, const Cloud2& cam2) {
+    using clock = std::chrono::steady_clock;
+    PerceptionResult& r = result_;
+    r = PerceptionResult{};
+    const auto t0 = clock::now();
+    const StageResult c1 = crop.apply(cam1, idx1_), c2 = crop.apply(cam2, idx2_);
+    r.counts.cam1_in = c1.points_in;
+    r.counts.cam2_in = c2.points_in;
+    r.counts.cam1_cropped = c1.points_out;
+    r.counts.cam2_cropped = c2.points_out;
+    const auto t1 = clock::now();
+    const StageResult d1 = downsample.apply(idx1_, sel1_), d2 = downsample.apply(idx2_, sel2_);
+    r.counts.cam1_sampled = d1.points_out;
+    r.counts.cam2_sampled = d2.points_out;
+    const auto t2 = clock::now();
+    const StageResult f = fusion.apply(cam1, sel1_, cam2, sel2_, fused_);
+    r.counts.fused = f.points_out;
+    const auto t3 = clock::now();
+    const StageResult e = probe_exclusion.apply(fused_);
+    r.counts.after_probe_exclusion = e.points_out;
+    const auto t4 = clock::now();
+    const StageResult v = voxel_grid.apply(fused_, voxels_);
+    r.counts.after_voxel_grid = v.points_out;
+    const auto t5 = clock::now();
+    const StageResult o = outlier_removal.apply(voxels_, kept_);
+    filtered_.resize(kept_.size());
+    for (std::size_t i = 0; i < kept_.size(); ++i) filtered_[i] = voxels_[kept_[i]];
+    r.counts.after_outlier_removal = filtered_.size();
+    const auto t6 = clock::now();
+    // The first failing stage names the cause; the estimator never sees a failed cloud.
+    Status s = Status::kOk;
+    for (const StageResult* sr : {&f, &e, &v}) {
+      if (sr->status != Status::kOk) {
+        s = sr->status;
+        break;
+      }
+    }
+    if (s == Status::kOk && o.status != Status::kOk && o.status != Status::kTooFewPoints) s = o.status;
+    if (s == Status::kOk && (c1.status == Status::kInvalidArgument || c2.status == Status::kInvalidArgument))
+      s = Status::kInvalidArgument;
+    if (s == Status::kOk && !filtered_.empty()) {
+      r.estimate = estimator.apply(filtered_);
+      float mz = std::numeric_limits<float>::infinity();
+      for (const auto& p : filtered_) mz = std::min(mz, p.z());
+      r.min_dz = mz;
+    } else {
+      r.estimate.status = s == Status::kOk ? Status::kEmptyInput : s;
+    }
+    const auto t7 = clock::now();
+    auto sec = [](clock::time_point a, clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+    r.timings = {sec(t0, t1), sec(t1, t2), sec(t2, t3), sec(t3, t4), sec(t4, t5), sec(t5, t6), sec(t6, t7), sec(t0, t7)};
+    return r;
+  }
+
+  /// The filtered, fused cloud in cam1 of the last frame (input of the estimator) [m].
+  const std::vector<Eigen::Vector3f>& filtered_cloud() const { return filtered_; }
+  /// The fused cloud after probe exclusion of the last frame [m].
+  const FusedCloud& fused_cloud() const { return fused_; }
+  const PerceptionResult& last() const { return result_; }
+
+ private:
+  PerceptionResult result_;
+  std::vector<std::uint32_t> idx1_, idx2_, sel1_, sel2_, kept_;
+  FusedCloud fused_;
+  std::vector<Eigen::Vector3f> voxels_, filtered_;
+};
+
+}  // namespace asee
