@@ -1,1 +1,9 @@
 # SPDX-License-Identifier: MIT
+# Example apps. sim/ holds the simulated A-SEE 2.0 rig (example-side code, not the library).
+function(asee_add_example name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE asee::asee asee_project_flags)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endfunction()
+
+asee_add_example(asee_demo asee_demo.cpp)

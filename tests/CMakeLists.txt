@@ -37,3 +37,8 @@ set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT 600)
 asee_add_test(asee_perception_test SOURCES perception/stages_test.cpp perception/filters_test.cpp
                                            perception/normals_test.cpp)
 target_include_directories(asee_perception_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+
+asee_add_test(asee_pcl_oracle_test PCL SOURCES pcl/oracle_test.cpp)
+if(TARGET asee_pcl_oracle_test)
+  target_include_directories(asee_pcl_oracle_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+endif()
