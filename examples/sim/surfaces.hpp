@@ -146,6 +146,49 @@ class Sphere final : public Surface {
   double r_;
 };
 
+/// Oriented box (centre and half extents in its body frame), e.g. the probe body and its mount.
+class Box final : public Surface {
+ public:
+  Box(const Eigen::Isometry3d& world_T_body, const Eigen::Vector3d& half_extents)
+      : T_(world_T_body), Tinv_(world_T_body.inverse()), h_(half_extents) {}
+  void set_pose(const Eigen::Isometry3d& world_T_body) {
+    T_ = world_T_body;
+    Tinv_ = world_T_body.inverse();
+  }
+  bool intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, Hit& hit) const override {
+    const Eigen::Vector3d ob = Tinv_ * o, db = Tinv_.linear() * d;
+    double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
+    int axis = -1;
+    double sign = 1.0;
+    for (int a = 0; a < 3; ++a) {
+      if (std::fabs(db[a]) < 1e-15) {
+        if (std::fabs(ob[a]) > h_[a]) return false;
+        continue;
+      }
+      double ta = (-h_[a] - ob[a]) / db[a], tb = (h_[a] - ob[a]) / db[a];
+      double s = -1.0;
+      if (ta > tb) {
+        std::swap(ta, tb);
+        s = 1.0;
+      }
+      if (ta > t0) {
+        t0 = ta;
+        axis = a;
+        sign = s;
+      }
+      t1 = std::min(t1, tb);
+    }
+    if (t0 > t1 || axis < 0 || !(t0 > t_min) || t0 >= hit.t) return false;
+    hit.t = t0;
+    hit.normal = T_.linear().col(axis) * sign;
+    return true;
+  }
+
+ private:
+  Eigen::Isometry3d T_, Tinv_;
+  Eigen::Vector3d h_;
+};
+
 /// A set of surfaces; a ray sees the nearest one.
 class Scene {
  public:

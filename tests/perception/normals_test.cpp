@@ -1,49 +1,24 @@
 // SPDX-License-Identifier: MIT
 // Local normals and the ROI probe normal (eq. 1) against analytic surfaces: tilted planes,
 // spheres and cylinders rendered by simulated D405s with depth noise growing with z^2.
-#include <asee/perception/downsample.hpp>
-#include <asee/perception/fusion.hpp>
 #include <asee/perception/organized_normal.hpp>
-#include <asee/perception/probe_exclusion.hpp>
-#include <asee/perception/roi_normal.hpp>
-#include <asee/perception/statistical_outlier_removal.hpp>
-#include <asee/perception/voxel_grid.hpp>
-#include <asee/perception/z_crop.hpp>
+#include <asee/pipeline/perception_pipeline.hpp>
 #include <gtest/gtest.h>
 
+#include "sim/scenes.hpp"
 #include "support/rig_scenes.hpp"
 
 using namespace asee;
 using asee::test::angle_deg;
 
 namespace {
-// Stages b-h in the paper's order on one frame pair.
+// Stages b-h in the paper's order on one frame pair, with the paper's estimator.
 NormalEstimate run_chain(const OrganizedCloud& c1, const OrganizedCloud& c2, std::vector<Eigen::Vector3f>* filtered = nullptr) {
-  const test::RigFrames rig;
-  ZCrop crop;
-  Downsample ds;
-  Fusion fuse;
-  fuse.settings.cam1_T_cam2 = rig.cam1_T_cam2;
-  ProbeExclusion ex;
-  ex.settings.cam1_T_probe = rig.cam1_T_probe;
-  VoxelGrid vg;
-  StatisticalOutlierRemoval sor;
-  RoiNormal roi;
-  roi.settings.cam1_T_probe = rig.cam1_T_probe;
-  std::vector<std::uint32_t> i1, i2, s1, s2, kept;
-  crop.apply(c1, i1);
-  crop.apply(c2, i2);
-  ds.apply(i1, s1);
-  ds.apply(i2, s2);
-  FusedCloud fused;
-  fuse.apply(c1, s1, c2, s2, fused);
-  ex.apply(fused);
-  std::vector<Eigen::Vector3f> vox, clean;
-  vg.apply(fused, vox);
-  sor.apply(vox, kept);
-  for (auto i : kept) clean.push_back(vox[i]);
-  if (filtered) *filtered = clean;
-  return roi.apply(clean);
+  PerceptionPipeline<> p;
+  p.estimator.settings.method = NormalMethod::kPaper;
+  const PerceptionResult& r = p.process(c1, c2);
+  if (filtered) *filtered = p.filtered_cloud();
+  return r.estimate;
 }
 }  // namespace
 
@@ -205,4 +180,66 @@ TEST(OrganizedRoiNormal, ImageSpaceFastPathOnTiltedPlanes) {
   OrganizedCloud none;
   EXPECT_EQ(org.apply(flat, none).status, Status::kInvalidArgument);  // not organized
   EXPECT_EQ(org.apply(none, none).status, Status::kEmptyInput);
+}
+
+TEST(TipSurfaceNormal, ForearmOffTheRidgeBeatsThePaperAverage) {
+  // The probe stands normal to the table, 0-1.5 cm off the ridge of a 6 cm wide forearm.
+  const Eigen::Isometry3d cam1_T_probe = test::RigFrames().cam1_T_probe.cast<double>();
+  for (double off_cm : {0.0, 0.5, 1.0, 1.5}) {
+    sim::Scene scene;
+    const Eigen::Vector3d truth = sim::add_forearm(scene, cam1_T_probe, off_cm * 0.01);
+    OrganizedCloud c1, c2;
+    test::render_pair(scene, c1, c2, 60 + static_cast<int>(off_cm * 10), 424, 240);
+    PerceptionPipeline<> p;
+    const NormalEstimate tip = p.process(c1, c2).estimate;
+    ASSERT_EQ(tip.status, Status::kOk) << off_cm << " " << to_string(tip.status);
+    const double tip_err = angle_deg(tip.normal_probe.cast<double>(), truth);
+    EXPECT_LT(tip_err, 3.0) << "offset " << off_cm << " cm";
+    RoiNormal paper;
+    paper.settings.cam1_T_probe = test::RigFrames().cam1_T_probe;
+    paper.settings.roi.min_points = 1;
+    const NormalEstimate avg = paper.apply(p.filtered_cloud());
+    ASSERT_TRUE(avg.valid());
+    const double paper_err = angle_deg(avg.normal_probe.cast<double>(), truth);
+    if (off_cm >= 1.5) {
+      EXPECT_GT(paper_err, 10.0);  // the table and the far side bias the average
+    }
+    EXPECT_LE(tip_err, paper_err + 0.5) << "offset " << off_cm;
+  }
+}
+
+TEST(TipSurfaceNormal, PlanesAndTorsoAsAccurateAsThePaper) {
+  const Eigen::Isometry3d cam1_T_probe = test::RigFrames().cam1_T_probe.cast<double>();
+  for (int deg : {0, 20, 40}) {
+    sim::Scene scene;
+    const Eigen::Vector3d truth = sim::add_tilted_plane(scene, cam1_T_probe, test::tilted_normal_probe(deg, {1, 1, 0}));
+    OrganizedCloud c1, c2;
+    test::render_pair(scene, c1, c2, 70 + deg, 424, 240);
+    PerceptionPipeline<> p;
+    const NormalEstimate e = p.process(c1, c2).estimate;
+    ASSERT_TRUE(e.valid()) << to_string(e.status);
+    EXPECT_LT(angle_deg(e.normal_probe.cast<double>(), truth), 0.5) << deg;
+  }
+  sim::Scene scene;
+  const Eigen::Vector3d truth = sim::add_torso(scene, cam1_T_probe, 0.6, 0.2, 0.15);
+  OrganizedCloud c1, c2;
+  test::render_pair(scene, c1, c2, 80, 424, 240);
+  PerceptionPipeline<> p;
+  const NormalEstimate e = p.process(c1, c2).estimate;
+  ASSERT_TRUE(e.valid()) << to_string(e.status);
+  EXPECT_LT(angle_deg(e.normal_probe.cast<double>(), truth), 2.0);
+}
+
+TEST(TipSurfaceNormal, NoSurfaceNearTheAxisIsAStatus) {
+  TipSurfaceNormal tip;
+  std::vector<Eigen::Vector3f> ring;  // points in the ROI but none within 2 cm of the axis
+  for (int i = 0; i < 400; ++i) {
+    const float a = 0.0157f * static_cast<float>(i);
+    ring.emplace_back(0.04f * std::cos(a), 0.04f * std::sin(a), 0.01f);
+  }
+  NormalEstimate e = tip.apply(ring);
+  EXPECT_EQ(e.status, Status::kTooFewPoints);
+  EXPECT_EQ(e.normal_probe, Eigen::Vector3f::Zero());
+  ring.push_back({NAN, 0, 0});
+  EXPECT_EQ(tip.apply(ring).status, Status::kNonFiniteInput);
 }

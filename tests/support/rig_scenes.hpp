@@ -7,6 +7,7 @@
 #include <asee/core/constants.hpp>
 
 #include "sim/depth_camera.hpp"
+#include "sim/scenes.hpp"
 
 #include <random>
 
@@ -18,13 +19,14 @@ struct RigFrames {
 };
 
 /// Renders scene (in cam1 coordinates) from both cameras.
-inline void render_pair(const sim::Scene& scene, OrganizedCloud& cam1, OrganizedCloud& cam2, std::uint64_t seed,
+inline void render_pair(sim::Scene& scene, OrganizedCloud& cam1, OrganizedCloud& cam2, std::uint64_t seed,
                         int width = 848, int height = 480, bool noisy = true) {
   sim::DepthCamera cam;
   cam.intrinsics = sim::d405_intrinsics(width, height);
   cam.noise.enabled = noisy;
   std::mt19937_64 rng(seed);
   const RigFrames rig;
+  sim::add_probe_body(scene, rig.cam1_T_probe.cast<double>());  // occludes and is seen
   cam.render_cloud(scene, Eigen::Isometry3d::Identity(), cam1, rng);
   cam.render_cloud(scene, rig.cam1_T_cam2.cast<double>(), cam2, rng);
 }

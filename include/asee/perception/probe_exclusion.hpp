@@ -16,10 +16,11 @@ class ProbeExclusion {
   struct Settings {
     /// Maps points from the probe (tip) frame into cam1 [m] (rig.json's cam1_T_probe).
     Eigen::Isometry3f cam1_T_probe = Eigen::Isometry3f::Identity();
-    /// Box corners in the probe frame [m]. The default covers a C1-6-sized probe and its mount:
-    /// 7 x 5 cm across, from 2 mm beyond the tip back to 25 cm behind it (z points into the body).
-    Eigen::Vector3f box_min_probe = Eigen::Vector3f(-0.035f, -0.025f, -0.25f);
-    Eigen::Vector3f box_max_probe = Eigen::Vector3f(0.035f, 0.025f, 0.002f);
+    /// Box corners in the probe frame [m]. The default covers a C1-6-sized probe head (6 x 2 cm
+    /// face) with a 5 mm margin, from 1 mm beyond the tip face back to 25 cm behind it (z points
+    /// into the body, so the probe is at z <= 0).
+    Eigen::Vector3f box_min_probe = Eigen::Vector3f(-0.035f, -0.015f, -0.25f);
+    Eigen::Vector3f box_max_probe = Eigen::Vector3f(0.035f, 0.015f, 0.001f);
   } settings;
 
   /// Filters cloud_cam1 in place (order kept, camera tags kept in step).

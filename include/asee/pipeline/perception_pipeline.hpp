@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // PerceptionPipeline: the paper's per-frame chain (Sec. II-C) as a policy-template composition:
 // z-crop -> downsample (per camera) -> fusion -> probe exclusion -> voxel grid -> statistical
-// outlier removal -> normal estimator (ROI average with the sign rule of eq. 1 by default).
+// outlier removal -> normal estimator. Every filter default is the paper's; the estimator
+// defaults to the tip surface fit (the most accurate on narrow, curved anatomy) and takes the
+// paper's ROI average with estimator.settings.method = NormalMethod::kPaper.
 // Each stage is a public member whose `settings` may be changed between frames. All buffers are
 // members and reused, so after the first frames of a given size nothing is allocated.
 #pragma once
@@ -10,7 +12,7 @@
 #include "asee/perception/downsample.hpp"
 #include "asee/perception/fusion.hpp"
 #include "asee/perception/probe_exclusion.hpp"
-#include "asee/perception/roi_normal.hpp"
+#include "asee/perception/normal_estimator.hpp"
 #include "asee/perception/statistical_outlier_removal.hpp"
 #include "asee/perception/voxel_grid.hpp"
 #include "asee/perception/z_crop.hpp"
@@ -46,7 +48,7 @@ struct PerceptionResult {
 };
 
 template <class Crop = ZCrop, class Sampler = Downsample, class Fuse = Fusion, class Exclude = ProbeExclusion,
-          class Voxel = VoxelGrid, class Outlier = StatisticalOutlierRemoval, class Estimator = RoiNormal>
+          class Voxel = VoxelGrid, class Outlier = StatisticalOutlierRemoval, class Estimator = NormalEstimator>
 class PerceptionPipeline {
  public:
   Crop crop;
