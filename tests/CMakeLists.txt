@@ -23,6 +23,48 @@ endfunction()
 
 asee_add_test(asee_core_test SOURCES core/traits_test.cpp)
 
+# ---- calibration and metrics (issue 7) -----------------------------------------------------
+asee_add_test(asee_calib_test SOURCES calib/hand_eye_test.cpp calib/metrics_test.cpp)
+
+# Oracle: cv::calibrateHandEye(CALIB_HAND_EYE_PARK). OpenCV is a test-only dependency.
+find_package(OpenCV QUIET COMPONENTS core calib3d)
+if(OpenCV_FOUND)
+  message(STATUS "asee: OpenCV ${OpenCV_VERSION} found; building asee_calib_opencv_test")
+  asee_add_test(asee_calib_opencv_test SOURCES calib/hand_eye_opencv_test.cpp LIBS ${OpenCV_LIBS})
+  target_include_directories(asee_calib_opencv_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+else()
+  message(STATUS "asee: OpenCV (core, calib3d) not found; asee_calib_opencv_test skipped")
+endif()
+
+# The asee_handeye tool (examples/): a good generated file recovers X; bad files exit 1 with one
+# "asee_handeye: ..." line. Fixtures come from tests/calib/hand_eye_fixture.hpp, not by hand.
+if(ASEE_BUILD_EXAMPLES)
+  add_executable(asee_handeye_fixtures calib/handeye_fixtures.cpp)
+  target_link_libraries(asee_handeye_fixtures PRIVATE asee::asee asee_project_flags)
+  target_include_directories(asee_handeye_fixtures PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  set(_asee_handeye_cases
+    "good|"
+    "help|"
+    "missing|cannot open '.*missing.txt'"
+    "non_numeric|non-numeric token '1.0abc' \\(line 4\\)"
+    "wrong_count|expected 32 numbers, got 31 \\(line 6\\)"
+    "nonrigid_rotation|base_T_flange: R not orthonormal within 1e-06 \\(line 7\\)"
+    "nonrigid_last_row|cam_T_target: last row not 0 0 0 1 \\(line 5\\)"
+    "two_pairs|fewer than 3 pose pairs \\(2 read\\)"
+    "parallel_axes|degenerate: motion rotation axes span fewer than 2 dimensions")
+  foreach(_case IN LISTS _asee_handeye_cases)
+    string(FIND "${_case}" "|" _bar)
+    string(SUBSTRING "${_case}" 0 ${_bar} _name)
+    math(EXPR _rest "${_bar} + 1")
+    string(SUBSTRING "${_case}" ${_rest} -1 _regex)
+    add_test(NAME asee_handeye.${_name}
+      COMMAND ${CMAKE_COMMAND}
+        -DTOOL=$<TARGET_FILE:asee_handeye> -DFIXTURES=$<TARGET_FILE:asee_handeye_fixtures>
+        -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/handeye_tool -DCASE=${_name} "-DEXPECT_STDERR=${_regex}"
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/calib/run_handeye_tool.cmake)
+  endforeach()
+endif()
+
 # Packaging as a consumer sees it: install to a temporary prefix, then build and run
 # tests/consumer with find_package(asee CONFIG REQUIRED).
 add_test(NAME package.find_package_consumer

@@ -21,6 +21,7 @@ enum class Status : std::uint8_t {
   kForceCapExceeded,  ///< the measured force is above the cap; retracting along -z
   kNearSingular,      ///< Jacobian close to singular; damped least squares was used
   kNotInitialized,    ///< a filter or law has no state yet (e.g. moving average with no sample)
+  kTooFewSamples,     ///< fewer samples (poses, time samples, values) than the method's minimum
 };
 
 /// Short, stable, lower-case name of a status ("ok", "empty_roi", ...).
@@ -39,6 +40,7 @@ constexpr const char* to_string(Status s) noexcept {
     case Status::kForceCapExceeded: return "force_cap_exceeded";
     case Status::kNearSingular: return "near_singular";
     case Status::kNotInitialized: return "not_initialized";
+    case Status::kTooFewSamples: return "too_few_samples";
   }
   return "unknown";
 }

@@ -1,0 +1,118 @@
+// SPDX-License-Identifier: MIT
+// asee_handeye_fixtures: test helper for the asee_handeye tool tests.
+//   asee_handeye_fixtures gen DIR            writes good.txt (20 noise-free pairs from the known X),
+//                                            good_expected.txt (X, 16 numbers) and the bad files
+//   asee_handeye_fixtures check EXPECTED OUT checks OUT's last line: flange_T_cam within 1e-9 of
+//                                            EXPECTED, "pairs": 20, residuals below 1e-9
+#include "calib/hand_eye_fixture.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+int gen(const std::string& dir) {
+  using asee_test::HandEyeCase;
+  const HandEyeCase good = asee_test::make_hand_eye_case(2024, 20);
+  bool ok = asee_test::write_hand_eye_file(dir + "/good.txt", good, "20 noise-free pairs from known_flange_T_cam()");
+  {
+    std::FILE* f = std::fopen((dir + "/good_expected.txt").c_str(), "w");
+    if (f == nullptr) return 1;
+    asee_test::write_matrix(f, good.flange_T_cam.matrix());
+    std::fprintf(f, "\n");
+    ok = std::fclose(f) == 0 && ok;
+  }
+  HandEyeCase three = good;  // two pairs only
+  three.base_T_flange.resize(2);
+  three.cam_T_target.resize(2);
+  ok = asee_test::write_hand_eye_file(dir + "/two_pairs.txt", three) && ok;
+  ok = asee_test::write_hand_eye_file(dir + "/parallel_axes.txt", asee_test::make_parallel_axes_case(7, 10)) && ok;
+  HandEyeCase bad = good;
+  bad.base_T_flange[4].linear() *= 1.001;  // scaled rotation: pair 5, file line 7 (2 comment lines)
+  ok = asee_test::write_hand_eye_file(dir + "/nonrigid_rotation.txt", bad) && ok;
+  bad = good;
+  bad.cam_T_target[2].matrix()(3, 2) = 0.25;  // pair 3: line 5
+  ok = asee_test::write_hand_eye_file(dir + "/nonrigid_last_row.txt", bad) && ok;
+  // Text edits of good.txt: a non-numeric token on line 4, a short line 6.
+  std::ifstream in(dir + "/good.txt");
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  if (lines.size() < 8) return 1;
+  auto write_lines = [&dir](const std::string& name, const std::vector<std::string>& ls) {
+    std::ofstream out(dir + "/" + name);
+    for (const auto& l : ls) out << l << "\n";
+    return static_cast<bool>(out);
+  };
+  std::vector<std::string> l2 = lines;
+  l2[3] += " 1.0abc";
+  ok = write_lines("non_numeric.txt", l2) && ok;
+  l2 = lines;
+  l2[5] = l2[5].substr(0, l2[5].rfind(' '));
+  ok = write_lines("wrong_count.txt", l2) && ok;
+  return ok ? 0 : 1;
+}
+
+std::vector<double> numbers_in(const std::string& s) {
+  std::vector<double> v;
+  std::string clean = s;
+  for (char& ch : clean) {
+    if (ch == '[' || ch == ']' || ch == ',' || ch == '{' || ch == '}' || ch == ':') ch = ' ';
+  }
+  std::istringstream ss(clean);
+  for (std::string tok; ss >> tok;) {
+    char* end = nullptr;
+    const double x = std::strtod(tok.c_str(), &end);
+    if (end != tok.c_str() && *end == '\0') v.push_back(x);
+  }
+  return v;
+}
+
+int check(const std::string& expected_path, const std::string& out_path) {
+  std::ifstream e(expected_path), o(out_path);
+  std::string exp_line, last, l;
+  std::getline(e, exp_line);
+  while (std::getline(o, l)) {
+    if (!l.empty()) last = l;
+  }
+  const std::vector<double> X = numbers_in(exp_line);
+  const std::size_t a = last.find("\"flange_T_cam\""), b = last.find("\"rotation_residual_rad\"");
+  const std::size_t c = last.find("\"translation_residual_m\""), d = last.find("\"pairs\"");
+  if (X.size() != 16 || last.front() != '{' || last.back() != '}' || a == std::string::npos ||
+      b == std::string::npos || c == std::string::npos || d == std::string::npos) {
+    std::fprintf(stderr, "check: last line is not the expected JSON: %s\n", last.c_str());
+    return 1;
+  }
+  const std::vector<double> M = numbers_in(last.substr(a + 14, b - a - 14));
+  const std::vector<double> rr = numbers_in(last.substr(b + 23, c - b - 23));
+  const std::vector<double> tr = numbers_in(last.substr(c + 24, d - c - 24));
+  const std::vector<double> n = numbers_in(last.substr(d + 7));
+  if (M.size() != 16 || rr.size() != 1 || tr.size() != 1 || n.size() != 1) {
+    std::fprintf(stderr, "check: bad JSON fields: %s\n", last.c_str());
+    return 1;
+  }
+  for (int i = 0; i < 16; ++i) {
+    if (!(std::abs(M[i] - X[i]) <= 1e-9)) {
+      std::fprintf(stderr, "check: flange_T_cam[%d] = %.17g, expected %.17g\n", i, M[i], X[i]);
+      return 1;
+    }
+  }
+  if (!(rr[0] < 1e-9 && tr[0] < 1e-9 && n[0] == 20.0)) {
+    std::fprintf(stderr, "check: residuals %g %g or pairs %g wrong\n", rr[0], tr[0], n[0]);
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc == 3 && std::string(argv[1]) == "gen") return gen(argv[2]);
+  if (argc == 4 && std::string(argv[1]) == "check") return check(argv[2], argv[3]);
+  std::fprintf(stderr, "usage: asee_handeye_fixtures gen DIR | check EXPECTED OUTPUT\n");
+  return 2;
+}
