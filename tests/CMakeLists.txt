@@ -48,8 +48,8 @@ if(ASEE_BUILD_EXAMPLES)
     "missing|cannot open '.*missing.txt'"
     "non_numeric|non-numeric token '1.0abc' \\(line 4\\)"
     "wrong_count|expected 32 numbers, got 31 \\(line 6\\)"
-    "nonrigid_rotation|base_T_flange: R not orthonormal within 1e-06 \\(line 7\\)"
-    "nonrigid_last_row|cam_T_target: last row not 0 0 0 1 \\(line 5\\)"
+    "nonrigid_rotation|base_T_flange: R not orthonormal within 1e-06 \\(line 6\\)"
+    "nonrigid_last_row|cam_T_target: last row not 0 0 0 1 \\(line 4\\)"
     "two_pairs|fewer than 3 pose pairs \\(2 read\\)"
     "parallel_axes|degenerate: motion rotation axes span fewer than 2 dimensions")
   foreach(_case IN LISTS _asee_handeye_cases)

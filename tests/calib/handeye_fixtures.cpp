@@ -33,10 +33,10 @@ int gen(const std::string& dir) {
   ok = asee_test::write_hand_eye_file(dir + "/two_pairs.txt", three) && ok;
   ok = asee_test::write_hand_eye_file(dir + "/parallel_axes.txt", asee_test::make_parallel_axes_case(7, 10)) && ok;
   HandEyeCase bad = good;
-  bad.base_T_flange[4].linear() *= 1.001;  // scaled rotation: pair 5, file line 7 (2 comment lines)
+  bad.base_T_flange[4].linear() *= 1.001;  // scaled rotation: pair 5: file line 6 (1 header line)
   ok = asee_test::write_hand_eye_file(dir + "/nonrigid_rotation.txt", bad) && ok;
   bad = good;
-  bad.cam_T_target[2].matrix()(3, 2) = 0.25;  // pair 3: line 5
+  bad.cam_T_target[2].matrix()(3, 2) = 0.25;  // pair 3: line 4
   ok = asee_test::write_hand_eye_file(dir + "/nonrigid_last_row.txt", bad) && ok;
   // Text edits of good.txt: a non-numeric token on line 4, a short line 6.
   std::ifstream in(dir + "/good.txt");
