@@ -92,7 +92,7 @@ TEST(HandEye, ParallelAxesStayDegenerateUnderNoise) {
   // Noise of 1e-3 rad (camera and kinematics) tilts the axes of ~1 rad motions by ~1e-3 rad (0.06 deg), far below the
   // 2 deg spread required: still an error, not a wrong answer.
   std::mt19937 rng(9);
-  for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+  for (std::uint32_t seed = 1; seed <= 50; ++seed) {
     auto c = asee_test::make_parallel_axes_case(seed, 20);
     for (auto& C : c.cam_T_target) C = asee_test::random_perturbation(rng, 1e-3, 1e-3) * C;
     // The spread is measured on the flange motions: perturb the kinematics too.

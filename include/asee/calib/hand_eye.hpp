@@ -55,7 +55,8 @@ struct HandEyeSettings {
   /// A relative motion rotating less than this [rad] has no usable axis; it still enters the least
   /// squares but not the degeneracy check. If no motion rotates more, the input is degenerate.
   double min_motion_angle = 0.01;
-  /// The motion axes must spread at least this much [rad] (0.035 rad ~ 2 deg); see axis_spread.
+  /// The motion axes must spread at least this much [rad] (0.035 rad ~ 2 deg); see
+  /// HandEyeResult::axis_spread_rad.
   double min_axis_spread = 0.035;
   /// Inputs must be rigid: |R^T R - I| entries and |det R - 1| below this, last row 0 0 0 1 [-].
   double rigid_tolerance = 1e-6;
@@ -71,8 +72,10 @@ struct HandEyeResult {
   std::size_t poses = 0;                 ///< pose pairs given
   std::size_t motions = 0;               ///< relative motions (A, B) used
   /// Spread of the motion rotation axes [rad]: 2 atan(sqrt(l2 / l1)) with l1 >= l2 >= l3 the
-  /// eigenvalues of sum a a^T over the unit axes a of motions rotating more than min_motion_angle.
-  /// For two axes it is the angle between them; 0 when all axes are parallel.
+  /// eigenvalues of sum alpha alpha^T over the rotation vectors alpha = log R_A of the motions
+  /// rotating more than min_motion_angle (so each axis is weighted by its angle^2, and axes of
+  /// near-zero rotations, which are mostly noise, hardly count). For two motions of equal angle it
+  /// is the angle between their axes; 0 when all axes are parallel.
   double axis_spread_rad = 0.0;
 };
 
@@ -163,7 +166,7 @@ inline HandEyeResult solve_hand_eye_park_martin(const std::vector<Eigen::Isometr
   const std::size_t K = A.size();
   res.motions = K;
 
-  // Rotation: M = sum beta alpha^T; degeneracy from the spread of the unit axes.
+  // Rotation: M = sum beta alpha^T; degeneracy from the spread of the motion axes.
   Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
   std::size_t rotating = 0;
@@ -171,10 +174,8 @@ inline HandEyeResult solve_hand_eye_park_martin(const std::vector<Eigen::Isometr
     const Eigen::Vector3d alpha = rotation_log(A[k].linear());
     const Eigen::Vector3d beta = rotation_log(B[k].linear());
     M += beta * alpha.transpose();
-    const double angle = alpha.norm();
-    if (angle > settings.min_motion_angle) {
-      const Eigen::Vector3d axis = alpha / angle;
-      S += axis * axis.transpose();
+    if (alpha.norm() > settings.min_motion_angle) {
+      S += alpha * alpha.transpose();  // weighted by angle^2: near-zero rotations have noise for axes
       ++rotating;
     }
   }
