@@ -7,3 +7,5 @@ function(asee_add_example name)
 endfunction()
 
 asee_add_example(asee_demo asee_demo.cpp)
+# asee_handeye FILE: Park–Martin eye-in-hand calibration from a text file of pose pairs.
+asee_add_example(asee_handeye asee_handeye.cpp)
