@@ -1,0 +1,270 @@
+// SPDX-License-Identifier: MIT
+// One control cycle of A-SEE 2.0 (paper Sec. II-C to II-E): moving average of the normal,
+// PD orientation law (eq. (2)), two-stage force law (eqs. (3)-(4)), joystick teleop, safety
+// limits, body twist (eq. (7)) to space twist (eq. (6)) to joint velocities (eq. (5)).
+// Fixed-size Eigen types only: update() makes no heap allocation.
+#pragma once
+
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "asee/control/force_law.hpp"
+#include "asee/control/moving_average.hpp"
+#include "asee/control/orientation_law.hpp"
+#include "asee/control/panda_kinematics.hpp"
+#include "asee/control/pseudoinverse.hpp"
+#include "asee/control/safety.hpp"
+#include "asee/control/teleop.hpp"
+#include "asee/control/twist.hpp"
+#include "asee/core/status.hpp"
+
+namespace asee {
+
+/// Inputs of one control cycle. Frames: `probe` = probe tip, z along the probe axis into the
+/// body; `base` = robot base. Times are on one clock [s].
+template <class Scalar>
+struct ControlInput {
+  using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
+  using Vector7 = Eigen::Matrix<Scalar, 7, 1>;
+  /// Skin normal in the probe frame (eq. (1) sign rule: z >= 0), any length > 0.
+  Vector3 normal_probe = Vector3(0, 0, 1);
+  /// False when perception produced no normal this frame.
+  bool normal_valid = false;
+  /// Time the normal was measured [s]; a normal is used once (only if newer than the last).
+  Scalar normal_time = std::numeric_limits<Scalar>::quiet_NaN();
+  /// Measured contact force F_z along probe z [N], > 0 when pressing into the body.
+  Scalar force_z = std::numeric_limits<Scalar>::quiet_NaN();
+  /// Time of the force reading [s].
+  Scalar force_time = std::numeric_limits<Scalar>::quiet_NaN();
+  /// min(d_z) of the processed cloud [m] (eq. (4)); NaN when unavailable.
+  Scalar min_dz = std::numeric_limits<Scalar>::quiet_NaN();
+  /// Joystick axes in [-1, 1]: x, y slide and twist about probe z.
+  JoystickAxes<Scalar> joystick{};
+  /// Current time [s].
+  Scalar now = 0;
+  /// Control interval since the previous update [s], > 0.
+  Scalar dt = 0;
+  /// Joint positions [rad].
+  Vector7 q = Vector7::Zero();
+};
+
+/// What happened in a cycle; several can be set at once.
+struct ControlFlags {
+  bool watchdog = false;       ///< no valid normal within normal_timeout: omega_x = omega_y = 0
+  bool force_stale = false;    ///< force reading stale or non-finite: v_z = 0
+  bool force_cap = false;      ///< force above the cap: retract along -z, orientation paused
+  bool saturated = false;      ///< a rate, speed or joint-speed limit scaled the command
+  bool near_singular = false;  ///< damped least squares was used for eq. (5)
+  bool invalid_input = false;  ///< a non-finite or out-of-domain input zeroed (part of) the command
+};
+
+/// Outputs of one control cycle. Twists are linear first, [v; omega] ([m/s; rad/s]).
+template <class Scalar>
+struct ControlOutput {
+  using Vector6 = Eigen::Matrix<Scalar, 6, 1>;
+  using Vector7 = Eigen::Matrix<Scalar, 7, 1>;
+  /// Body twist of eq. (7) in the probe frame: [v_tx, v_ty, v_tz, omega_nx, omega_ny, omega_nz].
+  Vector6 twist_body = Vector6::Zero();
+  /// Space twist of eq. (6) in the base frame (v = velocity of the point at the base origin).
+  Vector6 twist_space = Vector6::Zero();
+  /// Probe-tip velocity in the base frame [p_dot; omega] (libfranka O_dP_EE with EE = tip).
+  Vector6 twist_tip_base = Vector6::Zero();
+  /// Joint velocities of eq. (5) [rad/s].
+  Vector7 qdot = Vector7::Zero();
+  /// base_T_probe at the input q.
+  Eigen::Transform<Scalar, 3, Eigen::Isometry> base_T_probe = Eigen::Transform<Scalar, 3, Eigen::Isometry>::Identity();
+  /// Stage of the force law, eq. (4).
+  ContactStage stage = ContactStage::kLanding;
+  ControlFlags flags{};
+  /// Smallest singular value of the space Jacobian [-].
+  Scalar sigma_min = 0;
+};
+
+/// Settings of ProbeController; each member documents its own defaults.
+template <class Scalar>
+struct ProbeControllerSettings {
+  MovingAverageSettings moving_average{};
+  OrientationLawSettings orientation{};
+  ForceLawSettings force{};
+  TeleopSettings teleop{};
+  SafetySettings safety{};
+  PseudoinverseSettings pseudoinverse{};
+  /// Joystick slide/twist only in the scanning stage (paper Sec. II-E: "once contact is
+  /// established, the operator gains control").
+  bool teleop_only_when_scanning = true;
+  /// Probe tip pose in the flange frame; identity by default (set the calibrated mount).
+  Eigen::Transform<Scalar, 3, Eigen::Isometry> flange_T_probe = Eigen::Transform<Scalar, 3, Eigen::Isometry>::Identity();
+};
+
+/// Per-cycle composition: call update() once per control cycle (the perception rate,
+/// 30-90 Hz), then feed twist_tip_base (or qdot) to a 1 kHz CommandShaper.
+///
+/// Every output is a safe command: components whose inputs were invalid are zero, and an
+/// invalid now/dt/q zeroes everything. The returned Status is the most severe condition:
+/// kInvalidArgument / kNonFiniteInput (now, dt or q: all zero) > kForceCapExceeded >
+/// kForceStale > kNonFiniteInput (joystick, or min_dz while landing) > kWatchdogTimeout >
+/// kNearSingular > kOk; `flags` tell every condition of the cycle.
+template <class Scalar>
+class ProbeController {
+ public:
+  using Vector2 = Eigen::Matrix<Scalar, 2, 1>;
+  using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
+  using Vector6 = Eigen::Matrix<Scalar, 6, 1>;
+  using Vector7 = Eigen::Matrix<Scalar, 7, 1>;
+  using Input = ControlInput<Scalar>;
+  using Output = ControlOutput<Scalar>;
+  using Settings = ProbeControllerSettings<Scalar>;
+
+  explicit ProbeController(const Settings& s = Settings()) { configure(s); }
+
+  /// Applies settings and resets the state. kInvalidArgument for a bad moving-average window.
+  Status configure(const Settings& s) {
+    settings_ = s;
+    orientation_ = OrientationLaw<Scalar>(s.orientation);
+    force_ = ForceLaw<Scalar>(s.force);
+    kin_.set_flange_T_probe(s.flange_T_probe);
+    const Status st = average_.configure(s.moving_average);
+    reset();
+    return st;
+  }
+
+  /// Forgets all history (moving average, derivative memory, force smoothing, stage).
+  void reset() {
+    average_.reset();
+    orientation_.reset();
+    force_.reset();
+    last_normal_time_ = std::numeric_limits<Scalar>::quiet_NaN();
+  }
+
+  Status update(const Input& in, Output& out) {
+    using std::isfinite;
+    out = Output();
+    // --- cycle inputs: time, interval, joints -------------------------------------------
+    if (!(isfinite(in.now) && isfinite(in.dt)) || !in.q.allFinite()) return fail(out, Status::kNonFiniteInput);
+    if (!(in.dt > Scalar(0))) return fail(out, Status::kInvalidArgument);
+    const SafetySettings& sf = settings_.safety;
+    Status st_input = Status::kOk;
+
+    // --- normal: moving average of new valid normals (Sec. II-C), watchdog ---------------
+    if (in.normal_valid && isfinite(in.normal_time) && in.normal_time <= in.now &&
+        !(in.normal_time <= last_normal_time_)) {  // newer than the last one (or the first)
+      Vector3 filtered;
+      const Status s = average_.push(in.normal_probe, filtered);
+      if (s == Status::kOk || s == Status::kDegenerate) last_normal_time_ = in.normal_time;
+    }
+    Vector2 omega_xy = Vector2::Zero();
+    const bool normal_fresh = is_fresh(last_normal_time_, in.now, Scalar(sf.normal_timeout));
+    if (!normal_fresh) {
+      out.flags.watchdog = true;
+      average_.reset();
+      orientation_.reset();
+    } else {
+      Vector3 n;
+      bool sat = false;
+      if (average_.value(n) == Status::kOk) {
+        if (orientation_.update(n, in.dt, omega_xy, &sat) != Status::kOk) omega_xy.setZero();  // eq. (2)
+      } else {
+        orientation_.reset();
+      }
+      out.flags.saturated |= sat;
+    }
+
+    // --- force: staleness, cap, two-stage law (eqs. (3)-(4)) ----------------------------
+    Scalar v_z = 0;
+    const bool force_ok = isfinite(in.force_z) && is_fresh(in.force_time, in.now, Scalar(sf.force_timeout));
+    if (!force_ok) {
+      out.flags.force_stale = true;
+      force_.set_previous(Scalar(0));
+    } else if (in.force_z > Scalar(sf.force_cap)) {
+      out.flags.force_cap = true;
+      v_z = -Scalar(sf.retract_speed);  // retract along -z
+      omega_xy.setZero();               // orientation control pauses
+      orientation_.reset();
+      force_.set_previous(v_z);
+    } else if (force_.update(in.min_dz, in.force_z, v_z) != Status::kOk) {
+      v_z = 0;
+      out.flags.invalid_input = true;
+      st_input = Status::kNonFiniteInput;
+    }
+    out.stage = force_.stage();
+
+    // --- teleop (Sec. II-E) ------------------------------------------------------------
+    Vector3 joy = Vector3::Zero();
+    const bool teleop_on = !out.flags.force_cap &&
+                           (!settings_.teleop_only_when_scanning || out.stage == ContactStage::kScanning);
+    if (teleop_on && joystick_to_velocity(in.joystick, settings_.teleop, joy) != Status::kOk) {
+      joy.setZero();
+      out.flags.invalid_input = true;
+      st_input = Status::kNonFiniteInput;
+    }
+
+    // --- body twist, eq. (7), and speed limits -----------------------------------------
+    Vector6 body = compose_body_twist<Scalar>(joy, v_z, omega_xy);
+    out.flags.saturated |= limit_twist(body, sf);
+
+    // --- kinematics, eq. (6), eq. (5) --------------------------------------------------
+    Eigen::Matrix<Scalar, 6, 7> J;
+    kin_.jacobian(in.q, J, out.base_T_probe);
+    const Eigen::Matrix<Scalar, 6, 7> Js = PandaKinematics<Scalar>::space_jacobian(J, out.base_T_probe);
+    Eigen::Matrix<Scalar, 7, 6> Jp;
+    const Status sp = damped_pseudoinverse(Js, Jp, settings_.pseudoinverse, &out.sigma_min);
+    if (sp != Status::kOk && sp != Status::kNearSingular) return fail(out, Status::kDegenerate);
+    out.flags.near_singular = sp == Status::kNearSingular;
+    Vector6 space = body_to_space(out.base_T_probe, body);  // eq. (6)
+    Vector7 qdot = Jp * space;                               // eq. (5)
+
+    // --- joint speed limits: scale the whole command (direction kept) ------------------
+    Scalar scale = 1;
+    for (int i = 0; i < 7; ++i) {
+      using std::abs;
+      const Scalar lim = PandaParameters<Scalar>::qdot_max[i];
+      if (abs(qdot(i)) * scale > lim) scale = lim / abs(qdot(i));
+    }
+    if (scale < Scalar(1)) {
+      out.flags.saturated = true;
+      body *= scale;
+      space *= scale;
+      qdot *= scale;
+    }
+    if (!(body.allFinite() && space.allFinite() && qdot.allFinite())) return fail(out, Status::kDegenerate);
+    out.twist_body = body;
+    out.twist_space = space;
+    out.twist_tip_base = body_to_tip_base(out.base_T_probe, body);
+    out.qdot = qdot;
+
+    if (out.flags.force_cap) return Status::kForceCapExceeded;
+    if (out.flags.force_stale) return Status::kForceStale;
+    if (st_input != Status::kOk) return st_input;
+    if (out.flags.watchdog) return Status::kWatchdogTimeout;
+    if (out.flags.near_singular) return Status::kNearSingular;
+    return Status::kOk;
+  }
+
+  const Settings& settings() const { return settings_; }
+  const PandaKinematics<Scalar>& kinematics() const { return kin_; }
+  ContactStage stage() const { return force_.stage(); }
+
+ private:
+  Status fail(Output& out, Status s) {
+    const ControlFlags keep = out.flags;
+    out = Output();
+    out.flags = keep;
+    out.flags.invalid_input = true;
+    out.stage = force_.stage();
+    orientation_.reset();
+    force_.set_previous(Scalar(0));
+    return s;
+  }
+
+  Settings settings_{};
+  NormalMovingAverage<Scalar> average_{};
+  OrientationLaw<Scalar> orientation_{};
+  ForceLaw<Scalar> force_{};
+  PandaKinematics<Scalar> kin_{};
+  Scalar last_normal_time_ = std::numeric_limits<Scalar>::quiet_NaN();
+};
+
+}  // namespace asee

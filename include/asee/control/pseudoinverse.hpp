@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: MIT
+// Moore-Penrose pseudoinverse of a wide Jacobian (paper eq. (5): q_dot = J^+ V) and damped
+// least squares near singularities. Fixed-size only: no heap allocation.
+#pragma once
+
+#include <cmath>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+#include "asee/core/status.hpp"
+
+namespace asee {
+
+/// Settings of the damped pseudoinverse. Library choices.
+struct PseudoinverseSettings {
+  /// Singular values below this are treated as zero by the exact pseudoinverse, relative
+  /// to the largest one [-].
+  double rank_tolerance = 1e-9;
+  /// Damping region: DLS is active when the smallest singular value sigma_min < this [-]
+  /// (Jacobian in m/rad and rad/rad). Library choice.
+  double singular_threshold = 0.04;
+  /// Maximum damping lambda_max [-], reached at sigma_min = 0. Library choice.
+  double max_damping = 0.04;
+};
+
+/// Exact Moore-Penrose pseudoinverse of a wide R x C matrix (R <= C) via J^+ = J^T (J J^T)^+,
+/// with (J J^T)^+ from the symmetric eigen-decomposition of the R x R matrix J J^T; eigenvalues
+/// below (rank_tolerance * sigma_max)^2 are dropped, so it is also exact for rank-deficient J.
+/// Returns kNonFiniteInput (jp = 0) if J is not finite, kDegenerate (jp = 0) if J = 0.
+template <class Scalar, int R, int C>
+Status pseudoinverse(const Eigen::Matrix<Scalar, R, C>& J, Eigen::Matrix<Scalar, C, R>& jp,
+                     Scalar rank_tolerance = Scalar(1e-9)) {
+  static_assert(R <= C, "pseudoinverse: wide matrices only (R <= C)");
+  jp.setZero();
+  if (!J.allFinite()) return Status::kNonFiniteInput;
+  const Eigen::Matrix<Scalar, R, R> A = J * J.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Scalar, R, R>> es(A);
+  if (es.info() != Eigen::Success) return Status::kDegenerate;
+  const auto& ev = es.eigenvalues();  // ascending
+  const Scalar lmax = ev(R - 1);
+  if (!(lmax > Scalar(0))) return Status::kDegenerate;
+  const Scalar cut = rank_tolerance * rank_tolerance * lmax;
+  Eigen::Matrix<Scalar, R, 1> inv;
+  for (int i = 0; i < R; ++i) inv(i) = ev(i) > cut ? Scalar(1) / ev(i) : Scalar(0);
+  jp = J.transpose() * (es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose());
+  return Status::kOk;
+}
+
+/// Damped least-squares inverse J^# = J^T (J J^T + lambda^2 I)^-1 (eq. (5) near singularities).
+/// lambda from the smallest singular value sigma_min = sqrt(lambda_min(J J^T)):
+///   lambda^2 = 0                                          if sigma_min >= eps
+///   lambda^2 = (1 - (sigma_min/eps)^2) lambda_max^2        otherwise
+/// (Maciejewski & Klein / Nakamura), eps = singular_threshold, lambda_max = max_damping, so
+/// J^# is the exact Moore-Penrose inverse J^T (J J^T)^-1 away from singularities and varies
+/// continuously. Returns kOk (exact), kNearSingular (damped; jp valid), kNonFiniteInput /
+/// kDegenerate / kInvalidArgument (jp = 0). `sigma_min` (optional) receives sigma_min.
+template <class Scalar, int R, int C>
+Status damped_pseudoinverse(const Eigen::Matrix<Scalar, R, C>& J, Eigen::Matrix<Scalar, C, R>& jp,
+                            const PseudoinverseSettings& s = {}, Scalar* sigma_min = nullptr) {
+  static_assert(R <= C, "damped_pseudoinverse: wide matrices only (R <= C)");
+  using std::isfinite;
+  using std::sqrt;
+  jp.setZero();
+  if (sigma_min) *sigma_min = 0;
+  const Scalar eps = Scalar(s.singular_threshold), lam_max = Scalar(s.max_damping);
+  if (!(isfinite(eps) && isfinite(lam_max)) || eps < 0 || lam_max < 0) return Status::kInvalidArgument;
+  if (!J.allFinite()) return Status::kNonFiniteInput;
+  const Eigen::Matrix<Scalar, R, R> A = J * J.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Scalar, R, R>> es(A, Eigen::EigenvaluesOnly);
+  if (es.info() != Eigen::Success) return Status::kDegenerate;
+  const Scalar lmin = es.eigenvalues()(0) > Scalar(0) ? es.eigenvalues()(0) : Scalar(0);
+  const Scalar smin = sqrt(lmin);
+  if (sigma_min) *sigma_min = smin;
+  Scalar lambda2 = 0;
+  if (smin < eps) {
+    const Scalar r = smin / eps;
+    lambda2 = (Scalar(1) - r * r) * lam_max * lam_max;
+  }
+  if (!(lmin + lambda2 > Scalar(0))) return Status::kDegenerate;  // singular and no damping
+  Eigen::Matrix<Scalar, R, R> Ad = A;
+  Ad.diagonal().array() += lambda2;
+  const Eigen::LLT<Eigen::Matrix<Scalar, R, R>> llt(Ad);
+  if (llt.info() != Eigen::Success) return Status::kDegenerate;
+  // jp = J^T Ad^-1  <=>  jp^T = Ad^-1 J  (Ad symmetric)
+  jp = llt.solve(J).transpose();
+  if (!jp.allFinite()) {
+    jp.setZero();
+    return Status::kDegenerate;
+  }
+  return lambda2 > Scalar(0) ? Status::kNearSingular : Status::kOk;
+}
+
+}  // namespace asee
