@@ -14,9 +14,6 @@ namespace asee {
 
 /// Settings of the damped pseudoinverse. Library choices.
 struct PseudoinverseSettings {
-  /// Singular values below this are treated as zero by the exact pseudoinverse, relative
-  /// to the largest one [-].
-  double rank_tolerance = 1e-9;
   /// Damping region: DLS is active when the smallest singular value sigma_min < this [-]
   /// (Jacobian in m/rad and rad/rad). Library choice.
   double singular_threshold = 0.04;
@@ -25,12 +22,14 @@ struct PseudoinverseSettings {
 };
 
 /// Exact Moore-Penrose pseudoinverse of a wide R x C matrix (R <= C) via J^+ = J^T (J J^T)^+,
-/// with (J J^T)^+ from the symmetric eigen-decomposition of the R x R matrix J J^T; eigenvalues
-/// below (rank_tolerance * sigma_max)^2 are dropped, so it is also exact for rank-deficient J.
+/// with (J J^T)^+ from the symmetric eigen-decomposition of the R x R matrix J J^T; singular
+/// values below rank_tolerance * sigma_max are dropped, so it is also exact for rank-deficient
+/// J. rank_tolerance <= 0 (default) means 10 sqrt(machine epsilon): the eigenvalues of J J^T
+/// carry an absolute rounding error of a few eps * sigma_max^2, so a smaller cut would keep noise.
 /// Returns kNonFiniteInput (jp = 0) if J is not finite, kDegenerate (jp = 0) if J = 0.
 template <class Scalar, int R, int C>
 Status pseudoinverse(const Eigen::Matrix<Scalar, R, C>& J, Eigen::Matrix<Scalar, C, R>& jp,
-                     Scalar rank_tolerance = Scalar(1e-9)) {
+                     Scalar rank_tolerance = Scalar(0)) {
   static_assert(R <= C, "pseudoinverse: wide matrices only (R <= C)");
   jp.setZero();
   if (!J.allFinite()) return Status::kNonFiniteInput;
@@ -40,6 +39,10 @@ Status pseudoinverse(const Eigen::Matrix<Scalar, R, C>& J, Eigen::Matrix<Scalar,
   const auto& ev = es.eigenvalues();  // ascending
   const Scalar lmax = ev(R - 1);
   if (!(lmax > Scalar(0))) return Status::kDegenerate;
+  if (!(rank_tolerance > Scalar(0))) {
+    using std::sqrt;
+    rank_tolerance = Scalar(10) * sqrt(Eigen::NumTraits<Scalar>::epsilon());
+  }
   const Scalar cut = rank_tolerance * rank_tolerance * lmax;
   Eigen::Matrix<Scalar, R, 1> inv;
   for (int i = 0; i < R; ++i) inv(i) = ev(i) > cut ? Scalar(1) / ev(i) : Scalar(0);
@@ -54,7 +57,8 @@ Status pseudoinverse(const Eigen::Matrix<Scalar, R, C>& J, Eigen::Matrix<Scalar,
 /// (Maciejewski & Klein / Nakamura), eps = singular_threshold, lambda_max = max_damping, so
 /// J^# is the exact Moore-Penrose inverse J^T (J J^T)^-1 away from singularities and varies
 /// continuously. Returns kOk (exact), kNearSingular (damped; jp valid), kNonFiniteInput /
-/// kDegenerate / kInvalidArgument (jp = 0). `sigma_min` (optional) receives sigma_min.
+/// kDegenerate / kInvalidArgument (jp = 0). `sigma_min` (optional) receives sigma_min (computed
+/// from eig(J J^T), so resolved to about sqrt(eps) sigma_max: ~1e-8 in double, far below eps).
 template <class Scalar, int R, int C>
 Status damped_pseudoinverse(const Eigen::Matrix<Scalar, R, C>& J, Eigen::Matrix<Scalar, C, R>& jp,
                             const PseudoinverseSettings& s = {}, Scalar* sigma_min = nullptr) {
