@@ -22,7 +22,7 @@ function(asee_add_test name)
 endfunction()
 
 asee_add_test(asee_core_test SOURCES core/traits_test.cpp)
-asee_add_test(asee_control_test SOURCES control/laws_test.cpp control/kinematics_test.cpp)
+asee_add_test(asee_control_test SOURCES control/laws_test.cpp control/kinematics_test.cpp control/shaper_test.cpp)
 
 # Packaging as a consumer sees it: install to a temporary prefix, then build and run
 # tests/consumer with find_package(asee CONFIG REQUIRED).

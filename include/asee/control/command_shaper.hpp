@@ -81,6 +81,9 @@ class AxisShaper {
     using std::abs;
     // Final step of a plan: the unclamped choice lands on the target; snap it exactly.
     if (a == a_star && abs(a_star) <= dj) v_next = target;
+    // A crossing of the target by rounding only (a few ulps) is snapped too: never overshoot.
+    const Scalar ulps = Scalar(64) * Eigen::NumTraits<Scalar>::epsilon() * (abs(target) + V_);
+    if ((v_next - target) * (v_ - target) < Scalar(0) && abs(v_next - target) <= ulps) v_next = target;
     // Guard the velocity limit against rounding.
     if (v_next > V_) v_next = V_;
     if (v_next < -V_) v_next = -V_;
