@@ -22,7 +22,14 @@ function(asee_add_test name)
 endfunction()
 
 asee_add_test(asee_core_test SOURCES core/traits_test.cpp)
-asee_add_test(asee_control_test SOURCES control/laws_test.cpp control/kinematics_test.cpp control/shaper_test.cpp)
+asee_add_test(asee_control_test SOURCES control/laws_test.cpp control/kinematics_test.cpp control/shaper_test.cpp control/controller_test.cpp
+  control/no_malloc_test.cpp)
+# Eigen's allocation check must be live in this binary: EIGEN_RUNTIME_NO_MALLOC on every TU
+# (one definition of Eigen's inline code) and NDEBUG removed so eigen_assert fires.
+if(TARGET asee_control_test)
+  target_compile_definitions(asee_control_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+  target_compile_options(asee_control_test PRIVATE -UNDEBUG)
+endif()
 
 # Packaging as a consumer sees it: install to a temporary prefix, then build and run
 # tests/consumer with find_package(asee CONFIG REQUIRED).
