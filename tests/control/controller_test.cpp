@@ -214,6 +214,7 @@ TEST(ProbeController, InvalidInputNeverMoves) {
     Ctrl c;
     In in = nominal();
     in.min_dz = kNaN;
+    in.force_z = 0.0;  // not touching
     EXPECT_EQ(c.update(in, o), Status::kNonFiniteInput);
     EXPECT_EQ(o.stage, asee::ContactStage::kLanding);
     EXPECT_EQ(o.twist_body(2), 0.0);
@@ -263,6 +264,7 @@ TEST(ProbeController, TeleopOnlyWhenScanning) {
   Ctrl c;
   In in = nominal();
   in.min_dz = 0.3;  // landing
+  in.force_z = 0.0;
   in.joystick = {1.0, 1.0, 1.0};
   Out o;
   ASSERT_EQ(c.update(in, o), Status::kOk);

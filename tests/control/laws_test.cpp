@@ -240,6 +240,25 @@ TEST(ForceLaw, ContinuousAtTheStageSwitch) {
   EXPECT_LT(max_jump_at_switch, s.kp_landing * 1e-4 * 1.01);  // no more than a regular step
 }
 
+TEST(ForceLaw, ContactForceEndsLandingAndHysteresis) {
+  asee::ForceLawSettings s;
+  asee::ForceLaw<double> law(s);
+  double v = 0;
+  law.update(0.30, 0.0, v);
+  EXPECT_EQ(law.stage(), asee::ContactStage::kLanding);
+  const double v_land = v;
+  law.update(0.30, s.contact_force + 0.5, v);  // touching although the camera says "far"
+  EXPECT_EQ(law.stage(), asee::ContactStage::kScanning);
+  EXPECT_LT(v, v_land);  // now on force: slows down
+  asee::ForceLaw<double> h(s);
+  h.update(s.d_threshold - 0.001, 0.0, v);
+  EXPECT_EQ(h.stage(), asee::ContactStage::kScanning);
+  h.update(s.d_threshold + 0.5 * s.stage_hysteresis, 0.0, v);  // inside the hysteresis band
+  EXPECT_EQ(h.stage(), asee::ContactStage::kScanning);
+  h.update(s.d_threshold + 2 * s.stage_hysteresis, 0.0, v);  // beyond it: lift-off
+  EXPECT_EQ(h.stage(), asee::ContactStage::kLanding);
+}
+
 TEST(ForceLaw, LandingApproachesAndSlowsDown) {
   asee::ForceLaw<double> law;
   double prev = 1e9, v = 0;

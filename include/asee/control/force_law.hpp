@@ -34,6 +34,10 @@ struct ForceLawSettings {
   /// Hysteresis of the stage switch [m]: scanning returns to landing only when
   /// min(d_z) >= d~ + hysteresis. Library choice (the paper switches at d~ both ways).
   double stage_hysteresis = 0.005;
+  /// Contact force that also ends landing [N] (Sec. II-E: the probe is lowered "until it
+  /// reaches the reference contact force"), so a min(d_z) that stays >= d~ while touching (a
+  /// calibration error) cannot keep pushing on distance. Library choice.
+  double contact_force = 1.0;
   /// Saturation of |v| before smoothing [m/s]. Library choice.
   double max_speed = 0.05;
 };
@@ -46,6 +50,8 @@ struct ForceLawSettings {
 /// approach. The constant K_p2 F~ in landing is this library's addition: without it the
 /// landing speed would vanish at d~ (the paper's P term approaches d~ only asymptotically and
 /// never switches), and with it v is continuous at the switch, where F_z = 0 (first touch).
+/// Landing also ends when F_z >= contact_force; scanning returns to landing only when
+/// min_dz >= d~ + stage_hysteresis and F_z < contact_force.
 /// |v| is saturated at max_speed. A non-finite min_dz keeps the current stage (in scanning
 /// the force alone drives the law; in landing there is no valid distance: v = 0).
 template <class Scalar>
@@ -82,9 +88,12 @@ class ForceLaw {
       v_prev_ = 0;
       return Status::kInvalidArgument;
     }
-    if (isfinite(min_dz)) {  // eq. (4) stage test, with hysteresis on the way back
-      if (stage_ == ContactStage::kLanding && min_dz < d) stage_ = ContactStage::kScanning;
-      else if (stage_ == ContactStage::kScanning && min_dz >= d + hyst) stage_ = ContactStage::kLanding;
+    const Scalar fc = Scalar(settings_.contact_force);
+    const bool touching = isfinite(force_z) && isfinite(fc) && force_z >= fc;
+    if (stage_ == ContactStage::kLanding) {  // eq. (4) stage test (+ contact force)
+      if ((isfinite(min_dz) && min_dz < d) || touching) stage_ = ContactStage::kScanning;
+    } else if (isfinite(min_dz) && min_dz >= d + hyst && !touching) {  // back, with hysteresis
+      stage_ = ContactStage::kLanding;
     }
     Scalar v = 0;
     if (stage_ == ContactStage::kLanding) {
