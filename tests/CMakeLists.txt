@@ -2,10 +2,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# asee_add_test(<name> SOURCES <files...> [PCL] [LIBS <libs...>])
-# A few focused binaries; each TEST becomes one ctest entry.
+# asee_add_test(<name> SOURCES <files...> [PCL] [LIBS <libs...>] [PREFIX <ctest name prefix>])
+# A few focused binaries; each TEST becomes one ctest entry (named <PREFIX><Suite>.<Test>).
 function(asee_add_test name)
-  cmake_parse_arguments(ARG "PCL" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "PCL" "PREFIX" "SOURCES;LIBS" ${ARGN})
   if(ARG_PCL AND NOT PCL_FOUND)
     message(STATUS "asee: ${name} needs PCL; skipped")
     return()
@@ -18,12 +18,16 @@ function(asee_add_test name)
     target_include_directories(${name} SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
     target_link_libraries(${name} PRIVATE ${PCL_LIBRARIES})
   endif()
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+  set(_prefix_args)
+  if(ARG_PREFIX)
+    set(_prefix_args TEST_PREFIX "${ARG_PREFIX}")
+  endif()
+  gtest_discover_tests(${name} ${_prefix_args} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 endfunction()
 
 asee_add_test(asee_core_test SOURCES core/traits_test.cpp)
-asee_add_test(asee_control_test SOURCES control/laws_test.cpp control/kinematics_test.cpp control/shaper_test.cpp control/controller_test.cpp
-  control/no_malloc_test.cpp)
+asee_add_test(asee_control_test PREFIX "control." SOURCES control/laws_test.cpp control/kinematics_test.cpp
+  control/shaper_test.cpp control/controller_test.cpp control/no_malloc_test.cpp)
 # Eigen's allocation check must be live in this binary: EIGEN_RUNTIME_NO_MALLOC on every TU
 # (one definition of Eigen's inline code) and NDEBUG removed so eigen_assert fires.
 if(TARGET asee_control_test)

@@ -120,8 +120,12 @@ TYPED_TEST(OrientationLawTest, ClosedLoopAt30HzConverges) {
     auto rng = rng_for(3, i);
     std::normal_distribution<double> g(0, 1);
     std::uniform_real_distribution<double> ang(0.0, 60.0);
-    const V3 axis = V3(S(g(rng)), S(g(rng)), S(g(rng))).normalized();
-    const S tilt = S(ang(rng)) * asee::kRadPerDeg<S>;
+    V3 axis = V3(S(g(rng)), S(g(rng)), S(g(rng))).normalized();
+    S tilt = S(ang(rng)) * asee::kRadPerDeg<S>;
+    if (i < 3) {  // the worst cases: a full 60 deg tilt about x, y and the diagonal
+      axis = i == 0 ? V3::UnitX() : i == 1 ? V3::UnitY() : V3(1, 1, 0).normalized();
+      tilt = S(60) * asee::kRadPerDeg<S>;
+    }
     Eigen::Matrix<S, 3, 3> R = Eigen::AngleAxis<S>(tilt, axis).toRotationMatrix();  // base_R_probe
     const V3 n_base(0, 0, 1);
     asee::OrientationLaw<S> law;
