@@ -29,6 +29,9 @@ struct PandaParameters {
   /// alpha_i [rad]
   static constexpr Scalar alpha[7] = {Scalar(0),           -kPi<Scalar> / 2, kPi<Scalar> / 2, kPi<Scalar> / 2,
                                       -kPi<Scalar> / 2, kPi<Scalar> / 2,  kPi<Scalar> / 2};
+  /// cos(alpha_i), sin(alpha_i), exact (alpha_i is 0 or +-pi/2).
+  static constexpr Scalar cos_alpha[7] = {Scalar(1), Scalar(0), Scalar(0), Scalar(0), Scalar(0), Scalar(0), Scalar(0)};
+  static constexpr Scalar sin_alpha[7] = {Scalar(0), Scalar(-1), Scalar(1), Scalar(1), Scalar(-1), Scalar(1), Scalar(1)};
   /// Flange offset along joint-7 z [m].
   static constexpr Scalar flange_d = Scalar(0.107);
   /// Joint limits q_min, q_max [rad] (Panda datasheet).
@@ -125,7 +128,7 @@ class PandaKinematics {
     using std::cos;
     using std::sin;
     // RotX(alpha) TransX(a) RotZ(q) TransZ(d), modified DH
-    const Scalar ca = cos(Params::alpha[i]), sa = sin(Params::alpha[i]);
+    const Scalar ca = Params::cos_alpha[i], sa = Params::sin_alpha[i];
     const Scalar cq = cos(qi), sq = sin(qi);
     Iso t;
     t.matrix() << cq, -sq, 0, Params::a[i],  //

@@ -79,7 +79,8 @@ struct ControlOutput {
   /// Stage of the force law, eq. (4).
   ContactStage stage = ContactStage::kLanding;
   ControlFlags flags{};
-  /// Smallest singular value of the space Jacobian [-].
+  /// Smallest singular value of the space Jacobian [-]: exact when close to the DLS threshold
+  /// or below it, else a lower bound that is >= the threshold (see damped_pseudoinverse).
   Scalar sigma_min = 0;
 };
 

@@ -12,6 +12,24 @@
 
 namespace asee {
 
+namespace detail {
+/// Inverse of a lower-triangular R x R matrix with positive diagonal, by forward substitution
+/// (plain loops on fixed-size storage: no heap, no blocked kernels).
+template <class Scalar, int R>
+Eigen::Matrix<Scalar, R, R> lower_triangular_inverse(const Eigen::Matrix<Scalar, R, R>& L) {
+  Eigen::Matrix<Scalar, R, R> X = Eigen::Matrix<Scalar, R, R>::Zero();
+  for (int j = 0; j < R; ++j) {
+    X(j, j) = Scalar(1) / L(j, j);
+    for (int i = j + 1; i < R; ++i) {
+      Scalar acc = 0;
+      for (int k = j; k < i; ++k) acc += L(i, k) * X(k, j);
+      X(i, j) = -acc / L(i, i);
+    }
+  }
+  return X;
+}
+}  // namespace detail
+
 /// Settings of the damped pseudoinverse. Library choices.
 struct PseudoinverseSettings {
   /// Damping region: DLS is active when the smallest singular value sigma_min < this [-]
@@ -33,7 +51,7 @@ Status pseudoinverse(const Eigen::Matrix<Scalar, R, C>& J, Eigen::Matrix<Scalar,
   static_assert(R <= C, "pseudoinverse: wide matrices only (R <= C)");
   jp.setZero();
   if (!J.allFinite()) return Status::kNonFiniteInput;
-  const Eigen::Matrix<Scalar, R, R> A = J * J.transpose();
+  const Eigen::Matrix<Scalar, R, R> A = J.lazyProduct(J.transpose());
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Scalar, R, R>> es(A);
   if (es.info() != Eigen::Success) return Status::kDegenerate;
   const auto& ev = es.eigenvalues();  // ascending
@@ -57,8 +75,10 @@ Status pseudoinverse(const Eigen::Matrix<Scalar, R, C>& J, Eigen::Matrix<Scalar,
 /// (Maciejewski & Klein / Nakamura), eps = singular_threshold, lambda_max = max_damping, so
 /// J^# is the exact Moore-Penrose inverse J^T (J J^T)^-1 away from singularities and varies
 /// continuously. Returns kOk (exact), kNearSingular (damped; jp valid), kNonFiniteInput /
-/// kDegenerate / kInvalidArgument (jp = 0). `sigma_min` (optional) receives sigma_min (computed
-/// from eig(J J^T), so resolved to about sqrt(eps) sigma_max: ~1e-8 in double, far below eps).
+/// kDegenerate / kInvalidArgument (jp = 0). `sigma_min` (optional) receives sigma_min when the
+/// damping test needs it (computed from eig(J J^T), resolved to about sqrt(machine eps) *
+/// sigma_max); when a cheap Cholesky bound already shows sigma_min >= eps it receives that
+/// lower bound sqrt(1 / trace((J J^T)^-1)) instead (>= eps, and >= sigma_min / sqrt(R)).
 template <class Scalar, int R, int C>
 Status damped_pseudoinverse(const Eigen::Matrix<Scalar, R, C>& J, Eigen::Matrix<Scalar, C, R>& jp,
                             const PseudoinverseSettings& s = {}, Scalar* sigma_min = nullptr) {
@@ -70,7 +90,28 @@ Status damped_pseudoinverse(const Eigen::Matrix<Scalar, R, C>& J, Eigen::Matrix<
   const Scalar eps = Scalar(s.singular_threshold), lam_max = Scalar(s.max_damping);
   if (!(isfinite(eps) && isfinite(lam_max)) || eps < 0 || lam_max < 0) return Status::kInvalidArgument;
   if (!J.allFinite()) return Status::kNonFiniteInput;
-  const Eigen::Matrix<Scalar, R, R> A = J * J.transpose();
+  const Eigen::Matrix<Scalar, R, R> A = J.lazyProduct(J.transpose());
+  // Fast path (no eigen-solve): 1 / trace(A^-1) <= lambda_min(A) <= R / trace(A^-1), and
+  // trace(A^-1) = ||L^-1||_F^2 from the Cholesky factor A = L L^T. When the lower bound
+  // already clears eps^2, no damping is needed and J^# = J^T A^-1 exactly.
+  // J^T A^-1 = (L^-1 J)^T L^-1.
+  {
+    const Eigen::LLT<Eigen::Matrix<Scalar, R, R>> llt0(A);
+    if (llt0.info() == Eigen::Success) {
+      const Eigen::Matrix<Scalar, R, R> Linv =
+          detail::lower_triangular_inverse<Scalar, R>(Eigen::Matrix<Scalar, R, R>(llt0.matrixL()));
+      const Scalar tr = Linv.squaredNorm();
+      if (isfinite(tr) && tr > Scalar(0) && Scalar(1) / tr >= eps * eps) {
+        const Eigen::Matrix<Scalar, R, C> M = Linv.lazyProduct(J);
+        jp = M.transpose().lazyProduct(Linv);
+        if (jp.allFinite()) {
+          if (sigma_min) *sigma_min = sqrt(Scalar(1) / tr);
+          return Status::kOk;
+        }
+        jp.setZero();
+      }
+    }
+  }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Scalar, R, R>> es(A, Eigen::EigenvaluesOnly);
   if (es.info() != Eigen::Success) return Status::kDegenerate;
   const Scalar lmin = es.eigenvalues()(0) > Scalar(0) ? es.eigenvalues()(0) : Scalar(0);
@@ -86,8 +127,11 @@ Status damped_pseudoinverse(const Eigen::Matrix<Scalar, R, C>& J, Eigen::Matrix<
   Ad.diagonal().array() += lambda2;
   const Eigen::LLT<Eigen::Matrix<Scalar, R, R>> llt(Ad);
   if (llt.info() != Eigen::Success) return Status::kDegenerate;
-  // jp = J^T Ad^-1  <=>  jp^T = Ad^-1 J  (Ad symmetric)
-  jp = llt.solve(J).transpose();
+  // jp = J^T Ad^-1 = (L^-1 J)^T L^-1
+  const Eigen::Matrix<Scalar, R, R> Linv =
+      detail::lower_triangular_inverse<Scalar, R>(Eigen::Matrix<Scalar, R, R>(llt.matrixL()));
+  const Eigen::Matrix<Scalar, R, C> M = Linv.lazyProduct(J);
+  jp = M.transpose().lazyProduct(Linv);
   if (!jp.allFinite()) {
     jp.setZero();
     return Status::kDegenerate;
