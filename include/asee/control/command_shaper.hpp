@@ -27,12 +27,15 @@ struct AxisLimits {
 /// target, where g(a) is the velocity gained by applying a for one step and then ramping the
 /// acceleration down to 0 at full jerk: with m = floor(|a|/(J T)),
 ///   g(a) = sign(a) T (|a| (m + 1) - J T m (m + 1) / 2)     (continuous, strictly increasing).
-/// Why the limits always hold: |j| <= J and |a| <= A by the choice of I. The braking choice
-/// (|a| reduced by J T, or to 0) is always in I and keeps the stopping velocity S = v + g(a)-T a
-/// unchanged, and the chosen a puts S between its old value and the target (clamped to
-/// [-V, V]), so |S| <= V by induction; v moves monotonically toward S while braking, so
-/// |v| <= V. For a constant target the plan never overshoots and ends on it exactly (the last
-/// step is snapped to the target).
+/// Why the limits always hold: |j| <= J and |a| <= A by the choice of I. Let
+/// S_k = v_k + g(a_k) - T a_k be the velocity at which the axis comes to rest in acceleration
+/// if it brakes from now on. Braking (|a| reduced by J T, or set to 0 when |a| < J T) is always
+/// in I and keeps S unchanged, since g(a) - g(a - J T) = T a. The chosen a_{k+1} is the point
+/// of I nearest the one giving S = target, so, g being increasing, S_{k+1} lies between S_k and
+/// the target (clamped to [-V, V]); by induction |S| <= V. While a >= 0, v rises monotonically
+/// and v <= S, and it cannot fall below its previous value (symmetric for a < 0), so |v| <= V.
+/// For a constant target the plan never overshoots and ends on the target exactly (the last
+/// step, and any crossing by rounding only, is snapped to it).
 template <class Scalar>
 class AxisShaper {
  public:

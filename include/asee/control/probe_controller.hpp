@@ -140,6 +140,9 @@ class ProbeController {
     last_normal_time_ = std::numeric_limits<Scalar>::quiet_NaN();
   }
 
+  /// One control cycle: `in` as documented on ControlInput; writes every field of `out`
+  /// (twists linear first [v; omega]: body in the probe frame, space and tip in the base
+  /// frame; qdot [rad/s]). Returns the most severe condition (see the class comment).
   Status update(const Input& in, Output& out) {
     using std::isfinite;
     out = Output();

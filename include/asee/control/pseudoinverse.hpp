@@ -39,6 +39,8 @@ struct PseudoinverseSettings {
   double max_damping = 0.04;
 };
 
+/// For eq. (5) the rows of J and the twist V in q_dot = J^+ V are linear first, [v; omega].
+///
 /// Exact Moore-Penrose pseudoinverse of a wide R x C matrix (R <= C) via J^+ = J^T (J J^T)^+,
 /// with (J J^T)^+ from the symmetric eigen-decomposition of the R x R matrix J J^T; singular
 /// values below rank_tolerance * sigma_max are dropped, so it is also exact for rank-deficient
@@ -68,7 +70,8 @@ Status pseudoinverse(const Eigen::Matrix<Scalar, R, C>& J, Eigen::Matrix<Scalar,
   return Status::kOk;
 }
 
-/// Damped least-squares inverse J^# = J^T (J J^T + lambda^2 I)^-1 (eq. (5) near singularities).
+/// Damped least-squares inverse J^# = J^T (J J^T + lambda^2 I)^-1 (eq. (5) near singularities;
+/// rows of J and twists linear first, [v; omega]).
 /// lambda from the smallest singular value sigma_min = sqrt(lambda_min(J J^T)):
 ///   lambda^2 = 0                                          if sigma_min >= eps
 ///   lambda^2 = (1 - (sigma_min/eps)^2) lambda_max^2        otherwise
