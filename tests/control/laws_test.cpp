@@ -358,12 +358,4 @@ TEST(ForceLaw, SpringContactLandsWithoutOvershootThenHolds) {
 
 namespace {
 // Diagnostic (not an assertion): prints overshoot and hold error over the stiffness range.
-TEST(ForceLaw, DISABLED_PrintSweep) {
-  for (double k : {0.2, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0}) {
-    auto rng = asee_test::rng_for(99, 0);
-    const auto r = simulate_contact(k, rng, asee::ForceLawSettings{});
-    std::printf("k=%.1f N/mm  max=%.3f N  hold_err=%.4f N  t_contact=%.2f s\n", k, r.max_force, r.mean_err_hold,
-                r.t_contact);
-  }
-}
 }  // namespace

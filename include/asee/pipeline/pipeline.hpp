@@ -1,0 +1,227 @@
+// SPDX-License-Identifier: MIT
+// Pipeline: one call per camera frame pair turns the two clouds, the tip force, the joystick
+// and the joint positions into a safe robot command, with every stage visible. It composes the
+// perception chain (Sec. II-C), the control laws (eqs. 2-7, ProbeController) and the workflow
+// of Sec. II-E. Both halves are template parameters; their settings are public members.
+// Nothing is allocated per frame once the buffers have grown to the frame size.
+#pragma once
+
+#include "asee/control/probe_controller.hpp"
+#include "asee/pipeline/perception_pipeline.hpp"
+#include "asee/pipeline/workflow.hpp"
+
+#include <chrono>
+
+namespace asee {
+
+/// Per-frame inputs besides the two clouds. Times are on one clock [s].
+struct FrameInput {
+  double cam1_stamp = 0.0;  ///< capture time of camera 1's frame [s] (NaN if the camera dropped)
+  double cam2_stamp = 0.0;  ///< capture time of camera 2's frame [s]
+  double force_z = 0.0;     ///< measured tip force along probe z [N], > 0 pressing into the body
+  double force_stamp = 0.0; ///< time of the force reading [s]
+  JoystickAxes<double> joystick{};                       ///< x, y slide and twist in [-1, 1]
+  Eigen::Matrix<double, 7, 1> q = Eigen::Matrix<double, 7, 1>::Zero();  ///< joint positions [rad]
+  double now = 0.0;         ///< current time [s]
+  WorkflowRequest request{};
+};
+
+struct WorkflowSettings {
+  /// Home configuration [rad] (Franka's "ready" pose).
+  Eigen::Matrix<double, 7, 1> q_home = (Eigen::Matrix<double, 7, 1>() << 0.0, -0.785398163, 0.0, -2.35619449, 0.0,
+                                        1.57079633, 0.785398163).finished();
+  double return_gain = 1.0;           ///< joint-space gain while returning home [1/s]
+  double return_max_qdot = 0.3;       ///< joint speed cap while returning [rad/s]
+  double home_tolerance = 0.01;       ///< |q - q_home|_inf that counts as home [rad]
+  double fault_force_lost = 0.5;      ///< force reading missing this long in contact -> fault [s]
+  /// Set the landing threshold d~ (eq. 4) to the tip's depth in cam1 from the rig (the
+  /// paper's definition: camera lens to probe tip) instead of the fixed 0.150 m.
+  bool landing_threshold_from_rig = true;
+};
+
+struct FrameTimings {
+  double perception = 0.0;  ///< [s]
+  double control = 0.0;     ///< [s]
+};
+
+struct FrameOutput {
+  const PerceptionResult* perception = nullptr;  ///< normal estimate, stage counts and timings
+  ControlOutput<double> control{};               ///< body/space twists [v; w], qdot, flags
+  Status control_status = Status::kOk;
+  WorkflowState state = WorkflowState::kHome;
+  FaultCause fault = FaultCause::kNone;
+  FrameTimings timings{};
+  /// The twist to stream at 1 kHz through a CartesianCommandShaper: probe-tip velocity in the
+  /// base frame, [v; w] (libfranka's O_dP_EE with the tip as end effector). Zero unless moving.
+  Eigen::Matrix<double, 6, 1> command_tip_base = Eigen::Matrix<double, 6, 1>::Zero();
+  /// Joint velocities of the same command [rad/s] (eq. 5), for joint-velocity control.
+  Eigen::Matrix<double, 7, 1> command_qdot = Eigen::Matrix<double, 7, 1>::Zero();
+};
+
+template <class Perception = PerceptionPipeline<>, class Controller = ProbeController<double>>
+class Pipeline {
+ public:
+  Perception perception;   ///< stages b-h; e.g. perception.voxel_grid.settings.leaf = 0.004f
+  Controller controller;   ///< control laws; reconfigure with controller.configure(settings)
+  WorkflowSettings workflow;
+
+  Pipeline() { set_rig(asee2::cam1_T_cam2<double>(), asee2::cam1_T_probe<double>(), asee2::flange_T_probe<double>()); }
+
+  /// Rig transforms [m]: a_T_b maps points from b into a.
+  void set_rig(const Eigen::Isometry3d& cam1_T_cam2, const Eigen::Isometry3d& cam1_T_probe,
+               const Eigen::Isometry3d& flange_T_probe) {
+    perception.set_rig(cam1_T_cam2.cast<float>(), cam1_T_probe.cast<float>());
+    auto s = controller.settings();
+    s.flange_T_probe = flange_T_probe;
+    if (workflow.landing_threshold_from_rig) s.force.d_threshold = cam1_T_probe.translation().z();
+    controller.configure(s);
+  }
+
+  WorkflowState state() const { return state_; }
+
+  /// One frame pair; either cloud may be empty (a dropped camera). Clouds are in their own
+  /// camera's frame. The returned reference stays valid until the next call.
+  template <class Cloud1, class Cloud2>
+  const FrameOutput& step(const Cloud1& cam1, const Cloud2& cam2, const FrameInput& in) {
+    using clock = std::chrono::steady_clock;
+    FrameOutput& out = out_;
+    out = FrameOutput{};
+    const auto t0 = clock::now();
+    const PerceptionResult& pr = perception.process(cam1, cam2);
+    out.perception = &pr;
+    const auto t1 = clock::now();
+
+    ControlInput<double> ci;
+    ci.normal_valid = pr.estimate.valid();
+    ci.normal_probe = pr.estimate.valid() ? pr.estimate.normal_probe.cast<double>() : Eigen::Vector3d::UnitZ();
+    ci.normal_time = frame_time(in.cam1_stamp, in.cam2_stamp, cloud_size(cam1) > 0, cloud_size(cam2) > 0);
+    ci.force_z = in.force_z;
+    ci.force_time = in.force_stamp;
+    ci.min_dz = pr.min_dz;
+    ci.joystick = in.joystick;
+    ci.now = in.now;
+    ci.dt = std::isfinite(last_now_) ? in.now - last_now_ : 0.0;
+    ci.q = in.q;
+    if (!(ci.dt > 0.0)) ci.dt = nominal_dt_;  // first frame, or a clock that did not advance
+    last_now_ = std::isfinite(in.now) && (!std::isfinite(last_now_) || in.now > last_now_) ? in.now : last_now_;
+
+    advance_workflow(in);
+    switch (state_) {
+      case WorkflowState::kLanding:
+      case WorkflowState::kScanning: {
+        out.control_status = controller.update(ci, out.control);
+        if (!in.q.allFinite() || !std::isfinite(in.now)) {
+          enter_fault(FaultCause::kInvalidRobotState);
+        } else if (out.control_status == Status::kDegenerate) {
+          enter_fault(FaultCause::kKinematics);
+        } else {
+          track_force(out.control.flags.force_stale, in.now);
+          if (state_ == WorkflowState::kLanding && out.control.stage == ContactStage::kScanning)
+            state_ = WorkflowState::kScanning;
+        }
+        if (state_ == WorkflowState::kLanding || state_ == WorkflowState::kScanning) {
+          out.command_tip_base = out.control.twist_tip_base;
+          out.command_qdot = out.control.qdot;
+        }
+        break;
+      }
+      case WorkflowState::kReturning: {
+        if (!in.q.allFinite()) {
+          enter_fault(FaultCause::kInvalidRobotState);
+          break;
+        }
+        const Eigen::Matrix<double, 7, 1> e = workflow.q_home - in.q;
+        if (e.cwiseAbs().maxCoeff() <= workflow.home_tolerance) {
+          state_ = WorkflowState::kHome;
+          controller.reset();
+          break;
+        }
+        Eigen::Matrix<double, 7, 1> qd = workflow.return_gain * e;
+        const double m = qd.cwiseAbs().maxCoeff();
+        if (m > workflow.return_max_qdot) qd *= workflow.return_max_qdot / m;  // keep the direction
+        out.command_qdot = qd;
+        out.command_tip_base = tip_twist_of(in.q, qd);
+        break;
+      }
+      case WorkflowState::kHome:
+      case WorkflowState::kFault:
+        break;  // no motion
+    }
+    out.state = state_;
+    out.fault = fault_;
+    const auto t2 = clock::now();
+    out.timings.perception = std::chrono::duration<double>(t1 - t0).count();
+    out.timings.control = std::chrono::duration<double>(t2 - t1).count();
+    return out;
+  }
+
+  /// Expected frame interval used when the clock gives none [s] (30 Hz).
+  void set_nominal_dt(double dt) { nominal_dt_ = dt > 0.0 && std::isfinite(dt) ? dt : nominal_dt_; }
+
+ private:
+  static double frame_time(double s1, double s2, bool has1, bool has2) {
+    const bool ok1 = has1 && std::isfinite(s1), ok2 = has2 && std::isfinite(s2);
+    if (ok1 && ok2) return std::max(s1, s2);
+    if (ok1) return s1;
+    if (ok2) return s2;
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+
+  void advance_workflow(const FrameInput& in) {
+    switch (state_) {
+      case WorkflowState::kHome:
+        if (in.request.start) {
+          controller.reset();
+          force_missing_since_ = std::numeric_limits<double>::quiet_NaN();
+          state_ = WorkflowState::kLanding;
+        }
+        break;
+      case WorkflowState::kLanding:
+      case WorkflowState::kScanning:
+        if (in.request.finish) state_ = WorkflowState::kReturning;
+        break;
+      case WorkflowState::kFault:
+        if (in.request.reset_fault && in.q.allFinite() && std::isfinite(in.now)) {
+          fault_ = FaultCause::kNone;
+          controller.reset();
+          state_ = WorkflowState::kHome;
+        }
+        break;
+      case WorkflowState::kReturning:
+        break;
+    }
+  }
+
+  void enter_fault(FaultCause c) {
+    state_ = WorkflowState::kFault;
+    fault_ = c;
+    controller.reset();
+  }
+
+  // In contact, a force reading missing for longer than fault_force_lost is a fault.
+  void track_force(bool stale, double now) {
+    if (!stale) {
+      force_missing_since_ = std::numeric_limits<double>::quiet_NaN();
+      return;
+    }
+    if (!std::isfinite(force_missing_since_)) force_missing_since_ = now;
+    if (state_ == WorkflowState::kScanning && now - force_missing_since_ > workflow.fault_force_lost)
+      enter_fault(FaultCause::kForceLost);
+  }
+
+  Eigen::Matrix<double, 6, 1> tip_twist_of(const Eigen::Matrix<double, 7, 1>& q, const Eigen::Matrix<double, 7, 1>& qd) {
+    Eigen::Matrix<double, 6, 7> J;
+    Eigen::Isometry3d T;
+    controller.kinematics().jacobian(q, J, T);
+    return J * qd;  // geometric Jacobian at the tip: [v_tip; w] in the base frame
+  }
+
+  FrameOutput out_;
+  WorkflowState state_ = WorkflowState::kHome;
+  FaultCause fault_ = FaultCause::kNone;
+  double last_now_ = std::numeric_limits<double>::quiet_NaN();
+  double nominal_dt_ = 1.0 / 30.0;
+  double force_missing_since_ = std::numeric_limits<double>::quiet_NaN();
+};
+
+}  // namespace asee
