@@ -37,3 +37,6 @@ set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT 600)
 asee_add_test(asee_perception_test SOURCES perception/stages_test.cpp perception/filters_test.cpp
                                            perception/normals_test.cpp)
 target_include_directories(asee_perception_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+
+asee_add_test(asee_io_test SOURCES io/npy_test.cpp io/pcd_test.cpp io/ply_test.cpp io/rig_json_test.cpp
+                                   io/cloud_file_test.cpp io/robustness_test.cpp io/real_data_test.cpp)

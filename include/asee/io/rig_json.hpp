@@ -1,0 +1,130 @@
+// SPDX-License-Identifier: MIT
+// RigConfig and its JSON reader: the A-SEE rig's transforms (a_T_b maps points from frame b into
+// frame a) [m], as in MXHsj/asee2 and /work/shared/data/asee2/rig.json:
+//   "cam1_T_cam2", "cam1_T_probe" (required), "flange_T_probe" (optional): 4x4 row-major nested
+//   lists; last row 0 0 0 1; rotation orthonormal within 1e-4 with det +1 (re-orthonormalized).
+//   "probe_box_min", "probe_box_max" (optional, both or neither): 3-vectors [m], min <= max.
+// Other keys are ignored.
+#pragma once
+
+#include "asee/io/file_bytes.hpp"
+#include "asee/io/json.hpp"
+#include "asee/io/read_result.hpp"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+
+namespace asee::io {
+
+struct RigConfig {
+  Eigen::Isometry3f cam1_T_cam2 = Eigen::Isometry3f::Identity();   ///< camera 2 in camera 1 [m]
+  Eigen::Isometry3f cam1_T_probe = Eigen::Isometry3f::Identity();  ///< probe tip frame in camera 1 [m]
+  std::optional<Eigen::Vector3f> probe_box_min;                    ///< probe box corner, probe frame [m]
+  std::optional<Eigen::Vector3f> probe_box_max;                    ///< probe box corner, probe frame [m]
+  std::optional<Eigen::Isometry3f> flange_T_probe;                 ///< probe tip frame in the flange [m]
+};
+
+/// Largest |R^T R - I| entry accepted for a rotation block.
+constexpr double kRigOrthonormalTolerance = 1e-4;
+
+namespace detail {
+
+inline ReadResult rig_fail(const std::string& msg) { return ReadResult::failure("rig_json: " + msg); }
+
+inline bool json_float(const JsonValue& v, double& d) {
+  if (v.type != JsonValue::Type::kNumber) return false;
+  d = v.number;
+  return std::isfinite(d) && std::abs(d) <= static_cast<double>(std::numeric_limits<float>::max());
+}
+
+inline ReadResult rig_transform(const JsonValue& v, const char* key, Eigen::Isometry3f& out) {
+  const std::string k = std::string("'") + key + "'";
+  if (v.type != JsonValue::Type::kArray || v.items.size() != 4)
+    return rig_fail(k + " must be a 4x4 nested list (4 rows)");
+  Eigen::Matrix4d M;
+  for (int r = 0; r < 4; ++r) {
+    const JsonValue& row = v.items[static_cast<std::size_t>(r)];
+    if (row.type != JsonValue::Type::kArray || row.items.size() != 4)
+      return rig_fail(k + " row " + std::to_string(r) + " must be a list of 4 numbers");
+    for (int c = 0; c < 4; ++c) {
+      double d = 0;
+      if (!json_float(row.items[static_cast<std::size_t>(c)], d))
+        return rig_fail(k + " entry (" + std::to_string(r) + ", " + std::to_string(c) + ") is not a float number");
+      M(r, c) = d;
+    }
+  }
+  if (M(3, 0) != 0.0 || M(3, 1) != 0.0 || M(3, 2) != 0.0 || M(3, 3) != 1.0)
+    return rig_fail(k + " last row must be 0 0 0 1");
+  const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
+  const double dev = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (!(dev <= kRigOrthonormalTolerance))
+    return rig_fail(k + " rotation is not orthonormal (|R^T R - I| = " + std::to_string(dev) + ")");
+  if (!(R.determinant() > 0.0)) return rig_fail(k + " rotation is a reflection (det < 0)");
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(R).normalized().toRotationMatrix();
+  T.translation() = M.topRightCorner<3, 1>();
+  out = T.cast<float>();
+  return ReadResult::success();
+}
+
+inline ReadResult rig_vector(const JsonValue& v, const char* key, Eigen::Vector3f& out) {
+  if (v.type != JsonValue::Type::kArray || v.items.size() != 3)
+    return rig_fail(std::string("'") + key + "' must be a list of 3 numbers [m]");
+  for (int i = 0; i < 3; ++i) {
+    double d = 0;
+    if (!json_float(v.items[static_cast<std::size_t>(i)], d))
+      return rig_fail(std::string("'") + key + "' entry " + std::to_string(i) + " is not a float number");
+    out[i] = static_cast<float>(d);
+  }
+  return ReadResult::success();
+}
+
+inline ReadResult read_rig_json_impl(std::string_view text, RigConfig& cfg) {
+  JsonValue root;
+  if (ReadResult r = parse_json(text, root); !r.ok) return rig_fail(r.error);
+  if (root.type != JsonValue::Type::kObject) return rig_fail("top level must be an object");
+  RigConfig c;
+  for (const char* key : {"cam1_T_cam2", "cam1_T_probe"}) {
+    const JsonValue* v = root.find(key);
+    if (v == nullptr) return rig_fail(std::string("missing required key '") + key + "'");
+    if (ReadResult r = rig_transform(*v, key, std::string_view(key) == "cam1_T_cam2" ? c.cam1_T_cam2 : c.cam1_T_probe); !r.ok) return r;
+  }
+  if (const JsonValue* v = root.find("flange_T_probe")) {
+    Eigen::Isometry3f T;
+    if (ReadResult r = rig_transform(*v, "flange_T_probe", T); !r.ok) return r;
+    c.flange_T_probe = T;
+  }
+  const JsonValue* bmin = root.find("probe_box_min");
+  const JsonValue* bmax = root.find("probe_box_max");
+  if ((bmin == nullptr) != (bmax == nullptr)) return rig_fail("probe_box_min and probe_box_max must be given together");
+  if (bmin != nullptr) {
+    Eigen::Vector3f lo, hi;
+    if (ReadResult r = rig_vector(*bmin, "probe_box_min", lo); !r.ok) return r;
+    if (ReadResult r = rig_vector(*bmax, "probe_box_max", hi); !r.ok) return r;
+    if (!(lo.array() <= hi.array()).all()) return rig_fail("probe_box_min must be <= probe_box_max componentwise");
+    c.probe_box_min = lo;
+    c.probe_box_max = hi;
+  }
+  cfg = c;
+  return ReadResult::success();
+}
+
+}  // namespace detail
+
+/// Parse a rig configuration from JSON text. `cfg` is only written on success. Never throws.
+inline ReadResult read_rig_json(const std::string& text, RigConfig& cfg) {
+  return detail::guarded("rig_json", [&] { return detail::read_rig_json_impl(text, cfg); });
+}
+
+/// Read and parse the rig JSON file at `path`.
+inline ReadResult read_rig_json_file(const std::string& path, RigConfig& cfg) {
+  return detail::read_file_with(path, cfg, [](const std::uint8_t* d, std::size_t n, RigConfig& c) {
+    return read_rig_json(std::string(reinterpret_cast<const char*>(d), n), c);
+  });
+}
+
+}  // namespace asee::io
