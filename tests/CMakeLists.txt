@@ -40,3 +40,15 @@ target_include_directories(asee_perception_test PRIVATE ${PROJECT_SOURCE_DIR}/ex
 
 asee_add_test(asee_io_test SOURCES io/npy_test.cpp io/pcd_test.cpp io/ply_test.cpp io/rig_json_test.cpp
                                    io/cloud_file_test.cpp io/robustness_test.cpp io/real_data_test.cpp)
+# Oracle tests against PCL's own PCD reader/writer when PCL and its io library are installed.
+# (The top-level find_package(PCL) does not ask for the io component; link it directly.)
+if(PCL_FOUND)
+  find_library(ASEE_PCL_IO_LIBRARY NAMES pcl_io)
+endif()
+if(PCL_FOUND AND ASEE_PCL_IO_LIBRARY)
+  target_sources(asee_io_test PRIVATE io/pcd_pcl_oracle_test.cpp)
+  target_include_directories(asee_io_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(asee_io_test PRIVATE ${ASEE_PCL_IO_LIBRARY} ${PCL_LIBRARIES})
+else()
+  message(STATUS "asee: PCL io not found; asee_io_test runs without the PCL oracle tests")
+endif()

@@ -58,6 +58,18 @@ TEST(Json, DepthLimit) {
   expect_one_line_error(parse_json(objs, v), "objects");
 }
 
+TEST(Json, ManyKeysStayFastAndDuplicatesAreFound) {
+  std::string s = "{";
+  for (int i = 0; i < 200000; ++i) s += "\"k" + std::to_string(i) + "\": 0, ";
+  JsonValue v;
+  ReadResult r = parse_json(s + "\"end\": 1}", v);
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(v.keys.size(), 200001u);
+  r = parse_json(s + "\"k123\": 1}", v);
+  expect_one_line_error(r, "duplicate");
+  EXPECT_NE(r.error.find("duplicate key 'k123'"), std::string::npos) << r.error;
+}
+
 const char* kRig = R"({
   "cam1_T_cam2": [[1, 0, 0, 0], [0, 1, 0, 0.12544], [0, 0, 1, 0], [0, 0, 0, 1]],
   "cam1_T_probe": [[-0.9997596514674911, 0.01895868516356237, -0.011009430251793509, 0.003494285383665675],

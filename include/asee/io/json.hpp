@@ -7,6 +7,7 @@
 #include "asee/io/detail/parse_util.hpp"
 #include "asee/io/read_result.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cstdint>
 #include <string>
@@ -112,8 +113,6 @@ class JsonParser {
       if (i_ >= s_.size() || s_[i_] != '"') return error("expected a string key");
       std::string key;
       if (!string(key)) return false;
-      for (const std::string& k : v.keys)
-        if (k == key) return error("duplicate key");
       ws();
       if (!eat(':')) return error("expected ':'");
       ws();
@@ -122,9 +121,25 @@ class JsonParser {
       if (!value(v.items.back(), depth)) return false;
       ws();
       if (eat(',')) continue;
-      if (eat('}')) return true;
+      if (eat('}')) return unique_keys(v);
       return error(i_ >= s_.size() ? "unterminated object" : "expected ',' or '}'");
     }
+  }
+
+  /// Duplicate keys are an error; checked once per object in O(k log k) (fuzz-safe).
+  bool unique_keys(const JsonValue& v) {
+    if (v.keys.size() < 2) return true;
+    std::vector<const std::string*> k;
+    k.reserve(v.keys.size());
+    for (const std::string& s : v.keys) k.push_back(&s);
+    std::sort(k.begin(), k.end(), [](const std::string* a, const std::string* b) { return *a < *b; });
+    for (std::size_t i = 1; i < k.size(); ++i)
+      if (*k[i] == *k[i - 1]) {
+        --i_;  // point at the closing brace
+        err_ = "duplicate key " + quote(*k[i]) + " in object ending";
+        return false;
+      }
+    return true;
   }
 
   bool array(JsonValue& v, int depth) {
