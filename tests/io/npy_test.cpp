@@ -40,6 +40,25 @@ TEST(Npy, GridIsOrganizedWidthByHeightWithNaN) {
   EXPECT_TRUE(std::isnan(c.points[7].x()));
 }
 
+TEST(Npy, NonFinitePointsMarkedInGridsKeptInLists) {
+  // (inf, 0, 0) is how some writers store "no depth" (open3d/vertex_map.npy does).
+  const float inf = std::numeric_limits<float>::infinity();
+  std::vector<Eigen::Vector3f> pts = {{1, 2, 3}, {inf, 0, 0}, {4, 5, 6}, {7, 8, inf}};
+  CloudData c;
+  ASSERT_TRUE(read(make_npy(npy_dict("<f4", false, "(2, 2, 3)"), npy_payload(pts, 4)), c).ok);
+  EXPECT_TRUE(c.points[1].array().isNaN().all());
+  EXPECT_TRUE(c.points[3].array().isNaN().all());
+  EXPECT_EQ(c.points[2], pts[2]);
+  ASSERT_TRUE(read(make_npy(npy_dict("<f4", false, "(4, 3)"), npy_payload(pts, 4)), c).ok);
+  EXPECT_TRUE(same_points(c.points, pts));  // unorganized: as stored
+  // f8 beyond float's range becomes inf (no undefined conversion).
+  Bytes big;
+  for (double v : {1e300, -1e300, 0.5}) append_le<double>(big, v);
+  ASSERT_TRUE(read(make_npy(npy_dict("<f8", false, "(1, 3)"), big), c).ok);
+  EXPECT_EQ(c.points[0].x(), inf);
+  EXPECT_EQ(c.points[0].y(), -inf);
+}
+
 TEST(Npy, FortranOrderFlatAndGrid) {
   // (N, 3) Fortran: all x, then all y, then all z.
   const auto pts = random_points(6, 3);

@@ -14,6 +14,8 @@ namespace {
 ReadResult read(const Bytes& b, CloudData& out) { return read_pcd(b.data(), b.size(), out); }
 ReadResult read(const std::string& s, CloudData& out) { return read(bytes(s), out); }
 
+const char* kHead0 = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+
 std::vector<Eigen::Vector3f> grid_points(std::size_t n, std::uint32_t seed) {
   auto p = random_points(n, seed);
   for (std::size_t i = 0; i < n; i += 3) p[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
@@ -52,6 +54,20 @@ TEST(Pcd, AsciiNanVariantsCommentsAndCrLf) {
   EXPECT_FLOAT_EQ(c.points[2].x(), 0.01f);
   EXPECT_TRUE(std::isinf(c.points[2].y()));
   EXPECT_FLOAT_EQ(c.points[2].z(), 4.5f);
+}
+
+TEST(Pcd, OrganizedPartialNonFiniteBecomesNaN) {
+  const float inf = std::numeric_limits<float>::infinity();
+  const std::vector<Eigen::Vector3f> pts = {{1, 2, 3}, {inf, 0, 0}, {4, 5, 6}, {0, 1e38f, inf}};
+  CloudData c;
+  ASSERT_TRUE(read(make_pcd(pts, 2, 2, PcdKind::kBinary), c).ok);
+  EXPECT_TRUE(c.points[1].array().isNaN().all());
+  EXPECT_TRUE(c.points[3].array().isNaN().all());
+  ASSERT_TRUE(read(make_pcd(pts, 4, 1, PcdKind::kBinary), c).ok);
+  EXPECT_TRUE(same_points(c.points, pts));  // unorganized: as stored
+  ASSERT_TRUE(read(std::string(kHead0) + "WIDTH 1\nPOINTS 1\nDATA ascii\n1e300 -1e300 1\n", c).ok);
+  EXPECT_EQ(c.points[0].x(), inf);
+  EXPECT_EQ(c.points[0].y(), -inf);
 }
 
 TEST(Pcd, OldHeadersWithoutSizeTypeCountWidth) {

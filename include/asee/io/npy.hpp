@@ -206,7 +206,7 @@ inline ReadResult read_npy_impl(const std::uint8_t* data, std::size_t size, Clou
       for (int c = 0; c < 3; ++c) {
         const std::size_t e = h.fortran_order ? (v + H * u) + n * static_cast<std::size_t>(c)
                                               : (v * W + u) * 3 + static_cast<std::size_t>(c);
-        q[c] = item == 4 ? load<float>(p + e * 4) : static_cast<float>(load<double>(p + e * 8));
+        q[c] = item == 4 ? load<float>(p + e * 4) : to_float(load<double>(p + e * 8));
       }
       out.points[v * W + u] = q;
     }

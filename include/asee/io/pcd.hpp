@@ -175,7 +175,7 @@ inline ReadResult parse_pcd_header(const std::uint8_t* data, std::size_t size, P
 }
 
 inline float load_float_field(const std::uint8_t* p, std::size_t field_size) {
-  return field_size == 4 ? load<float>(p) : static_cast<float>(load<double>(p));
+  return field_size == 4 ? load<float>(p) : to_float(load<double>(p));
 }
 
 inline ReadResult read_pcd_ascii(const std::uint8_t* data, std::size_t size, const PcdHeader& h, CloudData& out) {
@@ -202,7 +202,7 @@ inline ReadResult read_pcd_ascii(const std::uint8_t* data, std::size_t size, con
       double v = 0;
       if (!parse_double(t, v))
         return pcd_fail("ascii data line " + std::to_string(line_no) + ": " + quote(t) + " is not a number");
-      q[a] = static_cast<float>(v);
+      q[a] = to_float(v);
     }
     out.points.push_back(q);
   }

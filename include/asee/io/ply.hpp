@@ -172,7 +172,7 @@ inline bool ply_record(PlyBody& b, const PlyElement& e, const int idx[3], Eigen:
     }
     double v = 0;
     if (!b.scalar(pr.type, v)) return false;
-    (*xyz)[axis] = static_cast<float>(v);
+    (*xyz)[axis] = to_float(v);
   }
   return true;
 }

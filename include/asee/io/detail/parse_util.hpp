@@ -99,6 +99,14 @@ inline bool parse_double(std::string_view s, double& v) {
   return true;
 }
 
+/// double to float without undefined behaviour: values beyond float's range become +-inf, NaN stays NaN.
+inline float to_float(double v) noexcept {
+  constexpr double kMax = static_cast<double>(std::numeric_limits<float>::max());
+  if (v > kMax) return std::numeric_limits<float>::infinity();
+  if (v < -kMax) return -std::numeric_limits<float>::infinity();
+  return static_cast<float>(v);
+}
+
 /// a * b without overflow; false if it would overflow.
 inline bool mul_ok(std::size_t a, std::size_t b, std::size_t& r) noexcept {
   if (a != 0 && b > std::numeric_limits<std::size_t>::max() / a) return false;
