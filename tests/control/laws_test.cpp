@@ -355,7 +355,3 @@ TEST(ForceLaw, SpringContactLandsWithoutOvershootThenHolds) {
 }
 
 }  // namespace
-
-namespace {
-// Diagnostic (not an assertion): prints overshoot and hold error over the stiffness range.
-}  // namespace
