@@ -9,6 +9,9 @@
 #include <asee/perception/depth_to_cloud.hpp>
 #include <asee/points/organized_cloud.hpp>
 
+#include <asee/perception/downsample.hpp>
+
+#include <cmath>
 #include <cstdint>
 #include <random>
 
@@ -43,41 +46,42 @@ class DepthCamera {
   D405Noise noise;
 
   /// Renders world_T_cam's view into a depth image (counts of depth_unit; 0 = no depth).
+  /// surface_id (optional) receives the index of the surface seen at each pixel (-1 = none).
   void render(const Scene& scene, const Eigen::Isometry3d& world_T_cam, std::vector<std::uint16_t>& depth,
               std::mt19937_64& rng, std::vector<int>* surface_id = nullptr) const {
     const int w = intrinsics.width, h = intrinsics.height;
+    cache_rays();
     z_.assign(static_cast<std::size_t>(w) * h, 0.0);
     if (surface_id) surface_id->assign(z_.size(), -1);
     const Eigen::Matrix3d R = world_T_cam.linear();
     const Eigen::Vector3d o = world_T_cam.translation();
     Hit hit;
-    for (int v = 0; v < h; ++v) {
-      for (int u = 0; u < w; ++u) {
-        const Eigen::Vector3d ray_cam((u - intrinsics.ppx) / intrinsics.fx, (v - intrinsics.ppy) / intrinsics.fy, 1.0);
-        const double len = ray_cam.norm();
-        if (!scene.intersect(o, R * (ray_cam / len), hit)) continue;
-        const double z = hit.t / len;  // depth along the optical axis
-        const std::size_t i = static_cast<std::size_t>(v) * w + u;
-        z_[i] = z;
-        if (surface_id) (*surface_id)[i] = hit.surface;
-      }
+    for (std::size_t i = 0; i < z_.size(); ++i) {
+      const Eigen::Vector4d& r = rays_[i];  // unit direction (camera frame), 1 / |ray with z = 1|
+      if (!scene.intersect(o, R * r.head<3>(), hit)) continue;
+      z_[i] = hit.t * r.w();  // depth along the optical axis
+      if (surface_id) (*surface_id)[i] = hit.surface;
     }
     depth.assign(z_.size(), 0);
-    std::normal_distribution<double> gauss(0.0, 1.0);
-    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    SplitMix64 fast(rng());
+    auto uni = [&fast]() { return fast.uniform(); };
+    auto gauss = [&fast]() {  // Box-Muller
+      const double u1 = std::max(fast.uniform(), 1e-300), u2 = fast.uniform();
+      return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+    };
     for (int v = 0; v < h; ++v) {
       for (int u = 0; u < w; ++u) {
         const std::size_t i = static_cast<std::size_t>(v) * w + u;
         double z = z_[i];
         if (z <= 0.0) continue;
         if (noise.enabled) {
-          if (uni(rng) < noise.dropout) continue;
+          if (uni() < noise.dropout) continue;
           if (u + 1 < w && v + 1 < h && noise.flying > 0.0) {  // flying pixel across a depth edge
             const double zr = z_[i + 1], zd = z_[i + w];
             const double zn = std::fabs(zr - z) > std::fabs(zd - z) ? zr : zd;
-            if (zn > 0.0 && std::fabs(zn - z) > noise.edge_jump && uni(rng) < noise.flying) z += uni(rng) * (zn - z);
+            if (zn > 0.0 && std::fabs(zn - z) > noise.edge_jump && uni() < noise.flying) z += uni() * (zn - z);
           }
-          z += noise.k_z * z * z * gauss(rng);
+          z += noise.k_z * z * z * gauss();
           if (z < noise.z_min || z > noise.z_max) continue;
         }
         const double counts = std::round(z / intrinsics.depth_unit);
@@ -96,6 +100,30 @@ class DepthCamera {
   }
 
  private:
+  void cache_rays() const {
+    const int w = intrinsics.width, h = intrinsics.height;
+    if (rays_w_ == w && rays_h_ == h && rays_fx_ == intrinsics.fx && rays_fy_ == intrinsics.fy &&
+        rays_px_ == intrinsics.ppx && rays_py_ == intrinsics.ppy)
+      return;
+    rays_.resize(static_cast<std::size_t>(w) * h);
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        const Eigen::Vector3d d((u - intrinsics.ppx) / intrinsics.fx, (v - intrinsics.ppy) / intrinsics.fy, 1.0);
+        const double len = d.norm();
+        rays_[static_cast<std::size_t>(v) * w + u] = Eigen::Vector4d(d.x() / len, d.y() / len, d.z() / len, 1.0 / len);
+      }
+    }
+    rays_w_ = w;
+    rays_h_ = h;
+    rays_fx_ = intrinsics.fx;
+    rays_fy_ = intrinsics.fy;
+    rays_px_ = intrinsics.ppx;
+    rays_py_ = intrinsics.ppy;
+  }
+
+  mutable std::vector<Eigen::Vector4d, Eigen::aligned_allocator<Eigen::Vector4d>> rays_;
+  mutable int rays_w_ = 0, rays_h_ = 0;
+  mutable float rays_fx_ = 0, rays_fy_ = 0, rays_px_ = 0, rays_py_ = 0;
   mutable std::vector<double> z_;
   mutable std::vector<std::uint16_t> depth_;
 };

@@ -197,13 +197,17 @@ class Scene {
     surfaces_.push_back(std::make_unique<S>(std::forward<Args>(args)...));
     return static_cast<S&>(*surfaces_.back());
   }
-  bool intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit& hit, double t_min = 1e-6) const {
+  /// Nearest hit along o + t d (d unit), skipping surface `ignore` (-1: none).
+  bool intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit& hit, double t_min = 1e-6,
+                 int ignore = -1) const {
     hit = Hit{};
     for (std::size_t i = 0; i < surfaces_.size(); ++i) {
+      if (static_cast<int>(i) == ignore) continue;
       if (surfaces_[i]->intersect(o, d, t_min, hit)) hit.surface = static_cast<int>(i);
     }
     return hit.surface >= 0;
   }
+  Surface& operator[](std::size_t i) { return *surfaces_[i]; }
   std::size_t size() const { return surfaces_.size(); }
   void clear() { surfaces_.clear(); }
 
