@@ -14,12 +14,13 @@ namespace asee {
 /// Settings of OrientationLaw. The paper (eq. (2)) gives no gain values ("empirically tuned");
 /// the defaults are this library's choice, checked by the closed-loop test at 30 Hz.
 struct OrientationLawSettings {
-  /// Proportional gain K_p [1/s] (angle error [rad] -> rate [rad/s]); library choice.
-  double kp = 1.5;
+  /// Proportional gain K_p [1/s] (angle error [rad] -> rate [rad/s]); library choice, tuned in
+  /// the simulated rig's expt. A1 (30 Hz frames one frame old, window-7 moving average).
+  double kp = 4.0;
   /// Derivative gain K_d [-] (error rate [rad/s] -> rate [rad/s]); library choice.
   double kd = 0.05;
   /// Saturation of the norm of (omega_x, omega_y) [rad/s]; library choice (gentle for contact).
-  double max_rate = 0.5;
+  double max_rate = 1.0;
 };
 
 /// The two tilt angles of the paper's eq. (2), both [rad], in (-pi/2, pi/2) for n_z > 0.

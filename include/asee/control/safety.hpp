@@ -21,7 +21,7 @@ struct SafetySettings {
   /// the Panda's 1.7 m/s: patient contact).
   double max_linear_speed = 0.05;
   /// Limit on the norm of the angular body velocity [rad/s]. Library choice (Panda: 2.5 rad/s).
-  double max_angular_speed = 0.5;
+  double max_angular_speed = 1.0;
   /// Watchdog on the normal [s]: with no valid normal for longer, omega_x = omega_y = 0.
   /// Library choice: 0.2 s, six frames at the paper's 30 Hz.
   double normal_timeout = 0.2;

@@ -17,6 +17,7 @@
 #include "asee/perception/voxel_grid.hpp"
 #include "asee/perception/z_crop.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 
@@ -43,7 +44,8 @@ struct PerceptionResult {
   NormalEstimate estimate;  ///< the probe normal (h) with its status and diagnostics (i)
   StageCounts counts;
   StageTimings timings;
-  /// min over the filtered cloud of z in cam1 [m] (eq. 4's min(d_z)); NaN when the cloud is empty.
+  /// eq. (4)'s min(d_z): the robust minimum of z in cam1 over the filtered cloud [m] (see
+  /// PerceptionPipeline::min_dz_quantile); NaN when the cloud is empty.
   float min_dz = std::numeric_limits<float>::quiet_NaN();
 };
 
@@ -58,6 +60,10 @@ class PerceptionPipeline {
   Voxel voxel_grid;
   Outlier outlier_removal;
   Estimator estimator;
+  /// eq. (4) takes min(d_z) over the processed cloud; a single stray point (a flying pixel at the
+  /// probe's edge that survived the filters) would end landing early, so the pipeline reports
+  /// the z below which this fraction of the filtered points lie [1]. 0 gives the plain minimum.
+  float min_dz_quantile = 0.01f;
 
   PerceptionPipeline() { set_rig(asee2::cam1_T_cam2<float>(), asee2::cam1_T_probe<float>()); }
 
@@ -113,9 +119,12 @@ class PerceptionPipeline {
       s = Status::kInvalidArgument;
     if (s == Status::kOk && !filtered_.empty()) {
       r.estimate = estimator.apply(filtered_);
-      float mz = std::numeric_limits<float>::infinity();
-      for (const auto& p : filtered_) mz = std::min(mz, p.z());
-      r.min_dz = mz;
+      z_.resize(filtered_.size());
+      for (std::size_t i = 0; i < filtered_.size(); ++i) z_[i] = filtered_[i].z();
+      const float qf = std::clamp(min_dz_quantile, 0.0f, 1.0f);
+      const auto k = static_cast<std::size_t>(qf * static_cast<float>(z_.size() - 1));
+      std::nth_element(z_.begin(), z_.begin() + static_cast<std::ptrdiff_t>(k), z_.end());
+      r.min_dz = z_[k];
     } else {
       r.estimate.status = s == Status::kOk ? Status::kEmptyInput : s;
     }
@@ -136,6 +145,7 @@ class PerceptionPipeline {
   std::vector<std::uint32_t> idx1_, idx2_, sel1_, sel2_, kept_;
   FusedCloud fused_;
   std::vector<Eigen::Vector3f> voxels_, filtered_;
+  std::vector<float> z_;
 };
 
 }  // namespace asee

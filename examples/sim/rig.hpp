@@ -1,0 +1,147 @@
+// SPDX-License-Identifier: MIT
+// The simulated A-SEE 2.0 rig: a Franka Panda (the library's kinematics) carrying the probe and
+// two D405s at the A-SEE 2.0 geometry (rig.json), a tissue contact model, and the 1 kHz robot
+// side: the shaped command is followed through the Jacobian pseudoinverse with a first-order lag.
+// The world frame is the robot base. Example-side code, not part of the library.
+#pragma once
+
+#include "sim/depth_camera.hpp"
+#include "sim/scenes.hpp"
+
+#include <asee/control/command_shaper.hpp>
+#include <asee/control/panda_kinematics.hpp>
+#include <asee/control/pseudoinverse.hpp>
+#include <asee/core/asee2_rig.hpp>
+
+#include <thread>
+
+namespace asee::sim {
+
+struct RigSettings {
+  int width = 848, height = 480;  ///< depth image size [px]
+  D405Noise noise{};
+  double period = 0.001;           ///< robot-side period [s] (libfranka: 1 kHz)
+  double robot_lag = 0.015;        ///< time constant of the joints following the command [s]
+  double tissue_stiffness = 1000;  ///< [N/m] (1 N/mm; skin is 0.2-5 N/mm)
+  double tissue_damping = 2.0;     ///< [N s/m]
+  double force_noise = 0.15;       ///< white noise on the force reading [N]
+  CartesianShaperSettings shaper{};
+  Eigen::Isometry3d cam1_T_cam2 = asee2::cam1_T_cam2<double>();
+  Eigen::Isometry3d cam1_T_probe = asee2::cam1_T_probe<double>();
+  Eigen::Isometry3d flange_T_probe = asee2::flange_T_probe<double>();
+  ProbeBody probe{};
+  std::uint64_t seed = 1;
+};
+
+class SimRig {
+ public:
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  using Vector7 = Eigen::Matrix<double, 7, 1>;
+
+  Scene scene;  ///< the body surfaces, in the base frame; the probe box is added by the rig
+
+  explicit SimRig(const RigSettings& s = {}) : s_(s), rng_(s.seed) {
+    kin_.set_flange_T_probe(s.flange_T_probe);
+    shaper_.configure(s.shaper);
+    for (DepthCamera* c : {&cam1_, &cam2_}) {
+      c->intrinsics = d405_intrinsics(s.width, s.height);
+      c->noise = s.noise;
+    }
+  }
+  const RigSettings& settings() const { return s_; }
+
+  /// Adds the probe body; call after adding the body surfaces.
+  void finish_scene() { probe_surface_ = static_cast<int>(scene.size()), probe_box_ = &add_probe_body(scene, base_T_probe(), s_.probe); }
+  int probe_surface() const { return probe_surface_; }
+
+  void reset(const Vector7& q) {
+    q_ = q;
+    qdot_.setZero();
+    shaper_.reset();
+    target_.setZero();
+    time_ = 0.0;
+    update_contact(true);
+  }
+
+  /// The command to follow: probe-tip velocity in the base frame, [v; w] [m/s, rad/s].
+  void set_command(const Vector6& tip_twist_base) { target_ = tip_twist_base.allFinite() ? tip_twist_base : Vector6::Zero(); }
+
+  /// One robot period: shape the command (1 kHz, Panda limits), map it through J^+ (DLS), let
+  /// the joints follow with a first-order lag, integrate, update the contact force.
+  void step() {
+    shaper_.set_target(target_);
+    shaper_.step(shaped_);
+    Eigen::Matrix<double, 6, 7> J;
+    Eigen::Isometry3d T;
+    kin_.jacobian(q_, J, T);
+    Eigen::Matrix<double, 7, 6> Jp;
+    damped_pseudoinverse(J, Jp);
+    const Vector7 qdot_cmd = Jp * shaped_;
+    qdot_ += (qdot_cmd - qdot_) * (s_.period / (s_.robot_lag + s_.period));
+    q_ += qdot_ * s_.period;
+    time_ += s_.period;
+    update_contact(false);
+  }
+
+  /// Renders both cameras at the current pose (in parallel), each cloud in its own frame.
+  void render(OrganizedCloud& cam1, OrganizedCloud& cam2) { render_at(base_T_probe(), cam1, cam2); }
+
+  /// Renders both cameras with the probe at `base_T_probe` (also moves the probe body).
+  void render_at(const Eigen::Isometry3d& base_T_probe, OrganizedCloud& cam1, OrganizedCloud& cam2) {
+    if (probe_box_) {
+      Eigen::Isometry3d probe_T_box = Eigen::Isometry3d::Identity();
+      probe_T_box.translation() = Eigen::Vector3d(0.0, 0.0, -s_.probe.half_extents.z());
+      probe_box_->set_pose(base_T_probe * probe_T_box);
+    }
+    const Eigen::Isometry3d base_T_cam1 = base_T_probe * s_.cam1_T_probe.inverse();
+    const Eigen::Isometry3d base_T_cam2 = base_T_cam1 * s_.cam1_T_cam2;
+    std::mt19937_64 r1(rng_()), r2(rng_());
+    std::thread t([&] { cam2_.render_cloud(scene, base_T_cam2, cam2, r2); });
+    cam1_.render_cloud(scene, base_T_cam1, cam1, r1);
+    t.join();
+  }
+
+  Eigen::Isometry3d base_T_probe() const {
+    Eigen::Isometry3d T;
+    kin_.forward(q_, T);
+    return T;
+  }
+  const Vector7& q() const { return q_; }
+  const Vector7& qdot() const { return qdot_; }
+  const Vector6& shaped_command() const { return shaped_; }
+  double time() const { return time_; }
+  double true_force() const { return force_; }
+  /// The force sensor: true force plus white noise [N].
+  double measured_force() { return force_ + s_.force_noise * gauss_(rng_); }
+  /// Penetration of the tip into the body along the probe axis [m] (<= 0: no contact).
+  double penetration() const { return depth_; }
+  const PandaKinematics<double>& kinematics() const { return kin_; }
+
+ private:
+  // Contact along the probe axis: cast from 10 cm behind the tip along +z (probe ignored).
+  void update_contact(bool first) {
+    const Eigen::Isometry3d T = base_T_probe();
+    const Eigen::Vector3d z = T.linear().col(2), tip = T.translation();
+    Hit hit;
+    const double back = 0.1;
+    double depth = -1.0;
+    if (scene.intersect(tip - back * z, z, hit, 1e-9, probe_surface_)) depth = back - hit.t;
+    const double rate = first ? 0.0 : (depth - depth_) / s_.period;
+    depth_ = depth;
+    force_ = depth > 0.0 ? std::max(0.0, s_.tissue_stiffness * depth + s_.tissue_damping * rate) : 0.0;
+  }
+
+  RigSettings s_;
+  PandaKinematics<double> kin_;
+  CartesianCommandShaper<double> shaper_;
+  DepthCamera cam1_, cam2_;
+  Box* probe_box_ = nullptr;
+  int probe_surface_ = -1;
+  Vector7 q_ = Vector7::Zero(), qdot_ = Vector7::Zero();
+  Vector6 target_ = Vector6::Zero(), shaped_ = Vector6::Zero();
+  double time_ = 0.0, force_ = 0.0, depth_ = -1.0;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> gauss_{0.0, 1.0};
+};
+
+}  // namespace asee::sim
