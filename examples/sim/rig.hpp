@@ -101,6 +101,30 @@ class SimRig {
     t.join();
   }
 
+  /// The exact surface both cameras see with the probe at base_T_probe (no noise, no dropouts,
+  /// the probe body left out), in cam1's frame [m]: the ground truth of expt. A3.
+  void render_truth(const Eigen::Isometry3d& base_T_probe, std::vector<Eigen::Vector3f>& truth_cam1) {
+    const Eigen::Isometry3d base_T_cam1 = base_T_probe * s_.cam1_T_probe.inverse();
+    truth_cam1.clear();
+    DepthCamera exact = cam1_;
+    exact.noise.enabled = false;
+    std::vector<std::uint16_t> depth;
+    std::vector<int> ids;
+    std::mt19937_64 r(0);
+    OrganizedCloud cloud;
+    DepthToCloud<std::uint16_t> d2c;
+    d2c.settings.intrinsics = exact.intrinsics;
+    for (int c = 0; c < 2; ++c) {
+      const Eigen::Isometry3d cam1_T_cam = c == 0 ? Eigen::Isometry3d::Identity() : s_.cam1_T_cam2;
+      exact.render(scene, base_T_cam1 * cam1_T_cam, depth, r, &ids);
+      d2c.apply(depth.data(), depth.size(), cloud);
+      for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+        if (ids[i] < 0 || ids[i] == probe_surface_ || !cloud.points[i].allFinite()) continue;
+        truth_cam1.push_back((cam1_T_cam.cast<float>() * cloud.points[i]));
+      }
+    }
+  }
+
   Eigen::Isometry3d base_T_probe() const {
     Eigen::Isometry3d T;
     kin_.forward(q_, T);
