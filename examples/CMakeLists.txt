@@ -9,3 +9,6 @@ endfunction()
 asee_add_example(asee_demo asee_demo.cpp)
 # asee_handeye FILE: Park–Martin eye-in-hand calibration from a text file of pose pairs.
 asee_add_example(asee_handeye asee_handeye.cpp)
+
+# ROS 1 nodes; built only when Debian's ROS packages are found (see examples/ros/CMakeLists.txt).
+add_subdirectory(ros)

@@ -1,0 +1,266 @@
+// SPDX-License-Identifier: MIT
+// asee_control_node: the paper's control half (Sec. II-C to II-E) on ROS. Runs
+// asee::ProbeController<double> at ~rate_hz [Hz] on the latest normal (asee/normal_probe), its
+// status (asee/normal_status), min(d_z) (asee/min_dz [m]), the tip wrench (wrench: force.z along
+// probe z [N], > 0 pressing), the joystick (joy: axes -> x, y, twist) and the joint positions
+// (joint_states, else ~q_home), and publishes the body twist (asee/twist_probe), the tip twist in
+// the base frame (asee/twist_base), joint velocities (asee/joint_velocities [rad/s]) and the
+// workflow state (asee/state). Twists are linear first, [v; omega] [m/s; rad/s].
+#include "asee_ros/params.hpp"
+
+#include <asee/control/probe_controller.hpp>
+
+#include <geometry_msgs/TwistStamped.h>
+#include <geometry_msgs/Vector3Stamped.h>
+#include <geometry_msgs/WrenchStamped.h>
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <sensor_msgs/Joy.h>
+#include <std_msgs/Float64.h>
+#include <std_msgs/Float64MultiArray.h>
+#include <std_msgs/String.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace {
+
+using asee_ros::read_bool;
+using asee_ros::read_count;
+using asee_ros::read_list;
+using asee_ros::read_real;
+using asee_ros::read_string;
+using asee_ros::read_transform;
+using Settings = asee::ProbeControllerSettings<double>;
+
+/// Node-level parameters (not library settings).
+struct NodeParams {
+  double rate_hz = 30.0;  ///< control rate [Hz]
+  /// Joint positions used until the first joint_states message [rad] (a Panda ready pose).
+  std::vector<double> q_home = {0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398};
+  std::vector<std::string> joint_names = {"panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4",
+                                          "panda_joint5", "panda_joint6", "panda_joint7"};
+  int axis_x = 0, axis_y = 1, axis_twist = 2;  ///< sensor_msgs/Joy axes for x, y, twist [index]
+  double joy_timeout = 0.5;  ///< older joystick input reads as zero [s]
+  std::string probe_frame = "probe", base_frame = "base";
+};
+
+/// Library settings from ~params; names are the settings' member paths (see README "ROS nodes").
+bool load(const ros::NodeHandle& p, Settings& s, NodeParams& np) {
+  bool ok = true;
+  ok &= read_count(p, "moving_average/window", s.moving_average.window, 1);
+  ok &= read_real(p, "orientation/kp", s.orientation.kp);
+  ok &= read_real(p, "orientation/kd", s.orientation.kd);
+  ok &= read_real(p, "orientation/max_rate", s.orientation.max_rate);
+  ok &= read_real(p, "force/d_threshold", s.force.d_threshold);
+  ok &= read_real(p, "force/force_ref", s.force.force_ref);
+  ok &= read_real(p, "force/kp_landing", s.force.kp_landing);
+  ok &= read_real(p, "force/kp_scanning", s.force.kp_scanning);
+  ok &= read_real(p, "force/smoothing", s.force.smoothing);
+  ok &= read_real(p, "force/stage_hysteresis", s.force.stage_hysteresis);
+  ok &= read_real(p, "force/contact_force", s.force.contact_force);
+  ok &= read_real(p, "force/max_speed", s.force.max_speed);
+  ok &= read_real(p, "teleop/dead_zone", s.teleop.dead_zone);
+  ok &= read_real(p, "teleop/max_slide_speed", s.teleop.max_slide_speed);
+  ok &= read_real(p, "teleop/max_twist_rate", s.teleop.max_twist_rate);
+  ok &= read_real(p, "safety/force_cap", s.safety.force_cap);
+  ok &= read_real(p, "safety/retract_speed", s.safety.retract_speed);
+  ok &= read_real(p, "safety/max_linear_speed", s.safety.max_linear_speed);
+  ok &= read_real(p, "safety/max_angular_speed", s.safety.max_angular_speed);
+  ok &= read_real(p, "safety/normal_timeout", s.safety.normal_timeout);
+  ok &= read_real(p, "safety/force_timeout", s.safety.force_timeout);
+  ok &= read_real(p, "pseudoinverse/singular_threshold", s.pseudoinverse.singular_threshold);
+  ok &= read_real(p, "pseudoinverse/max_damping", s.pseudoinverse.max_damping);
+  ok &= read_bool(p, "teleop_only_when_scanning", s.teleop_only_when_scanning);
+  ok &= read_transform(p, "flange_T_probe", s.flange_T_probe);
+  ok &= read_real(p, "rate_hz", np.rate_hz);
+  if (!(np.rate_hz > 0.0 && np.rate_hz <= 1000.0)) {
+    ROS_ERROR("param ~rate_hz: %g is not in (0, 1000]", np.rate_hz);
+    ok = false;
+  }
+  ok &= read_list(p, "q_home", 7, np.q_home);
+  if (p.hasParam("joint_names") && (!p.getParam("joint_names", np.joint_names) || np.joint_names.size() != 7)) {
+    ROS_ERROR("param ~joint_names: expected a list of 7 strings");
+    ok = false;
+  }
+  ok &= read_count(p, "joy/axis_x", np.axis_x);
+  ok &= read_count(p, "joy/axis_y", np.axis_y);
+  ok &= read_count(p, "joy/axis_twist", np.axis_twist);
+  ok &= read_real(p, "joy/timeout", np.joy_timeout);
+  ok &= read_string(p, "probe_frame", np.probe_frame);
+  ok &= read_string(p, "base_frame", np.base_frame);
+  return ok;
+}
+
+double stamp_or_now(const ros::Time& stamp) { return stamp.isZero() ? ros::Time::now().toSec() : stamp.toSec(); }
+
+class ControlNode {
+ public:
+  ControlNode(ros::NodeHandle& nh, const Settings& s, const NodeParams& np) : np_(np) {
+    controller_.configure(s);  // validated in main()
+    settings_ = s;
+    for (int i = 0; i < 7; ++i) in_.q(i) = np_.q_home[static_cast<std::size_t>(i)];
+    sub_normal_ = nh.subscribe("asee/normal_probe", 5, &ControlNode::on_normal, this);
+    sub_status_ = nh.subscribe("asee/normal_status", 5, &ControlNode::on_status, this);
+    sub_min_dz_ = nh.subscribe("asee/min_dz", 5, &ControlNode::on_min_dz, this);
+    sub_wrench_ = nh.subscribe("wrench", 5, &ControlNode::on_wrench, this);
+    sub_joy_ = nh.subscribe("joy", 5, &ControlNode::on_joy, this);
+    sub_joints_ = nh.subscribe("joint_states", 5, &ControlNode::on_joints, this);
+    pub_twist_probe_ = nh.advertise<geometry_msgs::TwistStamped>("asee/twist_probe", 5);
+    pub_twist_base_ = nh.advertise<geometry_msgs::TwistStamped>("asee/twist_base", 5);
+    pub_qdot_ = nh.advertise<std_msgs::Float64MultiArray>("asee/joint_velocities", 5);
+    pub_state_ = nh.advertise<std_msgs::String>("asee/state", 5);
+    timer_ = nh.createTimer(ros::Duration(1.0 / np_.rate_hz), &ControlNode::on_tick, this);
+  }
+
+ private:
+  void on_normal(const geometry_msgs::Vector3StampedConstPtr& m) {
+    in_.normal_probe = Eigen::Vector3d(m->vector.x, m->vector.y, m->vector.z);
+    in_.normal_time = stamp_or_now(m->header.stamp);
+    in_.normal_valid = in_.normal_probe.allFinite();
+  }
+  // A failed estimate invalidates the held normal until the next one (the watchdog then holds
+  // the orientation if failures persist).
+  void on_status(const std_msgs::StringConstPtr& m) {
+    perception_status_ = m->data;
+    if (m->data != "ok") in_.normal_valid = false;
+  }
+  void on_min_dz(const std_msgs::Float64ConstPtr& m) {
+    min_dz_ = m->data;
+    min_dz_received_ = ros::Time::now().toSec();
+  }
+  void on_wrench(const geometry_msgs::WrenchStampedConstPtr& m) {
+    in_.force_z = m->wrench.force.z;
+    in_.force_time = stamp_or_now(m->header.stamp);
+  }
+  void on_joy(const sensor_msgs::JoyConstPtr& m) {
+    auto axis = [&m](int i) { return i < static_cast<int>(m->axes.size()) ? static_cast<double>(m->axes[i]) : 0.0; };
+    joy_.x = axis(np_.axis_x);
+    joy_.y = axis(np_.axis_y);
+    joy_.twist = axis(np_.axis_twist);
+    joy_time_ = stamp_or_now(m->header.stamp);
+  }
+  // Positions by joint name when names are given, else the first 7 in order.
+  void on_joints(const sensor_msgs::JointStateConstPtr& m) {
+    Eigen::Matrix<double, 7, 1> q = in_.q;
+    if (!m->name.empty()) {
+      int found = 0;
+      for (std::size_t j = 0; j < 7; ++j) {
+        for (std::size_t k = 0; k < m->name.size() && k < m->position.size(); ++k) {
+          if (m->name[k] == np_.joint_names[j]) {
+            q(static_cast<int>(j)) = m->position[k];
+            ++found;
+            break;
+          }
+        }
+      }
+      if (found != 7) {
+        ROS_WARN_THROTTLE(5.0, "joint_states: %d of the 7 ~joint_names found; message ignored", found);
+        return;
+      }
+    } else if (m->position.size() >= 7) {
+      for (int j = 0; j < 7; ++j) q(j) = m->position[static_cast<std::size_t>(j)];
+    } else {
+      ROS_WARN_THROTTLE(5.0, "joint_states: fewer than 7 positions and no names; message ignored");
+      return;
+    }
+    in_.q = q;
+  }
+
+  void on_tick(const ros::TimerEvent& e) {
+    const double nominal = 1.0 / np_.rate_hz;
+    double dt = e.last_real.isZero() ? nominal : (e.current_real - e.last_real).toSec();
+    if (!(dt > 0.0 && dt < 10.0 * nominal)) dt = nominal;  // first tick or a stall: nominal interval
+    const double now = ros::Time::now().toSec();
+    in_.now = now;
+    in_.dt = dt;
+    const double age_dz = now - min_dz_received_;
+    // min(d_z) older than the normal watchdog is unavailable (NaN): landing then holds z.
+    const bool dz_fresh = age_dz >= 0.0 && age_dz <= settings_.safety.normal_timeout;
+    in_.min_dz = dz_fresh ? min_dz_ : std::numeric_limits<double>::quiet_NaN();
+    const double age_joy = now - joy_time_;
+    in_.joystick = (age_joy >= 0.0 && age_joy <= np_.joy_timeout) ? joy_ : asee::JoystickAxes<double>{};
+    const asee::Status st = controller_.update(in_, out_);
+    publish(st);
+  }
+
+  void publish(asee::Status st) {
+    const ros::Time t = ros::Time::now();
+    auto twist = [&t](const Eigen::Matrix<double, 6, 1>& v, const std::string& frame) {
+      geometry_msgs::TwistStamped m;
+      m.header.stamp = t;
+      m.header.frame_id = frame;
+      m.twist.linear.x = v(0);
+      m.twist.linear.y = v(1);
+      m.twist.linear.z = v(2);
+      m.twist.angular.x = v(3);
+      m.twist.angular.y = v(4);
+      m.twist.angular.z = v(5);
+      return m;
+    };
+    pub_twist_probe_.publish(twist(out_.twist_body, np_.probe_frame));
+    pub_twist_base_.publish(twist(out_.twist_tip_base, np_.base_frame));
+    std_msgs::Float64MultiArray q;
+    q.data.assign(out_.qdot.data(), out_.qdot.data() + 7);
+    pub_qdot_.publish(q);
+    std_msgs::String s;
+    s.data = state_string(st);
+    pub_state_.publish(s);
+  }
+
+  // "<stage> status=<controller status> perception=<normal status> flags=<a,b|none>".
+  std::string state_string(asee::Status st) const {
+    std::string s = out_.stage == asee::ContactStage::kScanning ? "scanning" : "landing";
+    s += " status=";
+    s += asee::to_string(st);
+    s += " perception=" + (perception_status_.empty() ? std::string("none") : perception_status_);
+    std::string f;
+    const asee::ControlFlags& fl = out_.flags;
+    auto add = [&f](bool on, const char* name) {
+      if (!on) return;
+      if (!f.empty()) f += ',';
+      f += name;
+    };
+    add(fl.watchdog, "watchdog");
+    add(fl.force_stale, "force_stale");
+    add(fl.force_cap, "force_cap");
+    add(fl.saturated, "saturated");
+    add(fl.near_singular, "near_singular");
+    add(fl.invalid_input, "invalid_input");
+    s += " flags=" + (f.empty() ? std::string("none") : f);
+    return s;
+  }
+
+  NodeParams np_;
+  Settings settings_;
+  asee::ProbeController<double> controller_;
+  asee::ControlInput<double> in_;
+  asee::ControlOutput<double> out_;
+  asee::JoystickAxes<double> joy_{};
+  double joy_time_ = -std::numeric_limits<double>::infinity();
+  double min_dz_ = std::numeric_limits<double>::quiet_NaN();
+  double min_dz_received_ = -std::numeric_limits<double>::infinity();
+  std::string perception_status_;
+  ros::Subscriber sub_normal_, sub_status_, sub_min_dz_, sub_wrench_, sub_joy_, sub_joints_;
+  ros::Publisher pub_twist_probe_, pub_twist_base_, pub_qdot_, pub_state_;
+  ros::Timer timer_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "asee_control_node");
+  ros::NodeHandle nh, pnh("~");
+  Settings s;
+  NodeParams np;
+  if (!load(pnh, s, np) || asee::ProbeController<double>().configure(s) != asee::Status::kOk) {
+    ROS_FATAL("asee_control_node: invalid parameters (see above)");
+    return 1;
+  }
+  ControlNode node(nh, s, np);
+  ROS_INFO("asee_control_node: %g Hz, force_ref %g N", np.rate_hz, s.force.force_ref);
+  ros::spin();
+  return 0;
+}

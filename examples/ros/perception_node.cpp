@@ -1,0 +1,204 @@
+// SPDX-License-Identifier: MIT
+// asee_perception_node: the paper's perception half (Sec. II-C) on ROS. Two approximately
+// synchronized sensor_msgs/PointCloud2 (cam1/points, cam2/points, each in its own camera frame)
+// -> PerceptionPipeline -> the probe normal (asee/normal_probe, Vector3Stamped in the probe
+// frame), its status (asee/normal_status), min(d_z) (asee/min_dz [m]) and per-stage counts and
+// timings (asee/diagnostics). Clouds are read in place through asee_ros::PointCloud2View.
+// An invalid estimate publishes its status and diagnostics but no normal (never a NaN normal).
+#include "asee_ros/params.hpp"
+#include "asee_ros/point_cloud2_view.hpp"
+
+#include <asee/pipeline/perception_pipeline.hpp>
+
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/Vector3Stamped.h>
+#include <message_filters/subscriber.h>
+#include <message_filters/sync_policies/approximate_time.h>
+#include <message_filters/synchronizer.h>
+#include <ros/ros.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <std_msgs/Float64.h>
+#include <std_msgs/String.h>
+
+#include <boost/bind/bind.hpp>
+
+#include <cmath>
+#include <sstream>
+
+namespace {
+
+using asee_ros::read_bool;
+using asee_ros::read_count;
+using asee_ros::read_real;
+using asee_ros::read_string;
+using asee_ros::read_transform;
+using asee_ros::read_vec3;
+
+/// Node-level parameters (not library settings).
+struct NodeParams {
+  std::string probe_frame = "probe";
+  int sync_queue_size = 5;     ///< ApproximateTime queue [messages]
+  double sync_max_interval = 0.02;  ///< largest stamp gap of a pair [s]; <= 0: no bound
+};
+
+/// Library settings from ~params; names are the settings' member paths (see README "ROS nodes").
+bool load(const ros::NodeHandle& p, asee::PerceptionPipeline<>& pl, NodeParams& np) {
+  bool ok = true;
+  Eigen::Isometry3f cam1_T_cam2 = pl.fusion.settings.cam1_T_cam2, cam1_T_probe = pl.estimator.settings.cam1_T_probe;
+  ok &= read_transform(p, "cam1_T_cam2", cam1_T_cam2);
+  ok &= read_transform(p, "cam1_T_probe", cam1_T_probe);
+  pl.set_rig(cam1_T_cam2, cam1_T_probe);
+  ok &= read_real(p, "z_crop/z_min", pl.crop.settings.z_min);
+  ok &= read_real(p, "z_crop/z_max", pl.crop.settings.z_max);
+  ok &= read_count(p, "downsample/max_points", pl.downsample.settings.max_points, 1);
+  ok &= read_count(p, "downsample/seed", pl.downsample.settings.seed);
+  ok &= read_vec3(p, "probe_exclusion/box_min_probe", pl.probe_exclusion.settings.box_min_probe);
+  ok &= read_vec3(p, "probe_exclusion/box_max_probe", pl.probe_exclusion.settings.box_max_probe);
+  ok &= read_real(p, "voxel_grid/leaf", pl.voxel_grid.settings.leaf);
+  ok &= read_count(p, "voxel_grid/min_points_per_voxel", pl.voxel_grid.settings.min_points_per_voxel, 1);
+  ok &= read_count(p, "outlier_removal/k", pl.outlier_removal.settings.k, 1);
+  ok &= read_real(p, "outlier_removal/std_mul", pl.outlier_removal.settings.std_mul);
+  std::string method = asee::to_string(pl.estimator.settings.method);
+  ok &= read_string(p, "estimator/method", method);
+  if (!asee::parse_normal_method(method.c_str(), pl.estimator.settings.method)) {
+    ROS_ERROR("param ~estimator/method: '%s' is neither \"tip\" nor \"paper\"", method.c_str());
+    ok = false;
+  }
+  // The ROI is shared by both estimators.
+  asee::RoiSettings roi = pl.estimator.paper.settings.roi;
+  ok &= read_real(p, "roi/half_x", roi.half_x);
+  ok &= read_real(p, "roi/half_y", roi.half_y);
+  ok &= read_count(p, "roi/min_points", roi.min_points);
+  pl.estimator.paper.settings.roi = roi;
+  pl.estimator.tip.settings.roi = roi;
+  auto& t = pl.estimator.tip.settings;
+  ok &= read_real(p, "tip/seed_radius", t.seed_radius);
+  ok &= read_real(p, "tip/connect_radius", t.connect_radius);
+  ok &= read_real(p, "tip/fit_radius", t.fit_radius);
+  ok &= read_real(p, "tip/fit_sigma", t.fit_sigma);
+  ok &= read_count(p, "tip/min_fit_points", t.min_fit_points);
+  ok &= read_real(p, "local/radius", pl.estimator.paper.settings.local.radius);
+  ok &= read_count(p, "local/min_neighbours", pl.estimator.paper.settings.local.min_neighbours);
+  ok &= read_string(p, "probe_frame", np.probe_frame);
+  ok &= read_count(p, "sync/queue_size", np.sync_queue_size, 1);
+  ok &= read_real(p, "sync/max_interval", np.sync_max_interval);
+  return ok;
+}
+
+class PerceptionNode {
+ public:
+  explicit PerceptionNode(ros::NodeHandle& nh) {
+    pub_normal_ = nh.advertise<geometry_msgs::Vector3Stamped>("asee/normal_probe", 5);
+    pub_status_ = nh.advertise<std_msgs::String>("asee/normal_status", 5);
+    pub_min_dz_ = nh.advertise<std_msgs::Float64>("asee/min_dz", 5);
+    pub_diag_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("asee/diagnostics", 5);
+  }
+
+  asee::PerceptionPipeline<>& pipeline() { return pipeline_; }
+  NodeParams& params() { return np_; }
+
+  void on_pair(const sensor_msgs::PointCloud2ConstPtr& c1, const sensor_msgs::PointCloud2ConstPtr& c2) {
+    asee_ros::PointCloud2View v1, v2;
+    std::string why;
+    // A malformed cloud counts as a dropped camera; the pipeline reports if both are.
+    if (!asee_ros::make_view(*c1, v1, &why)) ROS_WARN_THROTTLE(5.0, "cam1/points: %s; frame ignored", why.c_str());
+    if (!asee_ros::make_view(*c2, v2, &why)) ROS_WARN_THROTTLE(5.0, "cam2/points: %s; frame ignored", why.c_str());
+    const asee::PerceptionResult& r = pipeline_.process(v1, v2);
+    const ros::Time stamp = std::max(c1->header.stamp, c2->header.stamp);
+    const asee::NormalEstimate& e = r.estimate;
+    if (e.valid() && e.normal_probe.allFinite()) {
+      geometry_msgs::Vector3Stamped n;
+      n.header.stamp = stamp;
+      n.header.frame_id = np_.probe_frame;
+      n.vector.x = e.normal_probe.x();
+      n.vector.y = e.normal_probe.y();
+      n.vector.z = e.normal_probe.z();
+      pub_normal_.publish(n);
+    }
+    std_msgs::String s;
+    s.data = asee::to_string(e.status);
+    pub_status_.publish(s);
+    if (std::isfinite(r.min_dz)) {
+      std_msgs::Float64 d;
+      d.data = r.min_dz;
+      pub_min_dz_.publish(d);
+    }
+    publish_diagnostics(r, stamp);
+  }
+
+ private:
+  void publish_diagnostics(const asee::PerceptionResult& r, const ros::Time& stamp) {
+    diagnostic_msgs::DiagnosticArray a;
+    a.header.stamp = stamp;
+    diagnostic_msgs::DiagnosticStatus d;
+    d.name = "asee_perception: normal";
+    d.hardware_id = "asee";
+    d.level = r.estimate.valid() ? diagnostic_msgs::DiagnosticStatus::OK : diagnostic_msgs::DiagnosticStatus::WARN;
+    d.message = asee::to_string(r.estimate.status);
+    auto kv = [&d](const std::string& k, double v) {
+      diagnostic_msgs::KeyValue x;
+      x.key = k;
+      std::ostringstream os;
+      os << v;
+      x.value = os.str();
+      d.values.push_back(x);
+    };
+    const asee::StageCounts& c = r.counts;
+    kv("cam1_in [points]", c.cam1_in);
+    kv("cam2_in [points]", c.cam2_in);
+    kv("cam1_cropped [points]", c.cam1_cropped);
+    kv("cam2_cropped [points]", c.cam2_cropped);
+    kv("cam1_sampled [points]", c.cam1_sampled);
+    kv("cam2_sampled [points]", c.cam2_sampled);
+    kv("fused [points]", c.fused);
+    kv("after_probe_exclusion [points]", c.after_probe_exclusion);
+    kv("after_voxel_grid [points]", c.after_voxel_grid);
+    kv("after_outlier_removal [points]", c.after_outlier_removal);
+    kv("points_in_roi [points]", r.estimate.points_in_roi);
+    kv("points_used [points]", r.estimate.points_used);
+    kv("spread_deg [deg]", r.estimate.spread_deg);
+    kv("min_dz [m]", r.min_dz);
+    const asee::StageTimings& t = r.timings;
+    kv("crop [s]", t.crop);
+    kv("downsample [s]", t.downsample);
+    kv("fusion [s]", t.fusion);
+    kv("probe_exclusion [s]", t.probe_exclusion);
+    kv("voxel_grid [s]", t.voxel_grid);
+    kv("outlier_removal [s]", t.outlier_removal);
+    kv("normal [s]", t.normal);
+    kv("total [s]", t.total);
+    a.status.push_back(d);
+    pub_diag_.publish(a);
+  }
+
+  NodeParams np_;
+  asee::PerceptionPipeline<> pipeline_;
+  ros::Publisher pub_normal_, pub_status_, pub_min_dz_, pub_diag_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "asee_perception_node");
+  ros::NodeHandle nh, pnh("~");
+  PerceptionNode node(nh);
+  NodeParams& np = node.params();
+  if (!load(pnh, node.pipeline(), np)) {
+    ROS_FATAL("asee_perception_node: invalid parameters (see above)");
+    return 1;
+  }
+
+  using Cloud = sensor_msgs::PointCloud2;
+  using Policy = message_filters::sync_policies::ApproximateTime<Cloud, Cloud>;
+  message_filters::Subscriber<Cloud> sub1(nh, "cam1/points", 2), sub2(nh, "cam2/points", 2);
+  message_filters::Synchronizer<Policy> sync(Policy(static_cast<std::uint32_t>(np.sync_queue_size)), sub1, sub2);
+  if (np.sync_max_interval > 0.0) sync.getPolicy()->setMaxIntervalDuration(ros::Duration(np.sync_max_interval));
+  using boost::placeholders::_1;
+  using boost::placeholders::_2;
+  sync.registerCallback(boost::bind(&PerceptionNode::on_pair, &node, _1, _2));
+  ROS_INFO("asee_perception_node: estimator '%s', waiting for %s and %s",
+           asee::to_string(node.pipeline().estimator.settings.method), sub1.getTopic().c_str(),
+           sub2.getTopic().c_str());
+  ros::spin();
+  return 0;
+}

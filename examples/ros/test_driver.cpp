@@ -1,0 +1,246 @@
+// SPDX-License-Identifier: MIT
+// asee_ros_test_driver: the ROS integration test's client. Publishes the simulated A-SEE 2.0 rig
+// (two D405 clouds of a plane tilted under the probe tip, examples/sim + tests/support) as
+// sensor_msgs/PointCloud2 at ~rate_hz [Hz], a WrenchStamped (force.z = ~force [N] +/- noise) and
+// a Joy stream, and checks what asee_perception_node and asee_control_node publish:
+//   - every normal is unit, finite and within ~max_angle_deg [deg] of the truth (probe frame);
+//   - every normal status is "ok";
+//   - every twist (probe and base) and joint velocity is finite and within the library's
+//     default limits (SafetySettings, Panda qdot_max);
+//   - in steady state the probe is scanning and omega_x, omega_y turn probe z onto the normal
+//     (eq. (2): omega_y ~ +atan2(n_x, n_z), omega_x ~ -atan2(n_y, n_z)), v_x, v_y follow the
+//     joystick and omega_z = 0 (twist axis at 0).
+// Exits 0 when all hold for ~min_normals normals and ~steady_twists consecutive twists, 1 on any
+// violation or on ~timeout [s].
+#include "asee_ros/params.hpp"
+#include "support/rig_scenes.hpp"
+
+#include <asee/control/probe_controller.hpp>
+
+#include <geometry_msgs/TwistStamped.h>
+#include <geometry_msgs/Vector3Stamped.h>
+#include <geometry_msgs/WrenchStamped.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Joy.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <std_msgs/Float64MultiArray.h>
+#include <std_msgs/String.h>
+
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+/// OrganizedCloud -> PointCloud2 with x, y, z FLOAT32 and 4 bytes of padding (16-byte points,
+/// as RealSense/PCL publish), so the node's in-place view is exercised with a stride.
+sensor_msgs::PointCloud2 to_msg(const asee::OrganizedCloud& c, const std::string& frame) {
+  sensor_msgs::PointCloud2 m;
+  m.header.frame_id = frame;
+  m.width = static_cast<std::uint32_t>(c.width);
+  m.height = static_cast<std::uint32_t>(c.height);
+  const char* names[3] = {"x", "y", "z"};
+  for (std::uint32_t a = 0; a < 3; ++a) {
+    sensor_msgs::PointField f;
+    f.name = names[a];
+    f.offset = 4 * a;
+    f.datatype = sensor_msgs::PointField::FLOAT32;
+    f.count = 1;
+    m.fields.push_back(f);
+  }
+  m.is_bigendian = false;
+  m.point_step = 16;
+  m.row_step = m.point_step * m.width;
+  m.is_dense = false;
+  m.data.assign(static_cast<std::size_t>(m.row_step) * m.height, 0);
+  for (std::size_t i = 0; i < c.points.size(); ++i) std::memcpy(&m.data[16 * i], c.points[i].data(), 12);
+  return m;
+}
+
+int sign(double v) { return (v > 0) - (v < 0); }
+
+struct Checker {
+  Eigen::Vector3d truth;
+  double max_angle_deg = 2.0;
+  int steady_needed = 30;
+  int min_normals = 60;  // about 2 s of frames at 30 Hz
+  asee::SafetySettings limits{};
+  int normals = 0, statuses = 0, twists = 0, steady = 0;
+  std::string last_state, failure;
+  int norm_pairs = 0;  // twist_probe/twist_base pairs of one cycle (same stamp) compared
+  ros::Time base_stamp, probe_stamp;
+  double base_wn = -1.0, probe_wn = -1.0;
+
+  void fail(const std::string& s) {
+    if (failure.empty()) failure = s;
+  }
+  void on_normal(const geometry_msgs::Vector3StampedConstPtr& m) {
+    const Eigen::Vector3d n(m->vector.x, m->vector.y, m->vector.z);
+    ++normals;
+    const double ang = asee::test::angle_deg(n, truth);
+    if (!n.allFinite() || std::fabs(n.norm() - 1.0) > 1e-3 || m->header.frame_id != "probe" || !(ang < max_angle_deg)) {
+      char b[200];
+      std::snprintf(b, sizeof b, "normal %d: (%.4f %.4f %.4f) frame '%s' is %.3f deg from truth (%.4f %.4f %.4f)",
+                    normals, n.x(), n.y(), n.z(), m->header.frame_id.c_str(), ang, truth.x(), truth.y(), truth.z());
+      fail(b);
+    }
+    if (normals == 1 || normals % 30 == 0) ROS_INFO("driver: normal %d is %.3f deg from truth", normals, ang);
+  }
+  void on_status(const std_msgs::StringConstPtr& m) {
+    ++statuses;
+    if (m->data != "ok") fail("normal status " + std::to_string(statuses) + ": '" + m->data + "'");
+  }
+  void on_state(const std_msgs::StringConstPtr& m) { last_state = m->data; }
+  bool bounded(const geometry_msgs::Twist& t, const char* which) {
+    const Eigen::Vector3d v(t.linear.x, t.linear.y, t.linear.z), w(t.angular.x, t.angular.y, t.angular.z);
+    if (!v.allFinite() || !w.allFinite() || v.norm() > limits.max_linear_speed + 1e-9 ||
+        w.norm() > limits.max_angular_speed + 1e-9) {
+      char b[200];
+      std::snprintf(b, sizeof b, "%s twist not finite or above the limits: v (%g %g %g) w (%g %g %g)", which, v.x(),
+                    v.y(), v.z(), w.x(), w.y(), w.z());
+      fail(b);
+      return false;
+    }
+    return true;
+  }
+  void on_twist_base(const geometry_msgs::TwistStampedConstPtr& m) {
+    if (m->header.frame_id != "base") fail("twist_base frame '" + m->header.frame_id + "'");
+    if (!bounded(m->twist, "base")) return;
+    base_stamp = m->header.stamp;
+    base_wn = Eigen::Vector3d(m->twist.angular.x, m->twist.angular.y, m->twist.angular.z).norm();
+    compare_norms();
+  }
+  // Both twists of one cycle: |omega_base| = |R omega_probe| = |omega_probe|.
+  void compare_norms() {
+    if (base_stamp != probe_stamp || base_stamp.isZero()) return;
+    ++norm_pairs;
+    if (std::fabs(base_wn - probe_wn) > 1e-9 + 1e-6 * probe_wn)
+      fail("|omega| differs between twist_base (" + std::to_string(base_wn) + ") and twist_probe (" +
+           std::to_string(probe_wn) + ")");
+    base_stamp = ros::Time();
+  }
+  void on_qdot(const std_msgs::Float64MultiArrayConstPtr& m) {
+    if (m->data.size() != 7) return fail("joint_velocities: " + std::to_string(m->data.size()) + " values");
+    for (int i = 0; i < 7; ++i) {
+      const double q = m->data[static_cast<std::size_t>(i)];
+      if (!std::isfinite(q) || std::fabs(q) > asee::PandaParameters<double>::qdot_max[i] + 1e-9)
+        fail("joint_velocities[" + std::to_string(i) + "] = " + std::to_string(q));
+    }
+  }
+  // Steady state: scanning, controller ok, and the twist's direction as the laws predict.
+  void on_twist_probe(const geometry_msgs::TwistStampedConstPtr& m) {
+    ++twists;
+    if (m->header.frame_id != "probe") fail("twist_probe frame '" + m->header.frame_id + "'");
+    if (!bounded(m->twist, "probe")) return;
+    const geometry_msgs::Twist& t = m->twist;
+    const bool scanning = last_state.rfind("scanning status=ok", 0) == 0;
+    const double eps = 1e-4;
+    bool good = scanning && normals > 0;
+    // eq. (2): omega_y = +K_p atan2(n_x, n_z), omega_x = -K_p atan2(n_y, n_z) (+ D terms, 0 here).
+    if (std::fabs(truth.x()) > 0.05) good &= sign(t.angular.y) == sign(truth.x()) && std::fabs(t.angular.y) > eps;
+    if (std::fabs(truth.y()) > 0.05) good &= sign(t.angular.x) == -sign(truth.y()) && std::fabs(t.angular.x) > eps;
+    good &= t.linear.x > eps && t.linear.y < -eps;  // joystick x > 0, y < 0
+    good &= std::fabs(t.linear.z) < 0.005;         // force at the reference: v_z ~ 0
+    good &= t.angular.z == 0.0;                     // twist axis at 0
+    probe_stamp = m->header.stamp;
+    probe_wn = Eigen::Vector3d(t.angular.x, t.angular.y, t.angular.z).norm();
+    compare_norms();
+    steady = good ? steady + 1 : 0;
+    if (twists % 30 == 0)
+      ROS_INFO("driver: twist %d v (%.4f %.4f %.4f) w (%.4f %.4f %.4f) state '%s' steady %d", twists, t.linear.x,
+               t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z, last_state.c_str(), steady);
+  }
+  bool passed() const {
+    return failure.empty() && normals >= min_normals && statuses >= min_normals && steady >= steady_needed &&
+           norm_pairs >= 10;
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "asee_ros_test_driver");
+  ros::NodeHandle nh, pnh("~");
+  double tilt_deg = 15.0, rate_hz = 30.0, force = 3.5, timeout = 60.0;
+  std::vector<double> axis = {-1.0, 2.0, 0.0}, joy_axes = {0.6, -0.4, 0.0};
+  int width = 424, height = 240, frames = 4;
+  Checker chk;
+  bool ok = asee_ros::read_real(pnh, "tilt_deg", tilt_deg) && asee_ros::read_list(pnh, "axis", 3, axis) &&
+            asee_ros::read_real(pnh, "rate_hz", rate_hz) && asee_ros::read_real(pnh, "force", force) &&
+            asee_ros::read_real(pnh, "timeout", timeout) && asee_ros::read_list(pnh, "joy_axes", 3, joy_axes) &&
+            asee_ros::read_count(pnh, "width", width, 16) && asee_ros::read_count(pnh, "height", height, 16) &&
+            asee_ros::read_count(pnh, "frames", frames, 1) &&
+            asee_ros::read_real(pnh, "max_angle_deg", chk.max_angle_deg) &&
+            asee_ros::read_count(pnh, "steady_twists", chk.steady_needed, 1) &&
+            asee_ros::read_count(pnh, "min_normals", chk.min_normals, 1);
+  if (!ok || !(rate_hz > 0)) return 1;
+  chk.truth = asee::test::tilted_normal_probe(tilt_deg, Eigen::Vector3d(axis[0], axis[1], axis[2]));
+
+  // A few noisy renders of the static scene, replayed with fresh stamps.
+  std::vector<sensor_msgs::PointCloud2> cam1, cam2;
+  for (int f = 0; f < frames; ++f) {
+    asee::sim::Scene scene;
+    asee::test::add_plane_under_tip(scene, chk.truth);
+    asee::OrganizedCloud c1, c2;
+    asee::test::render_pair(scene, c1, c2, 100 + static_cast<std::uint64_t>(f), width, height);
+    cam1.push_back(to_msg(c1, "cam1"));
+    cam2.push_back(to_msg(c2, "cam2"));
+  }
+  ROS_INFO("driver: %d frame pairs of %dx%d, plane tilted %.1f deg, truth n_probe (%.4f %.4f %.4f)", frames, width,
+           height, tilt_deg, chk.truth.x(), chk.truth.y(), chk.truth.z());
+
+  ros::Publisher p1 = nh.advertise<sensor_msgs::PointCloud2>("cam1/points", 2);
+  ros::Publisher p2 = nh.advertise<sensor_msgs::PointCloud2>("cam2/points", 2);
+  ros::Publisher pw = nh.advertise<geometry_msgs::WrenchStamped>("wrench", 10);
+  ros::Publisher pj = nh.advertise<sensor_msgs::Joy>("joy", 10);
+  ros::Subscriber s1 = nh.subscribe("asee/normal_probe", 50, &Checker::on_normal, &chk);
+  ros::Subscriber s2 = nh.subscribe("asee/normal_status", 50, &Checker::on_status, &chk);
+  ros::Subscriber s3 = nh.subscribe("asee/state", 50, &Checker::on_state, &chk);
+  ros::Subscriber s4 = nh.subscribe("asee/twist_probe", 50, &Checker::on_twist_probe, &chk);
+  ros::Subscriber s5 = nh.subscribe("asee/twist_base", 50, &Checker::on_twist_base, &chk);
+  ros::Subscriber s6 = nh.subscribe("asee/joint_velocities", 50, &Checker::on_qdot, &chk);
+
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.05);  // [N]
+  ros::Rate rate(rate_hz);
+  const ros::WallTime t0 = ros::WallTime::now();
+  std::size_t k = 0;
+  while (ros::ok()) {
+    const ros::Time now = ros::Time::now();
+    sensor_msgs::PointCloud2& m1 = cam1[k % cam1.size()];
+    sensor_msgs::PointCloud2& m2 = cam2[k % cam2.size()];
+    m1.header.stamp = now;
+    m2.header.stamp = now + ros::Duration(0.002);  // the two cameras are not exactly in step
+    p1.publish(m1);
+    p2.publish(m2);
+    geometry_msgs::WrenchStamped w;
+    w.header.stamp = now;
+    w.header.frame_id = "probe";
+    w.wrench.force.z = force + noise(rng);
+    pw.publish(w);
+    sensor_msgs::Joy j;
+    j.header.stamp = now;
+    j.axes.assign(joy_axes.begin(), joy_axes.end());
+    pj.publish(j);
+    ++k;
+    ros::spinOnce();
+    if (!chk.failure.empty() || chk.passed()) break;
+    if ((ros::WallTime::now() - t0).toSec() > timeout) {
+      chk.fail("timeout after " + std::to_string(timeout) + " s: " + std::to_string(chk.normals) + " normals, " +
+               std::to_string(chk.statuses) + " statuses, " + std::to_string(chk.twists) + " twists, steady " +
+               std::to_string(chk.steady) + ", " + std::to_string(chk.norm_pairs) + " twist pairs, last state '" +
+               chk.last_state + "'");
+      break;
+    }
+    rate.sleep();
+  }
+  if (!chk.failure.empty() || !chk.passed()) {
+    std::fprintf(stderr, "asee_ros_test_driver: FAIL: %s\n", chk.failure.empty() ? "interrupted" : chk.failure.c_str());
+    return 1;
+  }
+  std::printf("asee_ros_test_driver: PASS: %d normals within %.1f deg, %d statuses ok, %d twists, last state '%s'\n",
+              chk.normals, chk.max_angle_deg, chk.statuses, chk.twists, chk.last_state.c_str());
+  return 0;
+}
