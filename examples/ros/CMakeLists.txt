@@ -46,6 +46,14 @@ configure_file(package.xml ${CMAKE_CURRENT_BINARY_DIR}/package.xml COPYONLY)
 configure_file(launch/asee.launch ${CMAKE_CURRENT_BINARY_DIR}/launch/asee.launch COPYONLY)
 
 if(ASEE_BUILD_TESTS)
+  # The in-place PointCloud2 reader: no roscore needed.
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  asee_add_ros_executable(asee_ros_view_test point_cloud2_view_test.cpp)
+  target_include_directories(asee_ros_view_test PRIVATE ${PROJECT_SOURCE_DIR}/examples ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(asee_ros_view_test PRIVATE GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(asee_ros_view_test TEST_PREFIX "ros." DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+
   find_program(ASEE_ROSCORE roscore)
   find_program(ASEE_ROSLAUNCH roslaunch)
   if(NOT ASEE_ROSCORE OR NOT ASEE_ROSLAUNCH)

@@ -12,6 +12,7 @@
 //     joystick and omega_z = 0 (twist axis at 0).
 // Exits 0 when all hold for ~min_normals normals and ~steady_twists consecutive twists, 1 on any
 // violation or on ~timeout [s].
+#include "asee_ros/organized_to_msg.hpp"
 #include "asee_ros/params.hpp"
 #include "support/rig_scenes.hpp"
 
@@ -33,31 +34,6 @@
 #include <vector>
 
 namespace {
-
-/// OrganizedCloud -> PointCloud2 with x, y, z FLOAT32 and 4 bytes of padding (16-byte points,
-/// as RealSense/PCL publish), so the node's in-place view is exercised with a stride.
-sensor_msgs::PointCloud2 to_msg(const asee::OrganizedCloud& c, const std::string& frame) {
-  sensor_msgs::PointCloud2 m;
-  m.header.frame_id = frame;
-  m.width = static_cast<std::uint32_t>(c.width);
-  m.height = static_cast<std::uint32_t>(c.height);
-  const char* names[3] = {"x", "y", "z"};
-  for (std::uint32_t a = 0; a < 3; ++a) {
-    sensor_msgs::PointField f;
-    f.name = names[a];
-    f.offset = 4 * a;
-    f.datatype = sensor_msgs::PointField::FLOAT32;
-    f.count = 1;
-    m.fields.push_back(f);
-  }
-  m.is_bigendian = false;
-  m.point_step = 16;
-  m.row_step = m.point_step * m.width;
-  m.is_dense = false;
-  m.data.assign(static_cast<std::size_t>(m.row_step) * m.height, 0);
-  for (std::size_t i = 0; i < c.points.size(); ++i) std::memcpy(&m.data[16 * i], c.points[i].data(), 12);
-  return m;
-}
 
 int sign(double v) { return (v > 0) - (v < 0); }
 
@@ -185,8 +161,8 @@ int main(int argc, char** argv) {
     asee::test::add_plane_under_tip(scene, chk.truth);
     asee::OrganizedCloud c1, c2;
     asee::test::render_pair(scene, c1, c2, 100 + static_cast<std::uint64_t>(f), width, height);
-    cam1.push_back(to_msg(c1, "cam1"));
-    cam2.push_back(to_msg(c2, "cam2"));
+    cam1.push_back(asee_ros::to_point_cloud2(c1, "cam1"));
+    cam2.push_back(asee_ros::to_point_cloud2(c2, "cam2"));
   }
   ROS_INFO("driver: %d frame pairs of %dx%d, plane tilted %.1f deg, truth n_probe (%.4f %.4f %.4f)", frames, width,
            height, tilt_deg, chk.truth.x(), chk.truth.y(), chk.truth.z());
