@@ -255,7 +255,12 @@ int main(int argc, char** argv) {
   ros::NodeHandle nh, pnh("~");
   Settings s;
   NodeParams np;
-  if (!load(pnh, s, np) || asee::ProbeController<double>().configure(s) != asee::Status::kOk) {
+  bool ok = load(pnh, s, np);
+  if (ok && asee::ProbeController<double>().configure(s) != asee::Status::kOk) {
+    ROS_ERROR("param ~moving_average/window: %d is not in [1, 64]", s.moving_average.window);
+    ok = false;
+  }
+  if (!ok) {
     ROS_FATAL("asee_control_node: invalid parameters (see above)");
     return 1;
   }
