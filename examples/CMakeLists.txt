@@ -7,6 +7,10 @@ function(asee_add_example name)
 endfunction()
 
 asee_add_example(asee_demo asee_demo.cpp)
+asee_add_example(asee_reference_app asee_reference_app.cpp)
+target_compile_definitions(asee_reference_app PRIVATE ASEE_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/plot_figures.py")
+find_package(Threads REQUIRED)
+target_link_libraries(asee_reference_app PRIVATE Threads::Threads)
 # asee_handeye FILE: Park–Martin eye-in-hand calibration from a text file of pose pairs.
 asee_add_example(asee_handeye asee_handeye.cpp)
 
