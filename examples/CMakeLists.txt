@@ -13,6 +13,8 @@ find_package(Threads REQUIRED)
 target_link_libraries(asee_reference_app PRIVATE Threads::Threads)
 # asee_handeye FILE: Park–Martin eye-in-hand calibration from a text file of pose pairs.
 asee_add_example(asee_handeye asee_handeye.cpp)
+# asee_normal --cam1 FILE [--cam2 FILE] --rig RIG.json: the perception pipeline on recorded captures.
+asee_add_example(asee_normal asee_normal.cpp)
 
 # ROS 1 nodes; built only when Debian's ROS packages are found (see examples/ros/CMakeLists.txt).
 add_subdirectory(ros)

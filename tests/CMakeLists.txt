@@ -111,3 +111,11 @@ if(PCL_FOUND AND ASEE_PCL_IO_LIBRARY)
 else()
   message(STATUS "asee: PCL io not found; asee_io_test runs without the PCL oracle tests")
 endif()
+
+# ---- tools as users run them (asee_normal) -----------------------------------------------------
+if(ASEE_BUILD_EXAMPLES)
+  asee_add_test(asee_tools_test PREFIX "tools." SOURCES tools/asee_normal_test.cpp)
+  target_include_directories(asee_tools_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+  target_compile_definitions(asee_tools_test PRIVATE ASEE_NORMAL_BIN="$<TARGET_FILE:asee_normal>")
+  add_dependencies(asee_tools_test asee_normal)
+endif()
