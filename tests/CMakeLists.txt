@@ -92,6 +92,10 @@ asee_add_test(asee_perception_test SOURCES perception/stages_test.cpp perception
                                            perception/normals_test.cpp)
 target_include_directories(asee_perception_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 
+# Counting global operator new: its own binary, so no other test's allocations interfere.
+asee_add_test(asee_alloc_test PREFIX "alloc." SOURCES perception/alloc_test.cpp)
+target_include_directories(asee_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+
 asee_add_test(asee_pcl_oracle_test PCL SOURCES pcl/oracle_test.cpp)
 if(TARGET asee_pcl_oracle_test)
   target_include_directories(asee_pcl_oracle_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)

@@ -1,0 +1,115 @@
+// SPDX-License-Identifier: MIT
+// Real-time hygiene, counted: a global operator new that counts calls. After warm-up frames,
+// a frame of the whole Pipeline (perception and control) allocates nothing; a control cycle
+// allocates nothing at all, from its first call.
+#include <asee/control/command_shaper.hpp>
+#include <asee/pipeline/pipeline.hpp>
+#include <gtest/gtest.h>
+
+#include "support/rig_scenes.hpp"
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+struct Counting {
+  Counting() {
+    g_allocations = 0;
+    g_counting = true;
+  }
+  ~Counting() { g_counting = false; }
+  long count() const { return g_allocations.load(); }
+};
+
+// Frames of a plane whose tilt changes every frame, both cameras, 848x480 D405 noise.
+std::vector<std::pair<asee::OrganizedCloud, asee::OrganizedCloud>> frames(int n) {
+  std::vector<std::pair<asee::OrganizedCloud, asee::OrganizedCloud>> f(n);
+  for (int i = 0; i < n; ++i) {
+    asee::sim::Scene scene;
+    asee::test::add_plane_under_tip(scene, asee::test::tilted_normal_probe(5.0 + 3.0 * i, {1, 0.3 * i, 0}));
+    asee::test::render_pair(scene, f[i].first, f[i].second, 500 + i);
+  }
+  return f;
+}
+}  // namespace
+
+TEST(Allocations, PipelineFrameAllocatesNothingInSteadyState) {
+  const auto f = frames(6);
+  for (asee::NormalMethod m : {asee::NormalMethod::kTipSurface, asee::NormalMethod::kPaper}) {
+    asee::Pipeline<> pipe;
+    pipe.perception.estimator.settings.method = m;
+    asee::FrameInput in;
+    in.q = pipe.workflow.q_home;
+    in.force_z = 3.5;
+    in.request.start = true;
+    double t = 0.0;
+    auto step = [&](int i) {
+      t += 1.0 / 30.0;
+      in.now = in.cam1_stamp = in.cam2_stamp = in.force_stamp = t;
+      const asee::FrameOutput& out = pipe.step(f[i].first, f[i].second, in);
+      in.request.start = false;
+      return out.perception->estimate.status;
+    };
+    for (int w = 0; w < 2; ++w)  // warm-up: the buffers grow to the largest frame once
+      for (int i = 0; i < 6; ++i) step(i);
+    long allocs = 0;
+    asee::Status last = asee::Status::kNotInitialized;
+    {
+      Counting c;
+      for (int rep = 0; rep < 3; ++rep)
+        for (int i = 0; i < 6; ++i) last = step(i);
+      allocs = c.count();
+    }
+    EXPECT_EQ(last, asee::Status::kOk) << asee::to_string(last);
+    // The control half ran too: the plane through the tip ends landing at once.
+    EXPECT_EQ(pipe.state(), asee::WorkflowState::kScanning) << asee::to_string(pipe.state());
+    EXPECT_EQ(allocs, 0) << "allocations in 18 steady-state frames, estimator " << asee::to_string(m);
+  }
+}
+
+TEST(Allocations, ControlCycleAllocatesNothingAtAll) {
+  asee::ProbeController<double> ctl;
+  asee::CartesianCommandShaper<double> shaper;
+  asee::ControlInput<double> in;
+  asee::ControlOutput<double> out;
+  Eigen::Matrix<double, 6, 1> cmd;
+  in.q << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
+  long allocs = 0;
+  {
+    Counting c;
+    for (int k = 0; k < 300; ++k) {
+      in.now = k / 30.0;
+      in.dt = 1.0 / 30.0;
+      in.normal_valid = true;
+      in.normal_time = in.now;
+      in.normal_probe = Eigen::Vector3d(0.2 * std::sin(k * 0.1), 0.1, 1.0).normalized();
+      in.force_z = 3.0 + 0.01 * k;
+      in.force_time = in.now;
+      in.min_dz = 0.17;
+      in.joystick.x = 0.5;
+      ctl.update(in, out);
+      shaper.set_target(out.twist_tip_base);
+      for (int i = 0; i < 33; ++i) shaper.step(cmd);
+    }
+    allocs = c.count();
+  }
+  EXPECT_TRUE(out.qdot.allFinite());
+  EXPECT_EQ(allocs, 0);
+}
