@@ -1,14 +1,32 @@
 // SPDX-License-Identifier: MIT
-// Per-frame latency of asee's default pipeline against the stock PCL chain on identical input:
-// two organized 848x480 D405-like clouds of a curved surface from the simulated rig, converted
-// to pcl::PointCloud<pcl::PointXYZ> before timing starts. Both cases run in the same binary.
+// Per-frame latency of asee against the stock PCL chain on identical input, in one binary and
+// one run: two organized 848x480 D405-like clouds (NaN where no depth) of a curved surface from
+// the simulated rig, converted to pcl::PointCloud<pcl::PointXYZ> before timing starts. Both the
+// library and PCL read that same pcl::PointCloud (asee through its PCL traits).
+//   BM_Frame/asee                 the library's pipeline with every stage the paper lists (crop,
+//                                 downsample, fusion, probe exclusion, voxel grid, outlier
+//                                 removal, local normals + ROI average) and the moving average
+//   BM_Frame/asee_tip             the same with the default estimator (tip surface fit)
+//   BM_Frame/pcl_reference        PassThrough -> RandomSample -> concatenate -> CropBox ->
+//                                 VoxelGrid -> StatisticalOutlierRemoval -> NormalEstimation ->
+//                                 ROI average, same parameters
+//   BM_Stage/*                    each stage alone
+//   BM_Resolution/asee/WxH, BM_Roi/asee/CM, BM_Unorganized/asee/N   scaling
+//   BM_Frame/asee_unorganized, BM_Frame/pcl_reference_unorganized   70k unorganized points
+//   BM_ControlCycle               one robot-side cycle; reports the worst case too
+// Single thread. Built without -march=native (Debian's PCL is built without it).
+#include <asee/control/command_shaper.hpp>
+#include <asee/control/probe_controller.hpp>
 #include <asee/pcl/point_traits.hpp>
+#include <asee/perception/organized_normal.hpp>
 #include <asee/pipeline/perception_pipeline.hpp>
 #include <benchmark/benchmark.h>
 
 #include "pcl_reference_chain.hpp"
 #include "sim/depth_camera.hpp"
+#include "sim/scenes.hpp"
 
+#include <chrono>
 #include <map>
 
 using namespace asee;
@@ -20,16 +38,15 @@ struct Frame {
 };
 
 void to_pcl(const OrganizedCloud& in, bench::Cloud& out) {
-  out.width = static_cast<std::uint32_t>(in.width);
-  out.height = static_cast<std::uint32_t>(in.height);
-  out.is_dense = false;
   out.resize(in.points.size());
   for (std::size_t i = 0; i < in.points.size(); ++i) out[i].getVector3fMap() = in.points[i];
   out.width = static_cast<std::uint32_t>(in.width);
   out.height = static_cast<std::uint32_t>(in.height);
+  out.is_dense = false;
 }
 
-// A torso-like ellipsoid touching the probe tip, slightly tilted, over a table.
+// The benchmark scene: a torso-like ellipsoid under the probe tip (curved), the probe body in
+// view, at the A-SEE 2.0 rig geometry; fixed seed.
 const Frame& frame(int width = 848, int height = 480) {
   static std::map<int, Frame> cache;
   const int key = width * 10000 + height;
@@ -37,14 +54,8 @@ const Frame& frame(int width = 848, int height = 480) {
   if (it != cache.end()) return it->second;
   const Eigen::Isometry3d cam1_T_probe = asee2::cam1_T_probe<double>();
   sim::Scene scene;
-  const Eigen::Vector3d semi(0.16, 0.12, 0.09);
-  Eigen::Isometry3d body = Eigen::Isometry3d::Identity();
-  body.linear() = Eigen::AngleAxisd(0.25, Eigen::Vector3d(1, 0.5, 0).normalized()).toRotationMatrix();
-  // Place the surface so that its top passes through the tip.
-  const Eigen::Vector3d tip = cam1_T_probe.translation();
-  body.translation() = tip + body.linear() * Eigen::Vector3d(0, 0, semi.z());
-  scene.add<sim::Ellipsoid>(body, semi);
-  scene.add<sim::Plane>(Eigen::Vector3d(0, 0, tip.z() + 0.09), Eigen::Vector3d(0, 0, -1));
+  sim::add_torso(scene, cam1_T_probe, 0.5, 0.2, 0.1);
+  sim::add_probe_body(scene, cam1_T_probe);
   sim::DepthCamera cam;
   cam.intrinsics = sim::d405_intrinsics(width, height);
   std::mt19937_64 rng(42);
@@ -57,22 +68,68 @@ const Frame& frame(int width = 848, int height = 480) {
   return f;
 }
 
-void BM_Frame_asee(benchmark::State& state) {
-  const Frame& f = frame();
+// n finite points drawn from the 1280x720 pair (half per camera), unorganized.
+const Frame& unorganized(std::size_t n) {
+  static std::map<std::size_t, Frame> cache;
+  auto it = cache.find(n);
+  if (it != cache.end()) return it->second;
+  const Frame& big = frame(1280, 720);
+  Frame& f = cache[n];
+  for (int c = 0; c < 2; ++c) {
+    const bench::Cloud& src = c == 0 ? *big.cam1 : *big.cam2;
+    bench::Cloud& dst = c == 0 ? *f.cam1 : *f.cam2;
+    std::vector<std::size_t> finite;
+    for (std::size_t i = 0; i < src.size(); ++i)
+      if (pcl::isFinite(src[i])) finite.push_back(i);
+    const std::size_t want = std::min(n / 2, finite.size());
+    std::mt19937_64 rng(7 + c);
+    std::shuffle(finite.begin(), finite.end(), rng);
+    finite.resize(want);
+    std::sort(finite.begin(), finite.end());
+    for (std::size_t i : finite) dst.push_back(src[i]);
+    dst.width = static_cast<std::uint32_t>(dst.size());
+    dst.height = 1;
+  }
+  return f;
+}
+
+PerceptionPipeline<> paper_pipeline() {
   PerceptionPipeline<> p;
+  p.estimator.settings.method = NormalMethod::kPaper;
+  return p;
+}
+
+// The library's frame: the pipeline, then the moving average of Sec. II-C (the filtered normal).
+template <class Cloud>
+void run_frames(benchmark::State& state, PerceptionPipeline<>& p, const Cloud& c1, const Cloud& c2) {
+  NormalMovingAverage<double> avg;
+  Eigen::Vector3d filtered = Eigen::Vector3d::UnitZ();
+  for (int i = 0; i < 3; ++i) p.process(c1, c2);  // warm-up: buffers reach their size
   for (auto _ : state) {
-    const PerceptionResult& r = p.process(*f.cam1, *f.cam2);
-    benchmark::DoNotOptimize(r.estimate.normal_probe.data());
+    const PerceptionResult& r = p.process(c1, c2);
+    if (r.estimate.valid()) avg.push(r.estimate.normal_probe.cast<double>(), filtered);
+    benchmark::DoNotOptimize(filtered.data());
   }
   const PerceptionResult& r = p.last();
-  state.counters["roi_points"] = static_cast<double>(r.estimate.points_used);
+  state.counters["points_in"] = static_cast<double>(r.counts.cam1_in + r.counts.cam2_in);
   state.counters["voxels"] = static_cast<double>(r.counts.after_voxel_grid);
-  state.counters["t_crop_ms"] = r.timings.crop * 1e3;
-  state.counters["t_voxel_ms"] = r.timings.voxel_grid * 1e3;
-  state.counters["t_sor_ms"] = r.timings.outlier_removal * 1e3;
-  state.counters["t_normal_ms"] = r.timings.normal * 1e3;
+  state.counters["roi_normals"] = static_cast<double>(r.estimate.points_used);
+  state.counters["valid"] = r.estimate.valid() ? 1.0 : 0.0;
+}
+
+void BM_Frame_asee(benchmark::State& state) {
+  auto p = paper_pipeline();
+  const Frame& f = frame();
+  run_frames(state, p, *f.cam1, *f.cam2);
 }
 BENCHMARK(BM_Frame_asee)->Name("BM_Frame/asee")->Unit(benchmark::kMillisecond);
+
+void BM_Frame_asee_tip(benchmark::State& state) {
+  PerceptionPipeline<> p;
+  const Frame& f = frame();
+  run_frames(state, p, *f.cam1, *f.cam2);
+}
+BENCHMARK(BM_Frame_asee_tip)->Name("BM_Frame/asee_tip")->Unit(benchmark::kMillisecond);
 
 void BM_Frame_pcl_reference(benchmark::State& state) {
   const Frame& f = frame();
@@ -82,9 +139,218 @@ void BM_Frame_pcl_reference(benchmark::State& state) {
     Eigen::Vector3f n = bench::pcl_reference_chain(f.cam1, f.cam2, s, &used);
     benchmark::DoNotOptimize(n.data());
   }
-  state.counters["roi_points"] = static_cast<double>(used);
+  state.counters["roi_normals"] = static_cast<double>(used);
 }
 BENCHMARK(BM_Frame_pcl_reference)->Name("BM_Frame/pcl_reference")->Unit(benchmark::kMillisecond);
+
+void BM_Frame_asee_unorganized(benchmark::State& state) {
+  auto p = paper_pipeline();
+  const Frame& f = unorganized(70000);
+  run_frames(state, p, *f.cam1, *f.cam2);
+}
+BENCHMARK(BM_Frame_asee_unorganized)->Name("BM_Frame/asee_unorganized")->Unit(benchmark::kMillisecond);
+
+void BM_Frame_pcl_reference_unorganized(benchmark::State& state) {
+  const Frame& f = unorganized(70000);
+  bench::PclChainSettings s;
+  for (auto _ : state) {
+    Eigen::Vector3f n = bench::pcl_reference_chain(f.cam1, f.cam2, s);
+    benchmark::DoNotOptimize(n.data());
+  }
+}
+BENCHMARK(BM_Frame_pcl_reference_unorganized)->Name("BM_Frame/pcl_reference_unorganized")->Unit(benchmark::kMillisecond);
+
+// ---- the cost of touching the data: one pass over both clouds' z ------------------------------
+void BM_Touch(benchmark::State& state) {
+  const Frame& f = frame();
+  for (auto _ : state) {
+    float s = 0.0f;
+    for (const bench::Cloud* c : {f.cam1.get(), f.cam2.get()})
+      for (const auto& p : *c) s += p.z == p.z ? p.z : 0.0f;
+    benchmark::DoNotOptimize(s);
+  }
+}
+BENCHMARK(BM_Touch)->Name("BM_Touch/read_both_clouds")->Unit(benchmark::kMillisecond);
+
+// ---- stages alone -------------------------------------------------------------------------
+struct StageInputs {
+  std::vector<std::uint32_t> i1, i2, s1, s2, kept;
+  FusedCloud fused, excluded;
+  std::vector<Eigen::Vector3f> voxels, filtered;
+  PerceptionPipeline<> p = paper_pipeline();
+  StageInputs() {
+    const Frame& f = frame();
+    p.crop.apply(*f.cam1, i1);
+    p.crop.apply(*f.cam2, i2);
+    p.downsample.apply(i1, s1);
+    p.downsample.apply(i2, s2);
+    p.fusion.apply(*f.cam1, s1, *f.cam2, s2, fused);
+    excluded = fused;
+    p.probe_exclusion.apply(excluded);
+    p.voxel_grid.apply(excluded, voxels);
+    p.outlier_removal.apply(voxels, kept);
+    for (auto i : kept) filtered.push_back(voxels[i]);
+  }
+};
+StageInputs& stage_inputs() {
+  static StageInputs s;
+  return s;
+}
+
+void BM_Stage_crop(benchmark::State& state) {
+  auto& s = stage_inputs();
+  const Frame& f = frame();
+  std::vector<std::uint32_t> out;
+  for (auto _ : state) {
+    s.p.crop.apply(*f.cam1, out);
+    s.p.crop.apply(*f.cam2, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+BENCHMARK(BM_Stage_crop)->Name("BM_Stage/b_z_crop_both")->Unit(benchmark::kMicrosecond);
+
+void BM_Stage_downsample(benchmark::State& state) {
+  auto& s = stage_inputs();
+  std::vector<std::uint32_t> out;
+  for (auto _ : state) {
+    s.p.downsample.apply(s.i1, out);
+    s.p.downsample.apply(s.i2, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+BENCHMARK(BM_Stage_downsample)->Name("BM_Stage/c_downsample_both")->Unit(benchmark::kMicrosecond);
+
+void BM_Stage_fusion(benchmark::State& state) {
+  auto& s = stage_inputs();
+  const Frame& f = frame();
+  FusedCloud out;
+  for (auto _ : state) {
+    s.p.fusion.apply(*f.cam1, s.s1, *f.cam2, s.s2, out);
+    benchmark::DoNotOptimize(out.points.data());
+  }
+}
+BENCHMARK(BM_Stage_fusion)->Name("BM_Stage/d_fusion")->Unit(benchmark::kMicrosecond);
+
+void BM_Stage_exclusion(benchmark::State& state) {
+  auto& s = stage_inputs();
+  FusedCloud work;
+  for (auto _ : state) {
+    state.PauseTiming();
+    work = s.fused;
+    state.ResumeTiming();
+    s.p.probe_exclusion.apply(work);
+    benchmark::DoNotOptimize(work.points.data());
+  }
+}
+BENCHMARK(BM_Stage_exclusion)->Name("BM_Stage/e_probe_exclusion")->Unit(benchmark::kMicrosecond);
+
+void BM_Stage_voxel(benchmark::State& state) {
+  auto& s = stage_inputs();
+  std::vector<Eigen::Vector3f> out;
+  for (auto _ : state) {
+    s.p.voxel_grid.apply(s.excluded, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+BENCHMARK(BM_Stage_voxel)->Name("BM_Stage/f_voxel_grid")->Unit(benchmark::kMicrosecond);
+
+void BM_Stage_sor(benchmark::State& state) {
+  auto& s = stage_inputs();
+  std::vector<std::uint32_t> out;
+  for (auto _ : state) {
+    s.p.outlier_removal.apply(s.voxels, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["points"] = static_cast<double>(s.voxels.size());
+}
+BENCHMARK(BM_Stage_sor)->Name("BM_Stage/g_outlier_removal")->Unit(benchmark::kMicrosecond);
+
+void BM_Stage_normal_paper(benchmark::State& state) {
+  auto& s = stage_inputs();
+  RoiNormal est;
+  est.settings.cam1_T_probe = asee2::cam1_T_probe<float>();
+  for (auto _ : state) benchmark::DoNotOptimize(est.apply(s.filtered).normal_probe.data());
+}
+BENCHMARK(BM_Stage_normal_paper)->Name("BM_Stage/h_normal_paper")->Unit(benchmark::kMicrosecond);
+
+void BM_Stage_normal_tip(benchmark::State& state) {
+  auto& s = stage_inputs();
+  TipSurfaceNormal est;
+  est.settings.cam1_T_probe = asee2::cam1_T_probe<float>();
+  for (auto _ : state) benchmark::DoNotOptimize(est.apply(s.filtered).normal_probe.data());
+}
+BENCHMARK(BM_Stage_normal_tip)->Name("BM_Stage/h_normal_tip")->Unit(benchmark::kMicrosecond);
+
+void BM_Stage_normal_organized(benchmark::State& state) {
+  const Frame& f = frame();
+  OrganizedRoiNormal est;
+  est.settings.cam1_T_probe = asee2::cam1_T_probe<float>();
+  est.settings.cam1_T_cam2 = asee2::cam1_T_cam2<float>();
+  for (auto _ : state) benchmark::DoNotOptimize(est.apply(*f.cam1, *f.cam2).normal_probe.data());
+}
+BENCHMARK(BM_Stage_normal_organized)->Name("BM_Stage/h_normal_organized_fast_path")->Unit(benchmark::kMicrosecond);
+
+// ---- scaling --------------------------------------------------------------------------------
+void BM_Resolution(benchmark::State& state) {
+  auto p = paper_pipeline();
+  const Frame& f = frame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  run_frames(state, p, *f.cam1, *f.cam2);
+}
+BENCHMARK(BM_Resolution)->Name("BM_Resolution/asee")->ArgNames({"w", "h"})->Args({424, 240})->Args({640, 480})
+    ->Args({848, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond);
+
+void BM_Roi(benchmark::State& state) {
+  auto p = paper_pipeline();
+  const float half = 0.005f * static_cast<float>(state.range(0));
+  p.estimator.paper.settings.roi.half_x = p.estimator.paper.settings.roi.half_y = half;
+  p.estimator.paper.settings.roi.min_points = 1;
+  const Frame& f = frame();
+  run_frames(state, p, *f.cam1, *f.cam2);
+}
+BENCHMARK(BM_Roi)->Name("BM_Roi/asee")->ArgName("cm")->Arg(4)->Arg(8)->Arg(12)->Arg(16)->Unit(benchmark::kMillisecond);
+
+void BM_Unorganized(benchmark::State& state) {
+  auto p = paper_pipeline();
+  p.downsample.settings.max_points = 1u << 30;  // keep every point: the cost of n points
+  const Frame& f = unorganized(static_cast<std::size_t>(state.range(0)));
+  run_frames(state, p, *f.cam1, *f.cam2);
+}
+BENCHMARK(BM_Unorganized)->Name("BM_Unorganized/asee_all_points")->ArgName("n")->Arg(10000)->Arg(70000)->Arg(300000)
+    ->Arg(1000000)->Unit(benchmark::kMillisecond);
+
+// ---- the robot side ---------------------------------------------------------------------------
+void BM_ControlCycle(benchmark::State& state) {
+  ProbeController<double> ctl;
+  CartesianCommandShaper<double> shaper;
+  ControlInput<double> in;
+  ControlOutput<double> out;
+  Eigen::Matrix<double, 6, 1> cmd;
+  in.q << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
+  in.dt = 1.0 / 30.0;
+  in.min_dz = 0.17;
+  in.normal_valid = true;
+  double worst = 0.0, sum = 0.0;
+  long k = 0;
+  for (auto _ : state) {
+    ++k;
+    in.now = static_cast<double>(k) / 30.0;
+    in.normal_time = in.force_time = in.now;
+    in.normal_probe = Eigen::Vector3d(0.1 * std::sin(0.01 * static_cast<double>(k)), 0.05, 1.0);
+    in.force_z = 3.5 + 0.1 * std::cos(0.1 * static_cast<double>(k));
+    in.joystick.x = 0.4;
+    const auto t0 = std::chrono::steady_clock::now();
+    ctl.update(in, out);  // orientation law, force law, teleop, twist (eq. 6), pseudoinverse (eq. 5)
+    shaper.set_target(out.twist_tip_base);
+    shaper.step(cmd);  // one 1 kHz shaper step
+    const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    worst = std::max(worst, us);
+    sum += us;
+    benchmark::DoNotOptimize(cmd.data());
+  }
+  state.counters["worst_us"] = worst;
+  state.counters["mean_us"] = k > 0 ? sum / static_cast<double>(k) : 0.0;
+}
+BENCHMARK(BM_ControlCycle)->Name("BM_ControlCycle")->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -96,7 +96,7 @@ target_include_directories(asee_perception_test PRIVATE ${PROJECT_SOURCE_DIR}/ex
 asee_add_test(asee_alloc_test PREFIX "alloc." SOURCES perception/alloc_test.cpp)
 target_include_directories(asee_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 
-asee_add_test(asee_pcl_oracle_test PCL SOURCES pcl/oracle_test.cpp)
+asee_add_test(asee_pcl_oracle_test PCL SOURCES pcl/oracle_test.cpp pcl/real_data_test.cpp)
 if(TARGET asee_pcl_oracle_test)
   target_include_directories(asee_pcl_oracle_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 endif()
@@ -122,4 +122,12 @@ if(ASEE_BUILD_EXAMPLES)
   target_include_directories(asee_tools_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(asee_tools_test PRIVATE ASEE_NORMAL_BIN="$<TARGET_FILE:asee_normal>")
   add_dependencies(asee_tools_test asee_normal)
+endif()
+
+# ---- the reference app on its default scenes: the goals of issue 4, measured by the app ----------
+if(ASEE_BUILD_EXAMPLES)
+  add_test(NAME app.reference_app_goals
+    COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:asee_reference_app> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_results
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_reference_app.cmake)
+  set_tests_properties(app.reference_app_goals PROPERTIES TIMEOUT 1500 LABELS app)
 endif()

@@ -1,0 +1,186 @@
+// SPDX-License-Identifier: MIT
+// The stages on real captures from other people (../shared/data via ASEE_DATA_DIR), with PCL as
+// the oracle: PCL's bunny (bun0), the A-SEE 2.0 authors' device clouds, and organized real
+// RGB-D scans with NaN holes. Skipped, with a message, when ASEE_DATA_DIR is unset.
+#include <asee/io/cloud_file.hpp>
+#include <asee/io/rig_json.hpp>
+#include <asee/pcl/point_traits.hpp>
+#include <asee/pipeline/perception_pipeline.hpp>
+#include <gtest/gtest.h>
+#include <pcl/features/normal_3d.h>
+#include <pcl/filters/passthrough.h>
+#include <pcl/filters/statistical_outlier_removal.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+
+#include "support/data_dir.hpp"
+
+using namespace asee;
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+namespace {
+// Reads a real file with asee's reader into a pcl::PointCloud (organized layout kept).
+bool load(const std::string& rel, Cloud::Ptr& out, std::string& why) {
+  const auto path = asee_data_path(rel);
+  if (!path) {
+    why = asee_data_skip_reason(rel);
+    return false;
+  }
+  io::CloudData d;
+  const io::ReadResult r = io::read_cloud_file(*path, d);
+  EXPECT_TRUE(r.ok) << r.error;
+  out.reset(new Cloud);
+  out->resize(d.points.size());
+  for (std::size_t i = 0; i < d.points.size(); ++i) (*out)[i].getVector3fMap() = d.points[i];
+  out->width = static_cast<std::uint32_t>(d.width);
+  out->height = static_cast<std::uint32_t>(d.height);
+  out->is_dense = false;
+  return r.ok;
+}
+
+std::vector<Eigen::Vector3f> as_vectors(const Cloud& c) {
+  std::vector<Eigen::Vector3f> v;
+  for (const auto& p : c) v.push_back(p.getVector3fMap());
+  return v;
+}
+
+void expect_same_voxels(const Cloud::Ptr& cloud, float leaf, const std::string& what) {
+  pcl::VoxelGrid<pcl::PointXYZ> vg;
+  vg.setInputCloud(cloud);
+  vg.setLeafSize(leaf, leaf, leaf);
+  Cloud ref;
+  vg.filter(ref);
+  VoxelGrid ours;
+  ours.settings.leaf = leaf;
+  std::vector<Eigen::Vector3f> got;
+  ASSERT_EQ(ours.apply(*cloud, got).status, Status::kOk) << what;
+  ASSERT_EQ(got.size(), ref.size()) << what;
+  for (std::size_t i = 0; i < ref.size(); ++i)
+    ASSERT_LT((got[i] - ref[i].getVector3fMap()).norm(), 1e-6f) << what << " voxel " << i;
+}
+
+void expect_same_sor(const Cloud::Ptr& cloud, int k, const std::string& what) {
+  pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
+  sor.setInputCloud(cloud);
+  sor.setMeanK(k);
+  sor.setStddevMulThresh(1.0);
+  pcl::Indices ref;
+  sor.filter(ref);
+  StatisticalOutlierRemoval ours;
+  ours.settings.k = static_cast<std::size_t>(k);
+  std::vector<std::uint32_t> got;
+  ASSERT_EQ(ours.apply(as_vectors(*cloud), got).status, Status::kOk) << what;
+  std::vector<char> a(cloud->size(), 0), b(cloud->size(), 0);
+  for (auto i : ref) a[i] = 1;
+  for (auto i : got) b[i] = 1;
+  std::size_t near = 0, compared = 0;
+  for (std::size_t i = 0; i < cloud->size(); ++i) {
+    if (std::fabs(ours.mean_distances()[i] - ours.threshold()) < 1e-6) {
+      ++near;
+      continue;
+    }
+    ++compared;
+    EXPECT_EQ(a[i], b[i]) << what << " point " << i;
+  }
+  EXPECT_LT(near, 3u) << what;
+  EXPECT_LT(ref.size(), cloud->size()) << what << ": nothing removed";
+}
+}  // namespace
+
+TEST(RealData, Bun0VoxelGridOutliersAndNormalsMatchPcl) {
+  Cloud::Ptr bun;
+  std::string why;
+  if (!load("pcl/bun0.pcd", bun, why)) GTEST_SKIP() << why;
+  ASSERT_EQ(bun->size(), 397u);
+  expect_same_voxels(bun, 0.005f, "bun0");
+  expect_same_sor(bun, 10, "bun0");
+  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+  ne.setInputCloud(bun);
+  ne.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
+  ne.setRadiusSearch(0.01);
+  pcl::PointCloud<pcl::Normal> ref;
+  ne.compute(ref);
+  LocalNormals ours;
+  ours.settings.radius = 0.01f;
+  ours.settings.min_neighbours = 3;
+  std::vector<Eigen::Vector3f> got;
+  ours.apply(as_vectors(*bun), got);
+  std::size_t compared = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    const Eigen::Vector3f r = ref[i].getNormalVector3fMap();
+    if (!r.allFinite() || !got[i].allFinite()) {
+      EXPECT_EQ(r.allFinite(), got[i].allFinite()) << i;
+      continue;
+    }
+    EXPECT_LT(std::min((got[i] - r).norm(), (got[i] + r).norm()), 2e-3f) << i;
+    ++compared;
+  }
+  EXPECT_GT(compared, 300u);
+}
+
+TEST(RealData, Asee2DeviceCloudsThroughTheChain) {
+  Cloud::Ptr c1, c2;
+  std::string why;
+  if (!load("asee2/example_cam1_pcd.npy", c1, why) || !load("asee2/example_cam2_pcd.npy", c2, why)) GTEST_SKIP() << why;
+  const auto rig_path = asee_data_path("asee2/rig.json");
+  ASSERT_TRUE(rig_path);
+  io::RigConfig rig;
+  ASSERT_TRUE(io::read_rig_json_file(*rig_path, rig).ok);
+  ASSERT_EQ(c1->size(), 58475u);
+  ASSERT_EQ(c2->size(), 52624u);
+  // z-crop against PassThrough on the device's own clouds.
+  for (const Cloud::Ptr& c : {c1, c2}) {
+    pcl::PassThrough<pcl::PointXYZ> pass;
+    pass.setInputCloud(c);
+    pass.setFilterFieldName("z");
+    pass.setFilterLimits(0.02f, 0.25f);
+    pcl::Indices ref;
+    pass.filter(ref);
+    std::vector<std::uint32_t> got;
+    ZCrop().apply(*c, got);
+    ASSERT_EQ(got.size(), ref.size());
+    for (std::size_t i = 0; i < ref.size(); ++i) ASSERT_EQ(got[i], static_cast<std::uint32_t>(ref[i]));
+  }
+  PerceptionPipeline<> p;
+  p.set_rig(rig.cam1_T_cam2, rig.cam1_T_probe);
+  const PerceptionResult& r = p.process(*c1, *c2);
+  EXPECT_EQ(r.estimate.status, Status::kOk) << to_string(r.estimate.status);
+  EXPECT_GE(r.estimate.normal_probe.z(), 0.0f);
+  EXPECT_NEAR(r.estimate.normal_probe.norm(), 1.0f, 1e-5f);
+  // Voxel grid and outlier removal on the fused real cloud, against PCL.
+  Cloud::Ptr fused(new Cloud);
+  for (const auto& q : p.fused_cloud().points) fused->push_back(pcl::PointXYZ(q.x(), q.y(), q.z()));
+  expect_same_voxels(fused, 0.004f, "asee2 fused");
+  pcl::VoxelGrid<pcl::PointXYZ> vg;
+  vg.setInputCloud(fused);
+  vg.setLeafSize(0.004f, 0.004f, 0.004f);
+  Cloud::Ptr vox(new Cloud);
+  vg.filter(*vox);
+  expect_same_sor(vox, 50, "asee2 voxels");
+}
+
+TEST(RealData, OrganizedRealScansWithNaNHoles) {
+  for (const char* rel : {"pcl/table_scene_mug_stereo_textured.pcd", "pcl/person.pcd",
+                          "pcl/grabber_sequences/pcd/frame_20121214T142255.814212.pcd"}) {
+    Cloud::Ptr c;
+    std::string why;
+    if (!load(rel, c, why)) GTEST_SKIP() << why;
+    ASSERT_TRUE(c->isOrganized()) << rel;
+    EXPECT_TRUE(is_organized(*c));  // through the traits
+    pcl::PassThrough<pcl::PointXYZ> pass;
+    pass.setInputCloud(c);
+    pass.setFilterFieldName("z");
+    pass.setFilterLimits(0.5f, 1.2f);
+    pcl::Indices ref;
+    pass.filter(ref);
+    ZCrop crop;
+    crop.settings = {0.5f, 1.2f};
+    std::vector<std::uint32_t> got;
+    crop.apply(*c, got);
+    ASSERT_EQ(got.size(), ref.size()) << rel;
+    for (std::size_t i = 0; i < ref.size(); ++i) ASSERT_EQ(got[i], static_cast<std::uint32_t>(ref[i])) << rel;
+    // ~1 m away: a 5 mm voxel holds a handful of points, so float summation stays well below 1e-6 m.
+    expect_same_voxels(c, 0.005f, rel);
+  }
+}
