@@ -125,6 +125,18 @@ int main(int argc, char** argv) {
   std::printf("\n=== The paper's experiments, side by side (paper: real robot and phantoms; asee: this simulation)");
   app::print_table(rows);
 
+  {
+    std::vector<app::Row> md = rows;
+    for (std::size_t i = 0; i < est.offsets_cm.size(); ++i)
+      md.push_back({"Forearm " + app::fmt(est.offsets_cm[i], 2) + " cm off the ridge, paper / tip [deg]", "-",
+                    app::fmt(est.paper_deg[i], 2) + " / " + app::fmt(est.tip_deg[i], 2), "", true});
+    md.push_back({"Torso 12 targets, paper / tip [deg]", "-", ms(a2.paper_deg, 2) + " / " + ms(a2.tip_deg, 2), "", true});
+    md.push_back({"Forearm, tip estimator, 0-1.5 cm [deg]", "-", ms(est.tip_all, 2), "mean <= 3",
+                  est.tip_all.status == Status::kOk && est.tip_all.mean <= 3.0});
+    app::write_markdown(md, out_dir + "/table.md",
+                        "`asee_reference_app` at " + std::to_string(rs.width) + "x" + std::to_string(rs.height) +
+                            ", seed " + std::to_string(rs.seed) + ", estimator '" + to_string(method) + "':");
+  }
   std::printf("=== Estimators on narrow anatomy (beyond the paper): error [deg]\n");
   std::printf("%s%s%s\n", app::pad("case", 40).c_str(), app::pad("paper", 16).c_str(), "tip (default)");
   for (std::size_t i = 0; i < est.offsets_cm.size(); ++i)

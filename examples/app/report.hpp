@@ -38,6 +38,15 @@ inline void print_table(const std::vector<Row>& rows) {
   std::printf("\n");
 }
 
+/// The same table as Markdown (the README shows it, pasted by examples/update_readme_results.py).
+inline void write_markdown(const std::vector<Row>& rows, const std::string& path, const std::string& caption) {
+  std::ofstream f(path);
+  f << caption << "\n\n| experiment | paper | asee (simulated) | goal | |\n|---|---|---|---|---|\n";
+  for (const Row& r : rows)
+    f << "| " << r.what << " | " << r.paper << " | " << r.ours << " | " << r.goal << " | "
+      << (r.goal.empty() ? "" : (r.met ? "met" : "NOT MET")) << " |\n";
+}
+
 /// Minimal JSON object writer for nested objects of numbers.
 class JsonWriter {
  public:
