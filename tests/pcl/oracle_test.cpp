@@ -18,10 +18,11 @@
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
+#include "pcl/pcl_oracle.hpp"
 #include "support/rig_scenes.hpp"
 
 using namespace asee;
-using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using namespace asee::test;
 
 namespace {
 // Organized 424x240 clouds of a sphere over a tilted plane from the simulated rig.
@@ -49,11 +50,6 @@ Cloud::Ptr finite_only(const Cloud& in) {
   return out;
 }
 
-std::vector<Eigen::Vector3f> as_vectors(const Cloud& c) {
-  std::vector<Eigen::Vector3f> v;
-  for (const auto& p : c) v.push_back(p.getVector3fMap());
-  return v;
-}
 }  // namespace
 
 TEST(PclOracle, PassThroughKeepsTheSameIndices) {
@@ -114,55 +110,17 @@ TEST(PclOracle, CropBoxRemovesTheSamePoints) {
 }
 
 TEST(PclOracle, VoxelGridSameVoxelsOrderAndCentroids) {
-  for (float leaf : {0.002f, 0.004f, 0.007f}) {
-    const Cloud::Ptr cloud = rig_cloud(4);  // organized, NaN included
-    pcl::VoxelGrid<pcl::PointXYZ> vg;
-    vg.setInputCloud(cloud);
-    vg.setLeafSize(leaf, leaf, leaf);
-    Cloud ref;
-    vg.filter(ref);
-    VoxelGrid ours;
-    ours.settings.leaf = leaf;
-    std::vector<Eigen::Vector3f> got;
-    ASSERT_EQ(ours.apply(*cloud, got).status, Status::kOk);
-    ASSERT_EQ(got.size(), ref.size()) << leaf;
-    for (std::size_t i = 0; i < ref.size(); ++i) {
-      ASSERT_LT((got[i] - ref[i].getVector3fMap()).norm(), 1e-6f) << "leaf " << leaf << " voxel " << i;
-    }
-  }
+  for (float leaf : {0.002f, 0.004f, 0.007f}) expect_same_voxels(rig_cloud(4), leaf, "rig cloud, leaf " + std::to_string(leaf));
 }
 
 TEST(PclOracle, StatisticalOutlierRemovalSameIndices) {
   for (std::uint64_t seed : {5u, 6u}) {
-    const Cloud::Ptr organized = rig_cloud(seed);
     pcl::VoxelGrid<pcl::PointXYZ> vg;  // the paper's input to SOR: the voxel grid's output
-    vg.setInputCloud(organized);
+    vg.setInputCloud(rig_cloud(seed));
     vg.setLeafSize(0.003f, 0.003f, 0.003f);
     Cloud::Ptr vox(new Cloud);
     vg.filter(*vox);
-    pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
-    sor.setInputCloud(vox);
-    sor.setMeanK(50);
-    sor.setStddevMulThresh(1.0);
-    pcl::Indices ref;
-    sor.filter(ref);
-    StatisticalOutlierRemoval ours;
-    std::vector<std::uint32_t> got;
-    ASSERT_EQ(ours.apply(as_vectors(*vox), got).status, Status::kOk);
-    // Compare membership; a point within 1e-6 m of the threshold may go either way.
-    std::vector<bool> in_ref(vox->size(), false), in_got(vox->size(), false);
-    for (auto i : ref) in_ref[i] = true;
-    for (auto i : got) in_got[i] = true;
-    std::size_t near = 0;
-    for (std::size_t i = 0; i < vox->size(); ++i) {
-      if (std::fabs(ours.mean_distances()[i] - ours.threshold()) < 1e-6) {
-        ++near;
-        continue;
-      }
-      EXPECT_EQ(in_got[i], in_ref[i]) << "point " << i << " d " << ours.mean_distances()[i] << " thr " << ours.threshold();
-    }
-    EXPECT_LT(near, 5u);
-    EXPECT_LT(ref.size(), vox->size());  // something was removed
+    expect_same_sor(vox, 50, "rig voxels, seed " + std::to_string(seed));
   }
 }
 

@@ -14,10 +14,12 @@
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
+#include "pcl/pcl_oracle.hpp"
 #include "support/data_dir.hpp"
 
 using namespace asee;
-using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using asee::test::Cloud;
+using namespace asee::test;
 
 namespace {
 // Reads a real file with asee's reader into a pcl::PointCloud (organized layout kept).
@@ -39,53 +41,6 @@ bool load(const std::string& rel, Cloud::Ptr& out, std::string& why) {
   return r.ok;
 }
 
-std::vector<Eigen::Vector3f> as_vectors(const Cloud& c) {
-  std::vector<Eigen::Vector3f> v;
-  for (const auto& p : c) v.push_back(p.getVector3fMap());
-  return v;
-}
-
-void expect_same_voxels(const Cloud::Ptr& cloud, float leaf, const std::string& what) {
-  pcl::VoxelGrid<pcl::PointXYZ> vg;
-  vg.setInputCloud(cloud);
-  vg.setLeafSize(leaf, leaf, leaf);
-  Cloud ref;
-  vg.filter(ref);
-  VoxelGrid ours;
-  ours.settings.leaf = leaf;
-  std::vector<Eigen::Vector3f> got;
-  ASSERT_EQ(ours.apply(*cloud, got).status, Status::kOk) << what;
-  ASSERT_EQ(got.size(), ref.size()) << what;
-  for (std::size_t i = 0; i < ref.size(); ++i)
-    ASSERT_LT((got[i] - ref[i].getVector3fMap()).norm(), 1e-6f) << what << " voxel " << i;
-}
-
-void expect_same_sor(const Cloud::Ptr& cloud, int k, const std::string& what) {
-  pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
-  sor.setInputCloud(cloud);
-  sor.setMeanK(k);
-  sor.setStddevMulThresh(1.0);
-  pcl::Indices ref;
-  sor.filter(ref);
-  StatisticalOutlierRemoval ours;
-  ours.settings.k = static_cast<std::size_t>(k);
-  std::vector<std::uint32_t> got;
-  ASSERT_EQ(ours.apply(as_vectors(*cloud), got).status, Status::kOk) << what;
-  std::vector<char> a(cloud->size(), 0), b(cloud->size(), 0);
-  for (auto i : ref) a[i] = 1;
-  for (auto i : got) b[i] = 1;
-  std::size_t near = 0, compared = 0;
-  for (std::size_t i = 0; i < cloud->size(); ++i) {
-    if (std::fabs(ours.mean_distances()[i] - ours.threshold()) < 1e-6) {
-      ++near;
-      continue;
-    }
-    ++compared;
-    EXPECT_EQ(a[i], b[i]) << what << " point " << i;
-  }
-  EXPECT_LT(near, 3u) << what;
-  EXPECT_LT(ref.size(), cloud->size()) << what << ": nothing removed";
-}
 }  // namespace
 
 TEST(RealData, Bun0VoxelGridOutliersAndNormalsMatchPcl) {
