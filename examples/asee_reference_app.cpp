@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
                   a2_used.status == Status::kOk && a2_used.mean <= 2.0});
   rows.push_back({"A3 Chamfer distance [mm]", "7.5", app::fmt(a3.chamfer.distance * 1e3, 3), "<= 1",
                   a3.chamfer.status == Status::kOk && a3.chamfer.distance * 1e3 <= 1.0});
-  rows.push_back({"Force error, true [N]", "0.041 ± 0.215", ms(force.error_true_n, 3), "|mean| <= 0.05, std <= 0.15",
+  rows.push_back({"Force error, true [N]", "0.041 ± 0.215", ms(force.error_true_n, 3), "abs(mean) <= 0.05, std <= 0.15",
                   force.error_true_n.status == Status::kOk && std::fabs(force.error_true_n.mean) <= 0.05 &&
                       force.error_true_n.std <= 0.15});
   rows.push_back({"Force error, measured [N]", "0.041 ± 0.215", ms(force.error_measured_n, 3), "", true});
