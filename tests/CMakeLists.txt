@@ -95,6 +95,8 @@ target_include_directories(asee_perception_test PRIVATE ${PROJECT_SOURCE_DIR}/ex
 asee_add_test(asee_pcl_oracle_test PCL SOURCES pcl/oracle_test.cpp)
 if(TARGET asee_pcl_oracle_test)
   target_include_directories(asee_pcl_oracle_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+endif()
+
 asee_add_test(asee_io_test SOURCES io/npy_test.cpp io/pcd_test.cpp io/ply_test.cpp io/rig_json_test.cpp
                                    io/cloud_file_test.cpp io/robustness_test.cpp io/real_data_test.cpp)
 # Oracle tests against PCL's own PCD reader/writer when PCL and its io library are installed.
