@@ -93,7 +93,8 @@ class Pipeline {
 
     ControlInput<double> ci;
     ci.normal_valid = pr.estimate.valid();
-    ci.normal_probe = pr.estimate.valid() ? pr.estimate.normal_probe.cast<double>() : Eigen::Vector3d::UnitZ();
+    ci.normal_probe = pr.estimate.valid() ? Eigen::Vector3d(pr.estimate.normal_probe.cast<double>())
+                                           : Eigen::Vector3d::UnitZ();
     ci.normal_time = frame_time(in.cam1_stamp, in.cam2_stamp, cloud_size(cam1) > 0, cloud_size(cam2) > 0);
     ci.force_z = in.force_z;
     ci.force_time = in.force_stamp;
