@@ -26,14 +26,18 @@ function(asee_add_test name)
 endfunction()
 
 asee_add_test(asee_core_test SOURCES core/traits_test.cpp)
-asee_add_test(asee_control_test PREFIX "control." SOURCES control/laws_test.cpp control/kinematics_test.cpp
-  control/shaper_test.cpp control/controller_test.cpp control/no_malloc_test.cpp)
+set(_asee_control_sources control/laws_test.cpp control/kinematics_test.cpp control/shaper_test.cpp
+  control/controller_test.cpp control/no_malloc_test.cpp)
+asee_add_test(asee_control_test PREFIX "control." SOURCES ${_asee_control_sources})
 # Eigen's allocation check must be live in this binary: EIGEN_RUNTIME_NO_MALLOC on every TU
 # (one definition of Eigen's inline code) and NDEBUG removed so eigen_assert fires.
-if(TARGET asee_control_test)
-  target_compile_definitions(asee_control_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-  target_compile_options(asee_control_test PRIVATE -UNDEBUG)
-endif()
+target_compile_definitions(asee_control_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+target_compile_options(asee_control_test PRIVATE -UNDEBUG)
+# Real-time hygiene variant: the same tests with every Eigen matrix initialised to NaN, so a
+# fixed-size matrix the control code reads before writing shows up as NaN and fails the laws.
+asee_add_test(asee_control_rt_test PREFIX "control_rt." SOURCES ${_asee_control_sources})
+target_compile_definitions(asee_control_rt_test PRIVATE EIGEN_RUNTIME_NO_MALLOC EIGEN_INITIALIZE_MATRICES_BY_NAN)
+target_compile_options(asee_control_rt_test PRIVATE -UNDEBUG)
 
 # ---- calibration and metrics (issue 7) -----------------------------------------------------
 asee_add_test(asee_calib_test SOURCES calib/hand_eye_test.cpp calib/metrics_test.cpp)

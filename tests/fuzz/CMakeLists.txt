@@ -1,0 +1,15 @@
+# SPDX-License-Identifier: MIT
+# libFuzzer targets (ASEE_BUILD_FUZZERS=ON, clang only). Built in a separate clang build
+# directory by tests/fuzz/run_fuzzers.sh; the normal g++ build never sees them.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "asee: ASEE_BUILD_FUZZERS needs clang (libFuzzer); CMAKE_CXX_COMPILER is "
+                      "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER}. Use tests/fuzz/run_fuzzers.sh.")
+endif()
+
+set(_asee_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+foreach(_t fuzz_perception fuzz_control fuzz_readers)
+  add_executable(${_t} ${_t}.cpp)
+  target_link_libraries(${_t} PRIVATE asee::asee asee_project_flags)
+  target_compile_options(${_t} PRIVATE ${_asee_fuzz_flags} -gline-tables-only -UNDEBUG)
+  target_link_options(${_t} PRIVATE ${_asee_fuzz_flags})
+endforeach()
