@@ -47,6 +47,16 @@ TEST(Traits, PointViewHonoursStrideAndGrid) {
   EXPECT_FALSE(asee::is_organized(flat));
 }
 
+// Found by tests/fuzz/fuzz_perception: width * height = 2^64 + 1024 wrapped to the point count,
+// so the grid was taken as organized and OrganizedRoiNormal read far past the 1024 points.
+TEST(Traits, GridWhoseSizeWrapsIsNotOrganized) {
+  std::vector<float> xyz(1024 * 3, 0.1f);
+  const asee::PointView<float> v{xyz.data(), 1024, 3, 18014394214515712u, 4194305u};
+  EXPECT_FALSE(asee::is_organized(v));
+  asee::OrganizedRoiNormal org;
+  EXPECT_EQ(org.apply(v, asee::PointView<float>{}).status, asee::Status::kInvalidArgument);
+}
+
 TEST(Traits, OrganizedCloudKeepsNaNHoles) {
   asee::OrganizedCloud c;
   c.resize(3, 2);

@@ -77,9 +77,12 @@ std::size_t cloud_height(const Cloud& c) {
 }
 
 /// True when the cloud is an image grid with more than one row (as PCL's isOrganized()).
+/// width * height must equal size() exactly: a width and height whose product wraps around
+/// (hostile or corrupt metadata) do not describe the cloud.
 template <class Cloud>
 bool is_organized(const Cloud& c) {
-  return cloud_height(c) > 1 && cloud_width(c) * cloud_height(c) == cloud_size(c);
+  const std::size_t w = cloud_width(c), h = cloud_height(c), n = cloud_size(c);
+  return h > 1 && w > 0 && n % w == 0 && n / w == h;
 }
 
 /// True when all three coordinates are finite.
