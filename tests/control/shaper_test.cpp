@@ -135,6 +135,28 @@ TYPED_TEST(ShaperTest, ConstantTargetFromRestNoOvershootExactArrival) {
   }
 }
 
+// Positive finite limits are all accepted by configure(), so every one must give a step that
+// returns: a jerk limit tiny for the velocity range once made g_inverse's rounding fix-up loop
+// forever (m beyond 1 / epsilon, where m -= 1 does nothing) or return NaN (unit underflow).
+TYPED_TEST(ShaperTest, ExtremeValidLimitsStillStepWithinLimits) {
+  using S = TypeParam;
+  const S tiny = std::numeric_limits<S>::denorm_min(), huge = std::numeric_limits<S>::max() / 4;
+  const asee::AxisLimits cases[] = {{1, 1, double(S(1e-30))}, {1, 1, double(tiny)}, {double(huge), 1, 1},
+                                    {double(huge), double(huge), double(tiny)}};
+  for (const asee::AxisLimits& lim : cases) {
+    asee::AxisShaper<S> ax;
+    ASSERT_EQ(ax.configure(lim, S(0.001)), Status::kOk);
+    S v = 0, v_prev = 0;
+    for (int k = 0; k < 5; ++k) {
+      ax.step(S(lim.max_vel), v);
+      ASSERT_TRUE(std::isfinite(v));
+      EXPECT_LE(std::abs(v), S(lim.max_vel));
+      EXPECT_LE(std::abs(v - v_prev), S(lim.max_acc) * S(0.001) * S(1.0001));
+      v_prev = v;
+    }
+  }
+}
+
 TEST(Shaper, InvalidSettingsAndTarget) {
   asee::CartesianShaperSettings s;
   s.max_lin_jerk = 0;

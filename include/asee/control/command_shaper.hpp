@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Core>
 
@@ -119,10 +120,19 @@ class AxisShaper {
     const Scalar E = abs(e);
     const Scalar unit = dj * T_;  // g(m dj) = unit m (m+1)/2
     Scalar m = floor((sqrt(Scalar(1) + Scalar(8) * E / unit) - Scalar(1)) / Scalar(2));
-    if (m < 0) m = 0;
-    // Fix rounding so that g(m dj) <= E < g((m+1) dj).
-    while (m > 0 && unit * m * (m + 1) / 2 > E) m -= 1;
-    while (unit * (m + 1) * (m + 2) / 2 <= E) m += 1;
+    if (!(m >= 0)) m = 0;  // also NaN (E = unit = 0)
+    // unit underflowed to 0 or E / unit overflowed (a jerk limit tiny for the velocity range):
+    // the plan has no end, so ask for all the acceleration there is; step() clamps it to I.
+    if (!std::isfinite(m)) {
+      const Scalar inf = std::numeric_limits<Scalar>::infinity();
+      return e < 0 ? -inf : inf;
+    }
+    // Fix rounding so that g(m dj) <= E < g((m+1) dj). Only while m is an exact integer count:
+    // beyond 1 / epsilon, m -= 1 and m += 1 leave m unchanged and the loops would never end.
+    if (m < Scalar(1) / Eigen::NumTraits<Scalar>::epsilon()) {
+      while (m > 0 && unit * m * (m + 1) / 2 > E) m -= 1;
+      while (unit * (m + 1) * (m + 2) / 2 <= E) m += 1;
+    }
     Scalar a = E / (T_ * (m + 1)) + dj * m / 2;
     return e < 0 ? -a : a;
   }
