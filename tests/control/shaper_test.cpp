@@ -137,7 +137,8 @@ TYPED_TEST(ShaperTest, ConstantTargetFromRestNoOvershootExactArrival) {
 
 // Positive finite limits are all accepted by configure(), so every one must give a step that
 // returns: a jerk limit tiny for the velocity range once made g_inverse's rounding fix-up loop
-// forever (m beyond 1 / epsilon, where m -= 1 does nothing) or return NaN (unit underflow).
+// forever (m beyond 1 / epsilon, where m -= 1 does nothing; or, with J T^2 underflowing to 0,
+// m += 1 while already on the target). Found by tests/fuzz/fuzz_control.
 TYPED_TEST(ShaperTest, ExtremeValidLimitsStillStepWithinLimits) {
   using S = TypeParam;
   const S tiny = std::numeric_limits<S>::denorm_min(), huge = std::numeric_limits<S>::max() / 4;
@@ -147,8 +148,8 @@ TYPED_TEST(ShaperTest, ExtremeValidLimitsStillStepWithinLimits) {
     asee::AxisShaper<S> ax;
     ASSERT_EQ(ax.configure(lim, S(0.001)), Status::kOk);
     S v = 0, v_prev = 0;
-    for (int k = 0; k < 5; ++k) {
-      ax.step(S(lim.max_vel), v);
+    for (int k = 0; k < 10; ++k) {
+      ax.step(k < 2 ? S(0) : S(lim.max_vel), v);  // at rest on the target first, then a step
       ASSERT_TRUE(std::isfinite(v));
       EXPECT_LE(std::abs(v), S(lim.max_vel));
       EXPECT_LE(std::abs(v - v_prev), S(lim.max_acc) * S(0.001) * S(1.0001));

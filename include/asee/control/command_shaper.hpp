@@ -118,20 +118,22 @@ class AxisShaper {
     using std::sqrt;
     const Scalar dj = J_ * T_;
     const Scalar E = abs(e);
+    if (!(E > 0)) return 0;       // on the target: g(0) = 0
     const Scalar unit = dj * T_;  // g(m dj) = unit m (m+1)/2
     Scalar m = floor((sqrt(Scalar(1) + Scalar(8) * E / unit) - Scalar(1)) / Scalar(2));
-    if (!(m >= 0)) m = 0;  // also NaN (E = unit = 0)
+    if (m < 0) m = 0;
     // unit underflowed to 0 or E / unit overflowed (a jerk limit tiny for the velocity range):
     // the plan has no end, so ask for all the acceleration there is; step() clamps it to I.
     if (!std::isfinite(m)) {
       const Scalar inf = std::numeric_limits<Scalar>::infinity();
       return e < 0 ? -inf : inf;
     }
-    // Fix rounding so that g(m dj) <= E < g((m+1) dj). Only while m is an exact integer count:
-    // beyond 1 / epsilon, m -= 1 and m += 1 leave m unchanged and the loops would never end.
+    // Fix rounding so that g(m dj) <= E < g((m+1) dj): one or two steps from the estimate. Only
+    // while m is an exact integer count (beyond 1 / epsilon, m -= 1 and m += 1 do nothing), and
+    // with a bound on the steps so that no rounding of denormal limits can make it loop.
     if (m < Scalar(1) / Eigen::NumTraits<Scalar>::epsilon()) {
-      while (m > 0 && unit * m * (m + 1) / 2 > E) m -= 1;
-      while (unit * (m + 1) * (m + 2) / 2 <= E) m += 1;
+      for (int k = 0; k < 64 && m > 0 && unit * m * (m + 1) / 2 > E; ++k) m -= 1;
+      for (int k = 0; k < 64 && unit * (m + 1) * (m + 2) / 2 <= E; ++k) m += 1;
     }
     Scalar a = E / (T_ * (m + 1)) + dj * m / 2;
     return e < 0 ? -a : a;
