@@ -115,3 +115,18 @@ if(PCL_FOUND AND ASEE_PCL_IO_LIBRARY)
 else()
   message(STATUS "asee: PCL io not found; asee_io_test runs without the PCL oracle tests")
 endif()
+
+# ---- libFuzzer targets (issue 6): tests/fuzz/run_fuzzers.sh builds them with clang-14 in
+# <build>/fuzz (a separate clang build dir) and runs each for ASEE_FUZZ_SECONDS on a copy of its
+# seed corpus. Not registered in sanitizer builds (the fuzzers carry ASan + UBSan themselves).
+find_program(ASEE_FUZZ_CXX NAMES clang++-14)
+set(ASEE_FUZZ_SECONDS 50 CACHE STRING "fuzz.all: fuzzing time per target [s]")
+if(ASEE_FUZZ_CXX AND NOT ASEE_ENABLE_SANITIZERS)
+  add_test(NAME fuzz.all
+    COMMAND ${CMAKE_COMMAND} -E env ASEE_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz CXX_FUZZ=${ASEE_FUZZ_CXX}
+            ASEE_FUZZ_SECONDS=${ASEE_FUZZ_SECONDS} ASEE_FUZZ_JOBS=2
+            bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzers.sh)
+  set_tests_properties(fuzz.all PROPERTIES LABELS fuzz TIMEOUT 900)
+elseif(NOT ASEE_FUZZ_CXX)
+  message(STATUS "asee: clang++-14 not found; fuzz.all skipped")
+endif()

@@ -35,7 +35,9 @@ double value(ByteReader& in, double base, double scale) {
 double limit(ByteReader& in, double nominal) {
   const std::uint8_t t = in.u8();
   if (t < 128) return nominal;
-  return nominal * std::ldexp(1.0, static_cast<int>(t % 64) - 32) * (1.0 + in.u8() / 256.0);
+  if (t < 224) return nominal * std::ldexp(1.0, static_cast<int>(t % 64) - 32) * (1.0 + in.u8() / 256.0);
+  const double raw = std::abs(in.raw_f64());  // any positive finite double, denormals included
+  return std::isfinite(raw) && raw > 0 ? raw : nominal;
 }
 
 }  // namespace
