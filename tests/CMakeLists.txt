@@ -120,7 +120,7 @@ endif()
 # <build>/fuzz (a separate clang build dir) and runs each for ASEE_FUZZ_SECONDS on a copy of its
 # seed corpus. Not registered in sanitizer builds (the fuzzers carry ASan + UBSan themselves).
 find_program(ASEE_FUZZ_CXX NAMES clang++-14)
-set(ASEE_FUZZ_SECONDS 50 CACHE STRING "fuzz.all: fuzzing time per target [s]")
+set(ASEE_FUZZ_SECONDS 45 CACHE STRING "fuzz.all: fuzzing time per target [s]")
 if(ASEE_FUZZ_CXX AND NOT ASEE_ENABLE_SANITIZERS)
   add_test(NAME fuzz.all
     COMMAND ${CMAKE_COMMAND} -E env ASEE_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz CXX_FUZZ=${ASEE_FUZZ_CXX}

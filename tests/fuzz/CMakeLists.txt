@@ -6,11 +6,10 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
                       "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER}. Use tests/fuzz/run_fuzzers.sh.")
 endif()
 
-# -O1 as OSS-Fuzz builds: fast enough to run, quick to compile (the build is part of fuzz.all).
 set(_asee_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 foreach(_t fuzz_perception fuzz_control fuzz_readers)
   add_executable(${_t} ${_t}.cpp)
   target_link_libraries(${_t} PRIVATE asee::asee asee_project_flags)
-  target_compile_options(${_t} PRIVATE ${_asee_fuzz_flags} -O1 -gline-tables-only -UNDEBUG)
+  target_compile_options(${_t} PRIVATE ${_asee_fuzz_flags} -gline-tables-only -UNDEBUG)
   target_link_options(${_t} PRIVATE ${_asee_fuzz_flags})
 endforeach()
