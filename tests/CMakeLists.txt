@@ -26,14 +26,18 @@ function(asee_add_test name)
 endfunction()
 
 asee_add_test(asee_core_test SOURCES core/traits_test.cpp)
-asee_add_test(asee_control_test PREFIX "control." SOURCES control/laws_test.cpp control/kinematics_test.cpp
-  control/shaper_test.cpp control/controller_test.cpp control/no_malloc_test.cpp)
+set(_asee_control_sources control/laws_test.cpp control/kinematics_test.cpp control/shaper_test.cpp
+  control/controller_test.cpp control/no_malloc_test.cpp)
+asee_add_test(asee_control_test PREFIX "control." SOURCES ${_asee_control_sources})
 # Eigen's allocation check must be live in this binary: EIGEN_RUNTIME_NO_MALLOC on every TU
 # (one definition of Eigen's inline code) and NDEBUG removed so eigen_assert fires.
-if(TARGET asee_control_test)
-  target_compile_definitions(asee_control_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-  target_compile_options(asee_control_test PRIVATE -UNDEBUG)
-endif()
+target_compile_definitions(asee_control_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+target_compile_options(asee_control_test PRIVATE -UNDEBUG)
+# Real-time hygiene variant: the same tests with every Eigen matrix initialised to NaN, so a
+# fixed-size matrix the control code reads before writing shows up as NaN and fails the laws.
+asee_add_test(asee_control_rt_test PREFIX "control_rt." SOURCES ${_asee_control_sources})
+target_compile_definitions(asee_control_rt_test PRIVATE EIGEN_RUNTIME_NO_MALLOC EIGEN_INITIALIZE_MATRICES_BY_NAN)
+target_compile_options(asee_control_rt_test PRIVATE -UNDEBUG)
 
 # ---- calibration and metrics (issue 7) -----------------------------------------------------
 asee_add_test(asee_calib_test SOURCES calib/hand_eye_test.cpp calib/metrics_test.cpp)
@@ -130,4 +134,19 @@ if(ASEE_BUILD_EXAMPLES)
     COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:asee_reference_app> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_results
             -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_reference_app.cmake)
   set_tests_properties(app.reference_app_goals PROPERTIES TIMEOUT 1500 LABELS app)
+endif()
+
+# ---- libFuzzer targets (issue 6): tests/fuzz/run_fuzzers.sh builds them with clang-14 in
+# <build>/fuzz (a separate clang build dir) and runs each for ASEE_FUZZ_SECONDS on a copy of its
+# seed corpus. Not registered in sanitizer builds (the fuzzers carry ASan + UBSan themselves).
+find_program(ASEE_FUZZ_CXX NAMES clang++-14)
+set(ASEE_FUZZ_SECONDS 45 CACHE STRING "fuzz.all: fuzzing time per target [s]")
+if(ASEE_FUZZ_CXX AND NOT ASEE_ENABLE_SANITIZERS)
+  add_test(NAME fuzz.all
+    COMMAND ${CMAKE_COMMAND} -E env ASEE_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz CXX_FUZZ=${ASEE_FUZZ_CXX}
+            ASEE_FUZZ_SECONDS=${ASEE_FUZZ_SECONDS} ASEE_FUZZ_JOBS=2
+            bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzers.sh)
+  set_tests_properties(fuzz.all PROPERTIES LABELS fuzz TIMEOUT 900)
+elseif(NOT ASEE_FUZZ_CXX)
+  message(STATUS "asee: clang++-14 not found; fuzz.all skipped")
 endif()
