@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 // Stage h, organized fast path: the same ROI average (eq. 1) with local normals from image-space
 // neighbours of organized clouds: n = (p(u+s,v) - p(u-s,v)) x (p(u,v+s) - p(u,v-s)), skipping
-// pixels whose neighbours are missing or jump in depth (edges, flying pixels). Same output
-// contract as RoiNormal.
+// pixels whose neighbours are missing or jump in depth (edges, flying pixels) and pixels inside
+// the probe exclusion box. Same output contract as RoiNormal.
 #pragma once
 
 #include "asee/perception/normal_estimate.hpp"
+#include "asee/perception/probe_exclusion.hpp"
 #include "asee/perception/roi_normal.hpp"
 #include "asee/points/traits.hpp"
 
@@ -20,6 +21,9 @@ class OrganizedRoiNormal {
     int step = 3;                ///< neighbour offset s [px]
     int stride = 2;              ///< pixel subsampling of the ROI scan [px]
     float max_depth_jump = 0.006f;  ///< largest |z| difference across one step [m]
+    /// Probe exclusion box in the probe frame [m] (stage e): pixels of the probe are skipped.
+    Eigen::Vector3f box_min_probe = ProbeExclusion::Settings{}.box_min_probe;
+    Eigen::Vector3f box_max_probe = ProbeExclusion::Settings{}.box_max_probe;
   } settings;
 
   /// Either cloud may be empty (a dropped camera). Clouds must be organized.
@@ -59,7 +63,10 @@ class OrganizedRoiNormal {
       for (int u = s; u < w - s; u += settings.stride) {
         const Eigen::Vector3f p = at(u, v);
         if (!p.allFinite()) continue;
-        if (!settings.roi.contains(probe_T_cam * p)) continue;
+        const Eigen::Vector3f q = probe_T_cam * p;
+        if (!settings.roi.contains(q)) continue;
+        if ((q.array() >= settings.box_min_probe.array()).all() && (q.array() <= settings.box_max_probe.array()).all())
+          continue;  // the probe itself (stage e)
         ++est.points_in_roi;
         const Eigen::Vector3f l = at(u - s, v), r = at(u + s, v), t = at(u, v - s), b = at(u, v + s);
         if (!(l.allFinite() && r.allFinite() && t.allFinite() && b.allFinite())) continue;
