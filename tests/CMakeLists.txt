@@ -111,3 +111,8 @@ if(PCL_FOUND AND ASEE_PCL_IO_LIBRARY)
 else()
   message(STATUS "asee: PCL io not found; asee_io_test runs without the PCL oracle tests")
 endif()
+
+# ---- fault injection on the simulated rig (issue 6) -----------------------------------------
+find_package(Threads REQUIRED)
+asee_add_test(asee_fault_test PREFIX "faults." SOURCES faults/fault_scenarios_test.cpp LIBS Threads::Threads)
+target_include_directories(asee_fault_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)

@@ -28,12 +28,18 @@ struct FrameRecord {
   Eigen::Isometry3d base_T_probe = Eigen::Isometry3d::Identity();  ///< true pose at processing
   double force_true = 0.0, force_measured = 0.0;  ///< [N]
   double perception_s = 0.0;       ///< [s]
+  const FrameInput* in = nullptr;  ///< what the pipeline was given (after before_step)
   const FrameOutput* out = nullptr;
 };
 
 class ClosedLoop {
  public:
   double frame_period = 1.0 / 30.0;  ///< [s]
+  /// Optional: may change the frame's clouds and inputs just before Pipeline::step (fault
+  /// injection). The clouds are the captured frame, each in its own camera's frame.
+  std::function<void(OrganizedCloud& cam1, OrganizedCloud& cam2, FrameInput& in)> before_step;
+  /// Optional: called after every robot period (1 ms), e.g. to check the shaped command.
+  std::function<void(const sim::SimRig& rig)> on_robot_step;
 
   ClosedLoop(sim::SimRig& rig, Pipeline<>& pipeline) : rig_(rig), pipe_(pipeline) {
     pipe_.set_rig(rig.settings().cam1_T_cam2, rig.settings().cam1_T_probe, rig.settings().flange_T_probe);
@@ -53,6 +59,7 @@ class ClosedLoop {
         in.q = rig_.q();
         in.now = t;
         op.script(t, in);
+        if (before_step) before_step(cur1_, cur2_, in);
         const FrameOutput& out = pipe_.step(cur1_, cur2_, in);
         rig_.set_command(out.command_tip_base);
         FrameRecord rec;
@@ -64,6 +71,7 @@ class ClosedLoop {
         rec.force_true = rig_.true_force();
         rec.force_measured = in.force_z;
         rec.perception_s = out.timings.perception;
+        rec.in = &in;
         rec.out = &out;
         on_frame(rec);
       }
@@ -72,7 +80,10 @@ class ClosedLoop {
       stamp_ = t;
       has_frame_ = true;
       const int steps = static_cast<int>(std::lround(frame_period / rig_.settings().period));
-      for (int i = 0; i < steps; ++i) rig_.step();
+      for (int i = 0; i < steps; ++i) {
+        rig_.step();
+        if (on_robot_step) on_robot_step(rig_);
+      }
     }
   }
 
