@@ -164,6 +164,23 @@ TEST(ProbeController, WatchdogHoldsOrientation) {
   EXPECT_GT(o.twist_body.segment<2>(3).norm(), 0.0);
 }
 
+// A host clock that jumps forward for a few cycles and steps back: the normals stamped on the
+// jumped clock must not lock out every later normal until the clock catches up again.
+TEST(ProbeController, WatchdogRecoversAfterTheClockStepsBack) {
+  Ctrl c;
+  Out o;
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(c.update(nominal(1.0 + k / 30.0), o), Status::kOk);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(c.update(nominal(6.0 + k / 30.0), o), Status::kOk);  // +5 s jump
+  // Back on the true clock: the first cycle has no fresh normal in its past ...
+  In in = nominal(1.0 + 13 / 30.0);
+  in.normal_valid = false;
+  EXPECT_EQ(c.update(in, o), Status::kWatchdogTimeout);
+  // ... and the next valid normal is used again at once, not 5 s later.
+  EXPECT_EQ(c.update(nominal(1.0 + 14 / 30.0), o), Status::kOk);
+  EXPECT_FALSE(o.flags.watchdog);
+  EXPECT_GT(o.twist_body.segment<2>(3).norm(), 0.0);
+}
+
 TEST(ProbeController, StaleForceStopsZ) {
   Ctrl c;
   Out o;

@@ -153,6 +153,10 @@ class ProbeController {
     Status st_input = Status::kOk;
 
     // --- normal: moving average of new valid normals (Sec. II-C), watchdog ---------------
+    // A remembered stamp in the future of `now` means the clock stepped back (or one frame
+    // carried a bad stamp): forget it, else every later normal would be rejected as "older"
+    // until the clock caught up again.
+    if (last_normal_time_ > in.now) last_normal_time_ = std::numeric_limits<Scalar>::quiet_NaN();
     if (in.normal_valid && isfinite(in.normal_time) && in.normal_time <= in.now &&
         !(in.normal_time <= last_normal_time_)) {  // newer than the last one (or the first)
       Vector3 filtered;
