@@ -4,7 +4,8 @@
 // checks, on every processed frame and every 1 ms command, that no output is NaN, the force
 // cap holds, the orientation is held while the normal is invalid, the shaper's and the speed
 // limits hold, and that normal operation (scanning, a valid normal, 3.5 N) returns once the
-// fault has cleared. 160x90 depth images keep each scenario to a fraction of a second.
+// fault has cleared. 106x60 depth images and a lighter perception profile (ScanSessionSettings)
+// keep each scenario to about a second of CPU time.
 #include "app/scan_session.hpp"
 
 #include <gtest/gtest.h>
