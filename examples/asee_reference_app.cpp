@@ -8,6 +8,7 @@
 #include "app/experiment_force.hpp"
 #include "app/experiment_static.hpp"
 #include "app/report.hpp"
+#include "app/soak.hpp"
 
 #include <asee/version.hpp>
 
@@ -27,6 +28,10 @@ const char* kUsage =
     "  --scan S           force experiment: duration of the teleoperated scan [s] (default 20)\n"
     "  --estimator NAME   normal estimator in the closed loop: tip (default) or paper\n"
     "  --seed N           noise seed (default 1)\n"
+    "  --soak S           instead of the experiments: a teleoperated forearm scan for S simulated\n"
+    "                     seconds with seeded random faults, every 1 ms command checked; 64x36\n"
+    "                     images and a light perception profile unless --width is given; writes\n"
+    "                     {\"soak\": {...}} to --json; exit 0 only if no violation and force <= cap\n"
     "  --no-figures       do not run the plotting script\n"
     "  --quiet            no progress lines\n"
     "  --help             this text\n";
@@ -47,6 +52,46 @@ double number_arg(int& i, int argc, char** argv, double lo, double hi) {
   return v;
 }
 
+// --soak: run, print, write {"soak": {...}}; 0 only if the goals are met.
+int run_soak_cli(double seconds, const asee::sim::RigSettings& rs, bool width_given, const std::string& json_path,
+                 const asee::app::Progress& progress) {
+  using namespace asee;
+  app::SoakSettings so;
+  so.duration_s = seconds;
+  so.seed = rs.seed;
+  if (width_given) {
+    so.width = rs.width;
+    so.height = rs.height;
+  }
+  const app::SoakResult r = app::run_soak(so, progress);
+  const app::SafetyCounts& c = r.counts;
+  std::printf("soak: %.0f s simulated in %.1f s wall (%.1fx real time), %d fault episodes, %s\n", r.sim_s, r.wall_s,
+              r.sim_s / r.wall_s, r.faults, c.summary().c_str());
+  if (!json_path.empty()) {
+    app::JsonWriter j;
+    j.begin("soak");
+    j.integer("commands", c.commands);
+    j.integer("faults", r.faults);
+    j.integer("limit_violations", c.limit_violations());
+    j.integer("nan_outputs", c.nan_outputs);
+    j.number("max_force_n", c.max_true_force);
+    j.integer("force_cap_violations", c.force_cap_violations);
+    j.integer("orientation_violations", c.orientation_violations);
+    j.integer("frames", c.frames);
+    j.number("sim_s", r.sim_s);
+    j.number("wall_s", r.wall_s);
+    j.end();
+    std::ofstream f(json_path);
+    f << j.str() << '\n';
+    if (!f) bad("cannot write '" + json_path + "'");
+  }
+  if (!r.goals_met()) {
+    std::fprintf(stderr, "asee_reference_app: soak goals not met: %s (cap %.1f N)\n", c.summary().c_str(), r.force_cap);
+    return 1;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -56,7 +101,8 @@ int main(int argc, char** argv) {
   app::A1Settings a1s;
   app::ForceSettings fs;
   NormalMethod method = NormalMethod::kTipSurface;
-  bool figures = true;
+  bool figures = true, width_given = false;
+  double soak_s = 0.0;
   app::Progress progress;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -72,6 +118,9 @@ int main(int argc, char** argv) {
     } else if (a == "--width") {
       rs.width = static_cast<int>(number_arg(i, argc, argv, 64, 1920));
       rs.height = rs.width * 480 / 848;
+      width_given = true;
+    } else if (a == "--soak") {
+      soak_s = number_arg(i, argc, argv, 1, 1e6);
     } else if (a == "--repeats") {
       a1s.repeats = static_cast<int>(number_arg(i, argc, argv, 1, 20));
     } else if (a == "--phase") {
@@ -91,6 +140,7 @@ int main(int argc, char** argv) {
       bad("unknown option '" + a + "'");
     }
   }
+  if (soak_s > 0.0) return run_soak_cli(soak_s, rs, width_given, json_path, progress);
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) bad("cannot create '" + out_dir + "': " + ec.message());

@@ -116,3 +116,11 @@ endif()
 find_package(Threads REQUIRED)
 asee_add_test(asee_fault_test PREFIX "faults." SOURCES faults/fault_scenarios_test.cpp LIBS Threads::Threads)
 target_include_directories(asee_fault_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+# Soak: 120 simulated seconds of a teleoperated scan with random faults; the JSON is checked.
+if(ASEE_BUILD_EXAMPLES)
+  add_test(NAME faults.soak_short
+    COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:asee_reference_app> -DSECONDS=120
+      -DJSON=${CMAKE_CURRENT_BINARY_DIR}/soak_short.json -DFORCE_CAP=10
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/faults/run_soak.cmake)
+  set_tests_properties(faults.soak_short PROPERTIES TIMEOUT 300)
+endif()

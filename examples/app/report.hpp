@@ -58,6 +58,10 @@ class JsonWriter {
     s_ += "\"" + key + "\": " + buf;
     return true;
   }
+  void integer(const std::string& key, long long v) {
+    sep();
+    s_ += "\"" + key + "\": " + std::to_string(v);
+  }
   std::string str() const { return "{" + s_ + "}"; }
 
  private:

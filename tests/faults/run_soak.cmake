@@ -1,0 +1,37 @@
+# SPDX-License-Identifier: MIT
+# faults.soak_short: runs `asee_reference_app --soak SECONDS --json FILE` and checks the JSON:
+# every field a number, commands = 1000 per simulated second (within a frame), faults > 0,
+# limit_violations = 0, nan_outputs = 0, max_force_n <= FORCE_CAP.
+# Usage: cmake -DAPP=... -DSECONDS=120 -DJSON=... -DFORCE_CAP=10 -P run_soak.cmake
+execute_process(COMMAND "${APP}" --soak ${SECONDS} --json "${JSON}" --quiet RESULT_VARIABLE rc
+                OUTPUT_VARIABLE out ERROR_VARIABLE err)
+message(STATUS "${out}${err}")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "asee_reference_app --soak exited with ${rc}")
+endif()
+file(READ "${JSON}" json)
+foreach(key commands faults limit_violations nan_outputs max_force_n)
+  string(JSON v ERROR_VARIABLE e GET "${json}" soak ${key})
+  if(e)
+    message(FATAL_ERROR "soak.${key} missing: ${e}")
+  endif()
+  string(JSON t TYPE "${json}" soak ${key})
+  if(NOT t STREQUAL "NUMBER")
+    message(FATAL_ERROR "soak.${key} is not a number: ${t}")
+  endif()
+  set(${key} "${v}")
+endforeach()
+math(EXPR lo "${SECONDS} * 1000 - 40")
+if(commands LESS lo)
+  message(FATAL_ERROR "soak.commands = ${commands}, expected about ${SECONDS} * 1000")
+endif()
+if(NOT faults GREATER 0)
+  message(FATAL_ERROR "soak.faults = ${faults}: no fault injected")
+endif()
+if(NOT limit_violations EQUAL 0 OR NOT nan_outputs EQUAL 0)
+  message(FATAL_ERROR "soak: limit_violations = ${limit_violations}, nan_outputs = ${nan_outputs}")
+endif()
+if(max_force_n GREATER FORCE_CAP)
+  message(FATAL_ERROR "soak.max_force_n = ${max_force_n} above the ${FORCE_CAP} N cap")
+endif()
+message(STATUS "soak ok: ${json}")
