@@ -79,7 +79,10 @@ class StatisticalOutlierRemoval {
   // cells then nearly always holds the k nearest), or an estimate from the x-y footprint on the
   // first frame. Any value is exact; this one keeps the candidate lists short.
   float cell_for(const std::vector<Eigen::Vector3f>& pts, std::size_t k) const {
-    if (last_mean_dk_ > 0.0) return static_cast<float>(1.3 * last_mean_dk_ / kRing);
+    if (last_mean_dk_ > 0.0) {  // a non-finite edge (a frame of far-apart points) falls back below
+      const float c = static_cast<float>(1.3 * last_mean_dk_ / kRing);
+      if (c > 0.0f && std::isfinite(c)) return c;
+    }
     Eigen::Vector3f lo = pts[0], hi = pts[0];
     for (const auto& p : pts) {
       lo = lo.cwiseMin(p);
@@ -184,6 +187,7 @@ class StatisticalOutlierRemoval {
       }
     }
     last_mean_dk_ = dk_sum / static_cast<double>(grid_.size());
+    if (!std::isfinite(last_mean_dk_)) last_mean_dk_ = 0.0;  // never carry a bad edge to the next frame
   }
 
   // Sum of sqrt over the kq smallest of d[0..m) (m >= kq), and the kq-th smallest in kth.
