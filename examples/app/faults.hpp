@@ -92,6 +92,7 @@ struct FaultSettings {
 
 /// Wraps the ClosedLoop's inputs: call apply() from ClosedLoop::before_step and tick() from
 /// ClosedLoop::on_robot_step (it moves the body at 1 kHz so the contact model sees no jumps).
+/// Add every episode before the run reaches it.
 class FaultInjector {
  public:
   FaultSettings settings;
@@ -116,7 +117,8 @@ class FaultInjector {
   }
   /// When the episode's effect is over [s] (kBodyAway: the body is back where it was).
   double clear_time(const FaultEpisode& e) const {
-    return e.kind == FaultKind::kBodyAway ? e.end() + settings.return_gap / settings.return_speed : e.end();
+    // kBodyAway: allows for 1 cm of advance of the probe while the body was away.
+    return e.kind == FaultKind::kBodyAway ? e.end() + (settings.return_gap + 0.01) / settings.return_speed : e.end();
   }
 
   /// Alters one frame's clouds and inputs (t: the simulation time [s] of processing).
@@ -178,14 +180,31 @@ class FaultInjector {
     }
   }
 
-  /// Per robot period: moves the body for kBodyAway episodes (t: simulation time [s]).
-  void tick(double t) {
+  /// Per robot period: moves the body for kBodyAway episodes (t: simulation time [s]; tip:
+  /// the probe tip in the base frame [m]). The body comes back return_gap beyond the tip's
+  /// current position (the probe may have advanced while it was away: a body teleported into
+  /// the probe is not a command's fault), then closes that gap at return_speed.
+  void tick(double t, const Eigen::Vector3d& tip) {
     if (!body) return;
     double off = 0.0;
-    for (const FaultEpisode& e : episodes_) {
+    for (std::size_t i = 0; i < episodes_.size(); ++i) {
+      const FaultEpisode& e = episodes_[i];
       if (e.kind != FaultKind::kBodyAway || t < e.start) continue;
-      if (t < e.end()) off = std::max(off, settings.away_distance);  // gone: nothing in range
-      else off = std::max(off, settings.return_gap - settings.return_speed * (t - e.end()));  // back, then closing the gap
+      if (returns_.size() < episodes_.size()) returns_.resize(episodes_.size(), Return{});
+      Return& r = returns_[i];
+      if (!r.started) {
+        r.started = true;
+        r.tip0 = tip.dot(away_direction);
+      }
+      if (t < e.end()) {
+        off = std::max(off, settings.away_distance);  // gone: nothing in range
+        continue;
+      }
+      if (!r.returned) {
+        r.returned = true;
+        r.offset = settings.return_gap + std::max(0.0, tip.dot(away_direction) - r.tip0);
+      }
+      off = std::max(off, r.offset - settings.return_speed * (t - e.end()));
     }
     body->offset = std::max(0.0, off) * away_direction;
   }
@@ -226,6 +245,11 @@ class FaultInjector {
   std::mt19937_64 rng_;
   std::uniform_real_distribution<double> uni_{0.0, 1.0};
   std::normal_distribution<double> gauss_{0.0, 1.0};
+  struct Return {
+    bool started = false, returned = false;
+    double tip0 = 0.0, offset = 0.0;  ///< [m]
+  };
+  std::vector<Return> returns_;
   double held_force_ = 0.0, held_stamp_ = 0.0;
 };
 

@@ -96,7 +96,7 @@ class ScanSession {
       faults.apply(rig.time(), c1, c2, in);
     };
     loop->on_robot_step = [this](const sim::SimRig& r) {
-      faults.tick(r.time());
+      faults.tick(r.time(), r.base_T_probe().translation());
       monitor->on_robot_step(r);
     };
     op_.script = [this](double t, FrameInput& in) { operate(t, in); };
