@@ -99,17 +99,20 @@ class TipSurfaceNormal {
     const double inv2s2 = 1.0 / (2.0 * static_cast<double>(s.fit_sigma) * s.fit_sigma);
     Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
-    std::size_t used = 0;
+    fit_.clear();  // the region's points near the axis, with their weights: every fit below uses them
     for (std::uint32_t i : queue_) {
       const Eigen::Vector3d q = probe_[i].cast<double>();
       const double r2 = q.x() * q.x() + q.y() * q.y();
-      if (r2 > r2max) continue;
-      const double w = std::exp(-r2 * inv2s2);
+      if (r2 <= r2max) fit_.push_back(Eigen::Vector4d(q.x(), q.y(), q.z(), std::exp(-r2 * inv2s2)));
+    }
+    const std::size_t used = fit_.size();
+    for (const Eigen::Vector4d& f : fit_) {
+      const Eigen::Vector3d q = f.head<3>();
+      const double w = f.w();
       Eigen::Matrix<double, 6, 1> phi;
       phi << 1.0, q.x(), q.y(), q.x() * q.x(), q.x() * q.y(), q.y() * q.y();
       A.noalias() += w * phi * phi.transpose();
       rhs.noalias() += w * q.z() * phi;
-      ++used;
     }
     est.points_used = used;
     if (used < s.min_fit_points) {
@@ -124,20 +127,19 @@ class TipSurfaceNormal {
     Eigen::Vector3d n = Eigen::Vector3d(-gx, -gy, 1.0).normalized();  // height field; z > 0: eq. (1)
     // An implicit quadric (Taubin fit) is exact for planes, cylinders and ellipsoids, where the
     // height field is not (a forearm's flanks are steep); take whichever fits the points better.
-    const double rms_height = height_field_rms(r2max, inv2s2);
+    const double rms_height = height_field_rms();
     Eigen::Vector3d n_implicit;
     double rms_implicit = 0.0;
     // It must fit clearly better (its 9 parameters absorb some noise, and on a plane it is
     // degenerate), so a margin keeps the height field where both explain the points.
-    if (implicit_quadric_normal(r2max, inv2s2, coef_(0), n_implicit, rms_implicit) &&
+    if (implicit_quadric_normal(r2max, coef_(0), n_implicit, rms_implicit) &&
         rms_implicit < kImplicitMargin * rms_height) {
       n = n_implicit;
     }
     // Spread: how much the local normals of the surface turn over the points used.
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (std::uint32_t i : queue_) {
-      const Eigen::Vector3d q = probe_[i].cast<double>();
-      if (q.x() * q.x() + q.y() * q.y() > r2max) continue;
+    for (const Eigen::Vector4d& f : fit_) {
+      const Eigen::Vector3d q = f.head<3>();
       sum += Eigen::Vector3d(-(coef_(1) + 2 * coef_(3) * q.x() + coef_(4) * q.y()),
                              -(coef_(2) + coef_(4) * q.x() + 2 * coef_(5) * q.y()), 1.0)
                  .normalized();
@@ -159,13 +161,11 @@ class TipSurfaceNormal {
 
  private:
   // Weighted RMS of the height field's vertical residual scaled to a distance [m].
-  double height_field_rms(double r2max, double inv2s2) const {
+  double height_field_rms() const {
     double num = 0.0, den = 0.0;
-    for (std::uint32_t i : queue_) {
-      const Eigen::Vector3d q = probe_[i].cast<double>();
-      const double r2 = q.x() * q.x() + q.y() * q.y();
-      if (r2 > r2max) continue;
-      const double w = std::exp(-r2 * inv2s2);
+    for (const Eigen::Vector4d& pt : fit_) {
+      const Eigen::Vector3d q = pt.head<3>();
+      const double w = pt.w();
       const double f = coef_(0) + coef_(1) * q.x() + coef_(2) * q.y() + coef_(3) * q.x() * q.x() +
                        coef_(4) * q.x() * q.y() + coef_(5) * q.y() * q.y();
       const double fx = coef_(1) + 2 * coef_(3) * q.x() + coef_(4) * q.y();
@@ -180,7 +180,7 @@ class TipSurfaceNormal {
   // Taubin's fit of F(p) = a . (phi(p) - mu) = 0, phi = [x^2 y^2 z^2 xy xz yz x y z] in units of
   // fit_radius: minimise sum w F^2 / sum w |grad F|^2 (a generalized eigenproblem). The normal is
   // grad F where the probe axis meets the surface (the root of F(0, 0, z) nearest z_guess).
-  bool implicit_quadric_normal(double r2max, double inv2s2, double z_guess, Eigen::Vector3d& n, double& rms) const {
+  bool implicit_quadric_normal(double r2max, double z_guess, Eigen::Vector3d& n, double& rms) const {
     using V9 = Eigen::Matrix<double, 9, 1>;
     using M9 = Eigen::Matrix<double, 9, 9>;
     const double L = std::sqrt(r2max);  // length unit for conditioning
@@ -198,22 +198,18 @@ class TipSurfaceNormal {
     };
     V9 mu = V9::Zero();
     double wsum = 0.0;
-    for (std::uint32_t i : queue_) {
-      const Eigen::Vector3d q = probe_[i].cast<double>();
-      const double r2 = q.x() * q.x() + q.y() * q.y();
-      if (r2 > r2max) continue;
-      const double w = std::exp(-r2 * inv2s2);
+    for (const Eigen::Vector4d& f : fit_) {
+      const Eigen::Vector3d q = f.head<3>();
+      const double w = f.w();
       mu += w * phi(q / L);
       wsum += w;
     }
     if (!(wsum > 0.0)) return false;
     mu /= wsum;
     M9 M = M9::Zero(), N = M9::Zero();
-    for (std::uint32_t i : queue_) {
-      const Eigen::Vector3d q = probe_[i].cast<double>();
-      const double r2 = q.x() * q.x() + q.y() * q.y();
-      if (r2 > r2max) continue;
-      const double w = std::exp(-r2 * inv2s2);
+    for (const Eigen::Vector4d& f : fit_) {
+      const Eigen::Vector3d q = f.head<3>();
+      const double w = f.w();
       const Eigen::Vector3d u = q / L;
       const V9 d = phi(u) - mu;
       M.noalias() += w * d * d.transpose();
@@ -254,11 +250,9 @@ class TipSurfaceNormal {
     if (n.z() < 0.0) n = -n;  // eq. (1)
     // Geometric residual |F| / |grad F| [m].
     double num = 0.0, den = 0.0;
-    for (std::uint32_t i : queue_) {
-      const Eigen::Vector3d q = probe_[i].cast<double>();
-      const double r2 = q.x() * q.x() + q.y() * q.y();
-      if (r2 > r2max) continue;
-      const double w = std::exp(-r2 * inv2s2);
+    for (const Eigen::Vector4d& f : fit_) {
+      const Eigen::Vector3d q = f.head<3>();
+      const double w = f.w();
       const Eigen::Vector3d u = q / L;
       const double F = a.dot(phi(u) - mu);
       const double G = (grad_rows(u) * a).norm();
@@ -304,6 +298,7 @@ class TipSurfaceNormal {
   std::vector<Eigen::Vector3f> probe_;
   std::vector<std::uint8_t> in_region_;
   std::vector<std::uint32_t> queue_;
+  std::vector<Eigen::Vector4d, Eigen::aligned_allocator<Eigen::Vector4d>> fit_;  ///< x, y, z [m], weight
   GridIndex grid_;
   Eigen::Matrix<double, 6, 1> coef_ = Eigen::Matrix<double, 6, 1>::Zero();
 };
