@@ -53,19 +53,7 @@ Cloud::Ptr finite_only(const Cloud& in) {
 }  // namespace
 
 TEST(PclOracle, PassThroughKeepsTheSameIndices) {
-  const Cloud::Ptr cloud = rig_cloud(1);
-  pcl::PassThrough<pcl::PointXYZ> pass;
-  pass.setInputCloud(cloud);
-  pass.setFilterFieldName("z");
-  pass.setFilterLimits(0.02f, 0.25f);
-  pcl::Indices ref;
-  pass.filter(ref);
-  ZCrop crop;
-  std::vector<std::uint32_t> got;
-  crop.apply(*cloud, got);
-  ASSERT_GT(ref.size(), 1000u);
-  ASSERT_EQ(got.size(), ref.size());
-  for (std::size_t i = 0; i < ref.size(); ++i) ASSERT_EQ(got[i], static_cast<std::uint32_t>(ref[i])) << i;
+  EXPECT_GT(expect_same_passthrough(rig_cloud(1), 0.02f, 0.25f, "rig cloud"), 1000u);
 }
 
 TEST(PclOracle, RandomSampleCount) {

@@ -8,6 +8,8 @@
 #include <asee/perception/statistical_outlier_removal.hpp>
 #include <asee/perception/voxel_grid.hpp>
 #include <gtest/gtest.h>
+#include <asee/perception/z_crop.hpp>
+#include <pcl/filters/passthrough.h>
 #include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_types.h>
@@ -22,6 +24,28 @@ inline std::vector<Eigen::Vector3f> as_vectors(const Cloud& c) {
   std::vector<Eigen::Vector3f> v;
   for (const auto& p : c) v.push_back(p.getVector3fMap());
   return v;
+}
+
+/// ZCrop keeps exactly the indices pcl::PassThrough on "z" keeps; returns how many.
+inline std::size_t expect_same_passthrough(const Cloud::Ptr& cloud, float z_min, float z_max, const std::string& what) {
+  pcl::PassThrough<pcl::PointXYZ> pass;
+  pass.setInputCloud(cloud);
+  pass.setFilterFieldName("z");
+  pass.setFilterLimits(z_min, z_max);
+  pcl::Indices ref;
+  pass.filter(ref);
+  ZCrop crop;
+  crop.settings = {z_min, z_max};
+  std::vector<std::uint32_t> got;
+  crop.apply(*cloud, got);
+  EXPECT_EQ(got.size(), ref.size()) << what;
+  for (std::size_t i = 0; i < std::min(got.size(), ref.size()); ++i) {
+    if (got[i] != static_cast<std::uint32_t>(ref[i])) {
+      ADD_FAILURE() << what << ": index " << i << " differs";
+      break;
+    }
+  }
+  return ref.size();
 }
 
 inline void expect_same_voxels(const Cloud::Ptr& cloud, float leaf, const std::string& what) {

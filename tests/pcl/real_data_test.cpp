@@ -85,18 +85,8 @@ TEST(RealData, Asee2DeviceCloudsThroughTheChain) {
   ASSERT_EQ(c1->size(), 58475u);
   ASSERT_EQ(c2->size(), 52624u);
   // z-crop against PassThrough on the device's own clouds.
-  for (const Cloud::Ptr& c : {c1, c2}) {
-    pcl::PassThrough<pcl::PointXYZ> pass;
-    pass.setInputCloud(c);
-    pass.setFilterFieldName("z");
-    pass.setFilterLimits(0.02f, 0.25f);
-    pcl::Indices ref;
-    pass.filter(ref);
-    std::vector<std::uint32_t> got;
-    ZCrop().apply(*c, got);
-    ASSERT_EQ(got.size(), ref.size());
-    for (std::size_t i = 0; i < ref.size(); ++i) ASSERT_EQ(got[i], static_cast<std::uint32_t>(ref[i]));
-  }
+  expect_same_passthrough(c1, 0.02f, 0.25f, "asee2 cam1");
+  expect_same_passthrough(c2, 0.02f, 0.25f, "asee2 cam2");
   PerceptionPipeline<> p;
   p.set_rig(rig.cam1_T_cam2, rig.cam1_T_probe);
   const PerceptionResult& r = p.process(*c1, *c2);
@@ -123,18 +113,7 @@ TEST(RealData, OrganizedRealScansWithNaNHoles) {
     if (!load(rel, c, why)) GTEST_SKIP() << why;
     ASSERT_TRUE(c->isOrganized()) << rel;
     EXPECT_TRUE(is_organized(*c));  // through the traits
-    pcl::PassThrough<pcl::PointXYZ> pass;
-    pass.setInputCloud(c);
-    pass.setFilterFieldName("z");
-    pass.setFilterLimits(0.5f, 1.2f);
-    pcl::Indices ref;
-    pass.filter(ref);
-    ZCrop crop;
-    crop.settings = {0.5f, 1.2f};
-    std::vector<std::uint32_t> got;
-    crop.apply(*c, got);
-    ASSERT_EQ(got.size(), ref.size()) << rel;
-    for (std::size_t i = 0; i < ref.size(); ++i) ASSERT_EQ(got[i], static_cast<std::uint32_t>(ref[i])) << rel;
+    expect_same_passthrough(c, 0.5f, 1.2f, rel);
     // ~1 m away: a 5 mm voxel holds a handful of points, so float summation stays well below 1e-6 m.
     expect_same_voxels(c, 0.005f, rel);
   }
