@@ -3,15 +3,17 @@
 // one run: two organized 848x480 D405-like clouds (NaN where no depth) of a curved surface from
 // the simulated rig, converted to pcl::PointCloud<pcl::PointXYZ> before timing starts. Both the
 // library and PCL read that same pcl::PointCloud (asee through its PCL traits).
-//   BM_Frame/asee                 the library's pipeline with every stage the paper lists (crop,
-//                                 downsample, fusion, probe exclusion, voxel grid, outlier
-//                                 removal, local normals + ROI average) and the moving average
-//   BM_Frame/asee_tip             the same with the default estimator (tip surface fit)
+//   BM_Frame/asee                 the library's default pipeline with every stage the paper lists
+//                                 (crop, downsample, fusion, probe exclusion, voxel grid, outlier
+//                                 removal, normal estimation under the tip: the default tip
+//                                 surface fit) and the moving average: the filtered probe normal
+//   BM_Frame/asee_paper_normal    the same with the paper's estimator (local normals + ROI
+//                                 average, eq. 1), the one the PCL chain computes
 //   BM_Frame/pcl_reference        PassThrough -> RandomSample -> concatenate -> CropBox ->
 //                                 VoxelGrid -> StatisticalOutlierRemoval -> NormalEstimation ->
 //                                 ROI average, same parameters
 //   BM_Stage/*                    each stage alone
-//   BM_Resolution/asee/WxH, BM_Roi/asee/CM, BM_Unorganized/asee/N   scaling
+//   BM_Resolution/asee/WxH, BM_Roi/asee/CM (paper estimator), BM_Unorganized/asee/N   scaling
 //   BM_Frame/asee_unorganized, BM_Frame/pcl_reference_unorganized   70k unorganized points
 //   BM_ControlCycle               one robot-side cycle; reports the worst case too
 // Single thread. Built without -march=native (Debian's PCL is built without it).
@@ -37,14 +39,6 @@ struct Frame {
   bench::Cloud::Ptr cam1{new bench::Cloud}, cam2{new bench::Cloud};
 };
 
-void to_pcl(const OrganizedCloud& in, bench::Cloud& out) {
-  out.resize(in.points.size());
-  for (std::size_t i = 0; i < in.points.size(); ++i) out[i].getVector3fMap() = in.points[i];
-  out.width = static_cast<std::uint32_t>(in.width);
-  out.height = static_cast<std::uint32_t>(in.height);
-  out.is_dense = false;
-}
-
 // The benchmark scene: a torso-like ellipsoid under the probe tip (curved), the probe body in
 // view, at the A-SEE 2.0 rig geometry; fixed seed.
 const Frame& frame(int width = 848, int height = 480) {
@@ -63,8 +57,8 @@ const Frame& frame(int width = 848, int height = 480) {
   cam.render_cloud(scene, Eigen::Isometry3d::Identity(), c1, rng);
   cam.render_cloud(scene, asee2::cam1_T_cam2<double>(), c2, rng);
   Frame& f = cache[key];
-  to_pcl(c1, *f.cam1);
-  to_pcl(c2, *f.cam2);
+  bench::to_pcl(c1, *f.cam1);
+  bench::to_pcl(c2, *f.cam2);
   return f;
 }
 
@@ -118,18 +112,18 @@ void run_frames(benchmark::State& state, PerceptionPipeline<>& p, const Cloud& c
 }
 
 void BM_Frame_asee(benchmark::State& state) {
-  auto p = paper_pipeline();
+  PerceptionPipeline<> p;  // the default pipeline, as an integrator constructs it
   const Frame& f = frame();
   run_frames(state, p, *f.cam1, *f.cam2);
 }
 BENCHMARK(BM_Frame_asee)->Name("BM_Frame/asee")->Unit(benchmark::kMillisecond);
 
-void BM_Frame_asee_tip(benchmark::State& state) {
-  PerceptionPipeline<> p;
+void BM_Frame_asee_paper_normal(benchmark::State& state) {
+  auto p = paper_pipeline();
   const Frame& f = frame();
   run_frames(state, p, *f.cam1, *f.cam2);
 }
-BENCHMARK(BM_Frame_asee_tip)->Name("BM_Frame/asee_tip")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Frame_asee_paper_normal)->Name("BM_Frame/asee_paper_normal")->Unit(benchmark::kMillisecond);
 
 void BM_Frame_pcl_reference(benchmark::State& state) {
   const Frame& f = frame();
@@ -144,7 +138,7 @@ void BM_Frame_pcl_reference(benchmark::State& state) {
 BENCHMARK(BM_Frame_pcl_reference)->Name("BM_Frame/pcl_reference")->Unit(benchmark::kMillisecond);
 
 void BM_Frame_asee_unorganized(benchmark::State& state) {
-  auto p = paper_pipeline();
+  PerceptionPipeline<> p;
   const Frame& f = unorganized(70000);
   run_frames(state, p, *f.cam1, *f.cam2);
 }
@@ -161,13 +155,22 @@ void BM_Frame_pcl_reference_unorganized(benchmark::State& state) {
 BENCHMARK(BM_Frame_pcl_reference_unorganized)->Name("BM_Frame/pcl_reference_unorganized")->Unit(benchmark::kMillisecond);
 
 // ---- the cost of touching the data: one pass over both clouds' z ------------------------------
+// Counts the pixels with depth in range: one read of each point, an integer add, no float
+// dependency chain, so it runs at the speed of the memory reads.
 void BM_Touch(benchmark::State& state) {
   const Frame& f = frame();
   for (auto _ : state) {
-    float s = 0.0f;
-    for (const bench::Cloud* c : {f.cam1.get(), f.cam2.get()})
-      for (const auto& p : *c) s += p.z == p.z ? p.z : 0.0f;
-    benchmark::DoNotOptimize(s);
+    std::size_t n0 = 0, n1 = 0;
+    for (const bench::Cloud* c : {f.cam1.get(), f.cam2.get()}) {
+      const std::size_t n = c->size();
+      std::size_t i = 0;
+      for (; i + 2 <= n; i += 2) {
+        n0 += (*c)[i].z <= 0.25f;
+        n1 += (*c)[i + 1].z <= 0.25f;
+      }
+      if (i < n) n0 += (*c)[i].z <= 0.25f;
+    }
+    benchmark::DoNotOptimize(n0 + n1);
   }
 }
 BENCHMARK(BM_Touch)->Name("BM_Touch/read_both_clouds")->Unit(benchmark::kMillisecond);
@@ -292,13 +295,14 @@ BENCHMARK(BM_Stage_normal_organized)->Name("BM_Stage/h_normal_organized_fast_pat
 
 // ---- scaling --------------------------------------------------------------------------------
 void BM_Resolution(benchmark::State& state) {
-  auto p = paper_pipeline();
+  PerceptionPipeline<> p;
   const Frame& f = frame(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   run_frames(state, p, *f.cam1, *f.cam2);
 }
 BENCHMARK(BM_Resolution)->Name("BM_Resolution/asee")->ArgNames({"w", "h"})->Args({424, 240})->Args({640, 480})
     ->Args({848, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond);
 
+// The ROI is the paper estimator's (eq. 1's 10 x 10 cm square), so this scales that estimator.
 void BM_Roi(benchmark::State& state) {
   auto p = paper_pipeline();
   const float half = 0.005f * static_cast<float>(state.range(0));
@@ -310,7 +314,7 @@ void BM_Roi(benchmark::State& state) {
 BENCHMARK(BM_Roi)->Name("BM_Roi/asee")->ArgName("cm")->Arg(4)->Arg(8)->Arg(12)->Arg(16)->Unit(benchmark::kMillisecond);
 
 void BM_Unorganized(benchmark::State& state) {
-  auto p = paper_pipeline();
+  PerceptionPipeline<> p;
   p.downsample.settings.max_points = 1u << 30;  // keep every point: the cost of n points
   const Frame& f = unorganized(static_cast<std::size_t>(state.range(0)));
   run_frames(state, p, *f.cam1, *f.cam2);

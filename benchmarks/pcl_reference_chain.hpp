@@ -5,6 +5,7 @@
 #pragma once
 
 #include <asee/pipeline/perception_pipeline.hpp>
+#include <asee/points/organized_cloud.hpp>
 
 #include <pcl/common/transforms.h>
 #include <pcl/features/normal_3d.h>
@@ -19,6 +20,15 @@
 namespace asee::bench {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+/// Copies an asee OrganizedCloud (NaN where no depth) into the PCL cloud both chains read.
+inline void to_pcl(const OrganizedCloud& in, Cloud& out) {
+  out.resize(in.points.size());
+  for (std::size_t i = 0; i < in.points.size(); ++i) out[i].getVector3fMap() = in.points[i];
+  out.width = static_cast<std::uint32_t>(in.width);
+  out.height = static_cast<std::uint32_t>(in.height);
+  out.is_dense = false;
+}
 
 struct PclChainSettings {
   Eigen::Isometry3f cam1_T_cam2 = asee2::cam1_T_cam2<float>();

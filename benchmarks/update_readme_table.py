@@ -9,6 +9,17 @@ import re
 import sys
 
 
+def cpu_model():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
 def main():
     if len(sys.argv) != 3:
         sys.stderr.write("usage: update_readme_table.py BENCH.json README.md\n")
@@ -35,15 +46,34 @@ def main():
         return t * {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[unit]
 
     out = []
-    out.append("Machine: %s, %d x %s at %s MHz, %s; %s build; one run of `asee_bench` (median of its repetitions), single thread." % (
-        platform.platform(), ctx.get("num_cpus", 0), platform.processor() or "cpu", ctx.get("mhz_per_cpu", "?"),
-        ctx.get("date", "?"), ctx.get("library_build_type", "?")))
+    out.append("Machine: %s, %s, %d CPUs at %s MHz (as Google Benchmark reports), %s; asee built %s "
+               "(libbenchmark itself is Debian's %s build); one run of `asee_bench`, median of its repetitions, "
+               "single thread." % (cpu_model(), platform.platform(), ctx.get("num_cpus", 0), ctx.get("mhz_per_cpu", "?"),
+                                   ctx.get("date", "?"), "Release", ctx.get("library_build_type", "?")))
     out.append("")
-    out.append("| case | time [ms] | vs `pcl_reference` |")
-    out.append("|---|---:|---:|")
     ref = ms("BM_Frame/pcl_reference")
     ref_u = ms("BM_Frame/pcl_reference_unorganized")
-    for name, base in [("BM_Touch/read_both_clouds", ref), ("BM_Frame/asee", ref), ("BM_Frame/asee_tip", ref),
+    t_frame, t_unorg = ms("BM_Frame/asee"), ms("BM_Frame/asee_unorganized")
+    cc = rows.get("BM_ControlCycle")
+    goals = []
+    if t_frame is not None:
+        goals.append(("`BM_Frame/asee` median <= 3 ms", "%.3f ms" % t_frame, t_frame <= 3.0))
+    if t_frame and ref:
+        goals.append((">= 100x faster than `BM_Frame/pcl_reference`", "%.1fx" % (ref / t_frame), ref / t_frame >= 100.0))
+    if t_unorg and ref_u:
+        goals.append((">= 20x faster than the PCL chain on 70k unorganized points", "%.1fx" % (ref_u / t_unorg),
+                      ref_u / t_unorg >= 20.0))
+    if cc:
+        cc_us = cc["real_time"] * {"ns": 1e-3, "us": 1.0, "ms": 1e3}[cc.get("time_unit", "ns")]
+        goals.append(("`BM_ControlCycle` <= 5 us", "%.2f us (worst %.1f us)" % (cc_us, cc.get("worst_us", 0)), cc_us <= 5.0))
+    out.append("| issue 5 goal | measured | met |")
+    out.append("|---|---:|:---:|")
+    for what, value, met in goals:
+        out.append("| %s | %s | %s |" % (what, value, "yes" if met else "**no**"))
+    out.append("")
+    out.append("| case | time [ms] | vs the PCL chain |")
+    out.append("|---|---:|---:|")
+    for name, base in [("BM_Touch/read_both_clouds", ref), ("BM_Frame/asee", ref), ("BM_Frame/asee_paper_normal", ref),
                        ("BM_Frame/pcl_reference", ref), ("BM_Frame/asee_unorganized", ref_u),
                        ("BM_Frame/pcl_reference_unorganized", ref_u)]:
         t = ms(name)
@@ -62,7 +92,6 @@ def main():
     for prefix in ("BM_Resolution/", "BM_Roi/", "BM_Unorganized/"):
         for name in [n for n in rows if n.startswith(prefix)]:
             out.append("| `%s` | %.3f |" % (name, ms(name)))
-    cc = rows.get("BM_ControlCycle")
     if cc:
         out.append("")
         out.append("`BM_ControlCycle` (orientation law, force law, teleop, twist, pseudoinverse, one shaper step): "

@@ -96,13 +96,19 @@ asee_add_test(asee_perception_test SOURCES perception/stages_test.cpp perception
                                            perception/normals_test.cpp)
 target_include_directories(asee_perception_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 
+# The vectorised kernels against plain oracles, twice: as built (AVX2/SSE2 on x86-64) and with
+# ASEE_NO_SIMD (the plain paths of every other target).
+asee_add_test(asee_simd_test PREFIX "simd." SOURCES perception/simd_paths_test.cpp)
+asee_add_test(asee_simd_plain_test PREFIX "simd_plain." SOURCES perception/simd_paths_test.cpp)
+target_compile_definitions(asee_simd_plain_test PRIVATE ASEE_NO_SIMD)
+
 # Counting global operator new: its own binary, so no other test's allocations interfere.
 asee_add_test(asee_alloc_test PREFIX "alloc." SOURCES perception/alloc_test.cpp)
 target_include_directories(asee_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 
-asee_add_test(asee_pcl_oracle_test PCL SOURCES pcl/oracle_test.cpp pcl/real_data_test.cpp)
+asee_add_test(asee_pcl_oracle_test PCL SOURCES pcl/oracle_test.cpp pcl/real_data_test.cpp pcl/benchmark_scene_test.cpp)
 if(TARGET asee_pcl_oracle_test)
-  target_include_directories(asee_pcl_oracle_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+  target_include_directories(asee_pcl_oracle_test PRIVATE ${PROJECT_SOURCE_DIR}/examples ${PROJECT_SOURCE_DIR}/benchmarks)
 endif()
 
 asee_add_test(asee_io_test SOURCES io/npy_test.cpp io/pcd_test.cpp io/ply_test.cpp io/rig_json_test.cpp

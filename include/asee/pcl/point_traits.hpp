@@ -20,6 +20,15 @@ struct Traits<pcl::PointCloud<P>> {
     const P& p = c[i];
     return Eigen::Vector3f(p.x, p.y, p.z);
   }
+  /// x, y, z as consecutive floats in each point (PCL's PCL_ADD_POINT4D layout), checked on the
+  /// first point; any other layout reads point by point.
+  static FloatXyz xyz(const pcl::PointCloud<P>& c) {
+    if (c.empty() || sizeof(P) % sizeof(float) != 0) return FloatXyz{};
+    const P& p = c.points[0];
+    const char* x = reinterpret_cast<const char*>(&p.x);
+    if (reinterpret_cast<const char*>(&p.y) - x != 4 || reinterpret_cast<const char*>(&p.z) - x != 8) return FloatXyz{};
+    return FloatXyz{&p.x, sizeof(P) / sizeof(float)};
+  }
   static std::size_t width(const pcl::PointCloud<P>& c) { return c.width; }
   static std::size_t height(const pcl::PointCloud<P>& c) { return c.height; }
 };
@@ -29,6 +38,7 @@ struct Traits<std::shared_ptr<pcl::PointCloud<P>>> {
   using Cloud = std::shared_ptr<pcl::PointCloud<P>>;
   static std::size_t size(const Cloud& c) { return c ? c->size() : 0; }
   static Eigen::Vector3f point(const Cloud& c, std::size_t i) { return Traits<pcl::PointCloud<P>>::point(*c, i); }
+  static FloatXyz xyz(const Cloud& c) { return c ? Traits<pcl::PointCloud<P>>::xyz(*c) : FloatXyz{}; }
   static std::size_t width(const Cloud& c) { return c ? c->width : 0; }
   static std::size_t height(const Cloud& c) { return c ? c->height : 0; }
 };
@@ -38,6 +48,7 @@ struct Traits<std::shared_ptr<const pcl::PointCloud<P>>> {
   using Cloud = std::shared_ptr<const pcl::PointCloud<P>>;
   static std::size_t size(const Cloud& c) { return c ? c->size() : 0; }
   static Eigen::Vector3f point(const Cloud& c, std::size_t i) { return Traits<pcl::PointCloud<P>>::point(*c, i); }
+  static FloatXyz xyz(const Cloud& c) { return c ? Traits<pcl::PointCloud<P>>::xyz(*c) : FloatXyz{}; }
   static std::size_t width(const Cloud& c) { return c ? c->width : 0; }
   static std::size_t height(const Cloud& c) { return c ? c->height : 0; }
 };

@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Stage c: downsample to at most N points per camera (the paper, Sec. II-C: 35000).
-// Stratified random sampling: the n input indices are cut into N equal strata and one index is
-// drawn uniformly from each, so every point is kept with probability N/n (as with
-// pcl::RandomSample), exactly min(N, n) points come out, in input order, and the result is a
-// deterministic function of (seed, n). Cost is O(N), independent of n.
+// Stratified random sampling: the n input indices are cut into N strata whose widths are n/N
+// rounded down or up, and one index is drawn uniformly from each, so every point is kept with
+// probability 1/width, within a point of N/n (pcl::RandomSample: N/n exactly, but unstratified).
+// Exactly min(N, n) points come out, in input order, as a deterministic function of (seed, n).
+// Cost is O(N), independent of n.
 #pragma once
 
 #include "asee/core/stage_result.hpp"
@@ -50,15 +51,22 @@ class Downsample {
       const std::size_t N = settings.max_points;
       out.resize(N);
       SplitMix64 rng(settings.seed);
-      const double stratum = static_cast<double>(n) / static_cast<double>(N);  // > 1
+      // Stratum i is [floor(i n / N), floor((i + 1) n / N)), stepped in integers (Bresenham);
+      // its width w is n / N or one more, and the pick is lo + floor(u w) for a 32-bit uniform u
+      // (multiply-shift; bias below w / 2^32).
+      const std::uint64_t q = n / N, rem = n % N;
+      std::uint64_t lo = 0, acc = 0, bits = 0;
+      const std::uint32_t* src = in.data();
+      std::uint32_t* dst = out.data();
       for (std::size_t i = 0; i < N; ++i) {
-        const std::size_t lo = static_cast<std::size_t>(static_cast<double>(i) * stratum);
-        std::size_t hi = static_cast<std::size_t>(static_cast<double>(i + 1) * stratum);
-        if (hi > n) hi = n;
-        const std::size_t width = hi > lo ? hi - lo : 1;
-        std::size_t pick = lo + static_cast<std::size_t>(rng.uniform() * static_cast<double>(width));
-        if (pick >= hi) pick = hi - 1;
-        out[i] = in[pick];
+        acc += rem;
+        const std::uint64_t carry = acc >= N ? 1 : 0;
+        acc -= carry * N;
+        const std::uint64_t w = q + carry;
+        if ((i & 1) == 0) bits = rng.next();  // two 32-bit draws per call
+        const std::uint64_t u = (i & 1) == 0 ? (bits & 0xffffffffull) : (bits >> 32);
+        dst[i] = src[lo + ((u * w) >> 32)];
+        lo += w;
       }
     }
     r.points_out = out.size();

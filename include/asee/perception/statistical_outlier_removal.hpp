@@ -8,8 +8,10 @@
 
 #include "asee/core/stage_result.hpp"
 #include "asee/search/grid_index.hpp"
+#include "asee/search/knn_select.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -80,7 +82,7 @@ class StatisticalOutlierRemoval {
   // first frame. Any value is exact; this one keeps the candidate lists short.
   float cell_for(const std::vector<Eigen::Vector3f>& pts, std::size_t k) const {
     if (last_mean_dk_ > 0.0) {  // a non-finite edge (a frame of far-apart points) falls back below
-      const float c = static_cast<float>(1.3 * last_mean_dk_ / kRing);
+      const float c = static_cast<float>(1.15 * last_mean_dk_ / kRing);
       if (c > 0.0f && std::isfinite(c)) return c;
     }
     Eigen::Vector3f lo = pts[0], hi = pts[0];
@@ -101,8 +103,8 @@ class StatisticalOutlierRemoval {
     const Eigen::Vector3i dims = grid_.dims();
     const std::size_t kq = kk + 1;  // the point itself is among the candidates
     double dk_sum = 0.0;
-    Eigen::Vector3f q_prev = Eigen::Vector3f::Zero();  // the bound carries across cells
-    float dk_prev = -1.0f;
+    // First guess of the k-th squared distance: the last frame's mean (0 lets the selection find it).
+    float guess2 = static_cast<float>(last_mean_dk_ * last_mean_dk_);
     for (int cz = 0; cz < dims.z(); ++cz) {
       for (int cy = 0; cy < dims.y(); ++cy) {
         for (int cx = 0; cx < dims.x(); ++cx) {
@@ -110,78 +112,34 @@ class StatisticalOutlierRemoval {
           const std::uint32_t lin = grid_.linear(c);
           const std::uint32_t qb = grid_.start(lin), qe = grid_.start(lin + 1);
           if (qb == qe) continue;
-          // Candidates: the block of cells around this one, as contiguous x-runs of the CSR arrays.
+          // Candidates: the block of cells around this one, gathered once for all its points.
           const Eigen::Vector3i c0 = (c.array() - kRing).max(0).matrix();
           const Eigen::Vector3i c1 = (c.array() + kRing).min(dims.array() - 1).matrix();
-          cx_.clear();
-          cy_.clear();
-          cz_.clear();
-          for (int z = c0.z(); z <= c1.z(); ++z) {
-            for (int y = c0.y(); y <= c1.y(); ++y) {
-              const std::uint32_t b = grid_.start(grid_.linear({c0.x(), y, z}));
-              const std::uint32_t e = grid_.start(grid_.linear({c1.x(), y, z}) + 1);
-              cx_.insert(cx_.end(), grid_.xs() + b, grid_.xs() + e);
-              cy_.insert(cy_.end(), grid_.ys() + b, grid_.ys() + e);
-              cz_.insert(cz_.end(), grid_.zs() + b, grid_.zs() + e);
-            }
-          }
-          const std::size_t nc = cx_.size();
-          d2_.resize(nc);
-          sel_.resize(nc);
+          const std::size_t nc = gather(c0, c1, cell_block_);
           for (std::uint32_t qi = qb; qi < qe; ++qi) {
             const Eigen::Vector3f q(grid_.xs()[qi], grid_.ys()[qi], grid_.zs()[qi]);
-            const std::uint32_t id = grid_.ids()[qi];
-            float dk2 = -1.0f;
+            float kth2 = 0.0f;
+            double sum = 0.0;
+            bool sure = false;
             if (nc >= kq) {
-              const float* X = cx_.data();
-              const float* Y = cy_.data();
-              const float* Z = cz_.data();
-              float* D = d2_.data();
-              for (std::size_t j = 0; j < nc; ++j) {
-                const float dx = X[j] - q.x(), dy = Y[j] - q.y(), dz = Z[j] - q.z();
-                D[j] = dx * dx + dy * dy + dz * dz;
-              }
-              // The previous query's k-th distance plus the step bounds this one's from above, and
-              // minus the step from below (triangle inequality): only candidates inside the upper
-              // bound can be among the k + 1 nearest.
-              float* S = D;
-              std::size_t m = nc;
-              float lo = -1.0f, hi = std::numeric_limits<float>::infinity();
-              if (dk_prev >= 0.0f) {
-                const float step = (q - q_prev).norm();
-                const float up = (dk_prev + step) * 1.0001f + 1e-9f;
-                const float down = (dk_prev - step) * 0.9999f - 1e-9f;
-                float* T = sel_.data();
-                std::size_t t = 0;
-                const float up2 = up * up;
-                for (std::size_t j = 0; j < nc; ++j) {
-                  T[t] = D[j];
-                  t += D[j] <= up2;
-                }
-                if (t >= kq) {
-                  S = T;
-                  m = t;
-                  hi = up2;
-                  if (down > 0.0f) lo = down * down;
-                }
-              }
-              float kth2 = 0.0f;
-              const double sum = sum_roots_of_smallest(S, m, kq, lo, hi, kth2);
+              sum = cell_block_.select(select_, q, kq, guess2, kth2);
               const float g = grid_.guaranteed_radius(q, c0, c1);
-              if (kth2 <= g * g) {
-                dk2 = kth2;
-                mean_dist_[id] = static_cast<float>(sum / static_cast<double>(kk));
-              }
+              sure = kth2 <= g * g;
+              if (kth2 > 0.0f) guess2 = kth2;
             }
-            if (dk2 < 0.0f) {  // the block did not hold the k nearest for sure: widen the search
-              knn_.resize(kq);
-              const std::size_t got = grid_.knn_sq_dists(q, kq, scratch_, knn_.data(), kRing + 1);
-              mean_dist_[id] = mean_of_roots(knn_.data(), got, kk);
-              dk2 = got > 0 ? knn_[got - 1] : 0.0f;
+            // The block did not hold the k nearest for sure (a sparse edge): widen ring by ring;
+            // the whole grid always does.
+            for (int ring = kRing + 1; !sure; ++ring) {
+              const Eigen::Vector3i w0 = (c.array() - ring).max(0).matrix();
+              const Eigen::Vector3i w1 = (c.array() + ring).min(dims.array() - 1).matrix();
+              if (gather(w0, w1, wide_block_) < kq) continue;
+              sum = wide_block_.select(select_, q, kq, guess2, kth2);
+              const float g = grid_.guaranteed_radius(q, w0, w1);
+              sure = kth2 <= g * g;
+              if (kth2 > 0.0f) guess2 = kth2;
             }
-            dk_prev = std::sqrt(dk2);
-            q_prev = q;
-            dk_sum += dk_prev;
+            mean_dist_[grid_.ids()[qi]] = static_cast<float>(sum / static_cast<double>(kk));
+            dk_sum += std::sqrt(kth2);
           }
         }
       }
@@ -190,73 +148,56 @@ class StatisticalOutlierRemoval {
     if (!std::isfinite(last_mean_dk_)) last_mean_dk_ = 0.0;  // never carry a bad edge to the next frame
   }
 
-  // Sum of sqrt over the kq smallest of d[0..m) (m >= kq), and the kq-th smallest in kth.
-  // Bisection on the value with branch-free counting: count(d <= lo) < kq <= count(d <= hi)
-  // holds throughout; it ends when {d <= hi} has exactly kq members, or when lo and hi are
-  // adjacent floats (ties at hi, each contributing sqrt(hi)). Exact, no reordering.
-  static double sum_roots_of_smallest(const float* d, std::size_t m, std::size_t kq, float lo, float hi, float& kth) {
-    auto count_le = [d, m](float x) {
-      std::size_t c = 0;
-      for (std::size_t j = 0; j < m; ++j) c += d[j] <= x;
-      return c;
-    };
-    if (!(lo < hi) || count_le(lo) >= kq) lo = -1.0f;  // nothing is <= -1
-    std::size_t chi = count_le(hi);
-    if (chi < kq) {
-      hi = *std::max_element(d, d + m);
-      chi = m;
+  // Candidate points of a block of cells, structure of arrays padded for KnnSelect. The arrays
+  // hold the whole cloud's worth, so a gather never resizes.
+  struct Block {
+    std::vector<float> x, y, z;
+    std::size_t padded = 0;  // candidates incl. pads (a multiple of KnnSelect::kLanes)
+    double select(KnnSelect& ks, const Eigen::Vector3f& q, std::size_t kq, float guess2, float& kth2) const {
+      return ks.sum_roots(x.data(), y.data(), z.data(), padded, q.x(), q.y(), q.z(), kq, guess2, kth2);
     }
-    while (chi != kq) {
-      const float mid = lo + 0.5f * (hi - lo);
-      if (!(mid > lo && mid < hi)) break;  // lo and hi are adjacent floats
-      const std::size_t c = count_le(mid);
-      if (c >= kq) {
-        hi = mid;
-        chi = c;
-      } else {
-        lo = mid;
-      }
-    }
-    // Branch-free masked sum in four float lanes (sqrt of a float, as pcl sums them).
-    const float cut = chi == kq ? hi : lo;
-    float acc[4] = {0.0f, 0.0f, 0.0f, 0.0f}, top4[4] = {-1.0f, -1.0f, -1.0f, -1.0f};
-    std::size_t below = 0, j = 0;
-    for (; j + 4 <= m; j += 4) {
-      for (int l = 0; l < 4; ++l) {
-        const float v = d[j + l];
-        const bool in = v <= cut;
-        acc[l] += in ? std::sqrt(v) : 0.0f;
-        top4[l] = in && v > top4[l] ? v : top4[l];
-        below += in;
-      }
-    }
-    for (; j < m; ++j) {
-      const float v = d[j];
-      const bool in = v <= cut;
-      acc[0] += in ? std::sqrt(v) : 0.0f;
-      top4[0] = in && v > top4[0] ? v : top4[0];
-      below += in;
-    }
-    double sum = static_cast<double>(acc[0]) + acc[1] + acc[2] + acc[3];
-    float top = std::max(std::max(top4[0], top4[1]), std::max(top4[2], top4[3]));
-    if (chi != kq) {  // ties at hi fill the remaining places
-      sum += static_cast<double>(kq - below) * std::sqrt(hi);
-      top = hi;
-    }
-    kth = top;
-    return sum;
-  }
+  };
 
-  // Mean of sqrt over the m smallest squared distances, one of which is the point's own zero.
-  static float mean_of_roots(const float* d2, std::size_t m, std::size_t kk) {
-    double s = 0.0;
-    for (std::size_t j = 0; j < m; ++j) s += std::sqrt(static_cast<double>(d2[j]));
-    return static_cast<float>(s / static_cast<double>(kk));
+  // Copies the points of cells [c0, c1] (contiguous x-runs of the CSR arrays) into b; returns
+  // their number.
+  std::size_t gather(const Eigen::Vector3i& c0, const Eigen::Vector3i& c1, Block& b) const {
+    const std::size_t cap = grid_.size() + KnnSelect::kLanes + kChunk;
+    if (b.x.size() < cap) {
+      b.x.resize(cap);
+      b.y.resize(cap);
+      b.z.resize(cap);
+    }
+    const float *X = grid_.xs(), *Y = grid_.ys(), *Z = grid_.zs();
+    float *bx = b.x.data(), *by = b.y.data(), *bz = b.z.data();
+    std::size_t o = 0;
+    for (int z = c0.z(); z <= c1.z(); ++z) {
+      for (int y = c0.y(); y <= c1.y(); ++y) {
+        const std::uint32_t row = grid_.linear({0, y, z});
+        const std::uint32_t s = grid_.start(row + static_cast<std::uint32_t>(c0.x()));
+        const std::uint32_t e = grid_.start(row + static_cast<std::uint32_t>(c1.x()) + 1);
+        // Whole chunks of kChunk floats (one or two for a typical run, so the loop is predictable):
+        // the grid keeps kChunk floats of slack and the block's arrays too; what a chunk copies
+        // beyond the run is overwritten by the next run or the pads.
+        for (std::uint32_t k = s; k < e; k += kChunk) {
+          std::memcpy(bx + o + (k - s), X + k, kChunk * sizeof(float));
+          std::memcpy(by + o + (k - s), Y + k, kChunk * sizeof(float));
+          std::memcpy(bz + o + (k - s), Z + k, kChunk * sizeof(float));
+        }
+        o += e - s;
+      }
+    }
+    const std::size_t n = o;
+    for (; o % KnnSelect::kLanes != 0; ++o) bx[o] = by[o] = bz[o] = KnnSelect::kPad;
+    b.padded = o;
+    return n;
   }
 
   GridIndex grid_;
   static constexpr int kRing = 2;  // cells searched on each side of the query's cell
-  std::vector<float> mean_dist_, cx_, cy_, cz_, d2_, sel_, knn_, scratch_;
+  static constexpr std::size_t kChunk = GridIndex::kSlack;  // floats per copy step of a gather
+  KnnSelect select_;
+  Block cell_block_, wide_block_;
+  std::vector<float> mean_dist_;
   double last_mean_dk_ = 0.0;
   double threshold_ = 0.0;
 };

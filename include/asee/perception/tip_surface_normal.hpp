@@ -51,8 +51,11 @@ class TipSurfaceNormal {
       return est;
     }
     const Eigen::Isometry3f probe_T_cam1 = s.cam1_T_probe.inverse();
-    probe_.resize(cloud_cam1.size());
-    std::size_t seed = std::numeric_limits<std::size_t>::max();
+    // The ROI's points in the probe frame: the region grows inside the ROI only, so the search
+    // grid holds just these (a tenth of the cloud), not the whole cloud.
+    roi_pts_.clear();
+    roi_idx_.clear();
+    std::size_t seed = std::numeric_limits<std::size_t>::max();  // index into roi_pts_
     float seed_z = std::numeric_limits<float>::infinity();
     for (std::size_t i = 0; i < cloud_cam1.size(); ++i) {
       if (!cloud_cam1[i].allFinite()) {
@@ -60,14 +63,15 @@ class TipSurfaceNormal {
         return est;
       }
       const Eigen::Vector3f q = probe_T_cam1 * cloud_cam1[i];
-      probe_[i] = q;
       if (!s.roi.contains(q)) continue;
-      ++est.points_in_roi;
       if (q.head<2>().squaredNorm() <= s.seed_radius * s.seed_radius && q.z() < seed_z) {
         seed_z = q.z();
-        seed = i;
+        seed = roi_pts_.size();
       }
+      roi_pts_.push_back(q);
+      roi_idx_.push_back(static_cast<std::uint32_t>(i));
     }
+    est.points_in_roi = roi_pts_.size();
     if (est.points_in_roi == 0) {
       est.status = Status::kEmptyRoi;
       return est;
@@ -77,31 +81,33 @@ class TipSurfaceNormal {
       return est;
     }
     // Region growing over the connected surface (breadth first, each point visited once).
-    const Status gs = grid_.build(probe_, s.connect_radius);
+    const Status gs = grid_.build(roi_pts_, s.connect_radius);
     if (gs != Status::kOk) {
       est.status = gs;
       return est;
     }
-    in_region_.assign(probe_.size(), 0);
-    queue_.clear();
-    queue_.push_back(static_cast<std::uint32_t>(seed));
+    in_region_.assign(roi_pts_.size(), 0);
+    local_.clear();
+    local_.push_back(static_cast<std::uint32_t>(seed));
     in_region_[seed] = 1;
-    for (std::size_t head = 0; head < queue_.size(); ++head) {
-      const Eigen::Vector3f p = probe_[queue_[head]];
+    for (std::size_t head = 0; head < local_.size(); ++head) {
+      const Eigen::Vector3f p = roi_pts_[local_[head]];
       grid_.for_each_in_radius(p, s.connect_radius, [&](std::uint32_t j, float) {
-        if (in_region_[j] || !s.roi.contains(probe_[j])) return;
+        if (in_region_[j]) return;
         in_region_[j] = 1;
-        queue_.push_back(j);
+        local_.push_back(j);
       });
     }
+    queue_.clear();
+    for (std::uint32_t j : local_) queue_.push_back(roi_idx_[j]);
     // Weighted least squares of the height field over the region near the axis.
     const double r2max = static_cast<double>(s.fit_radius) * s.fit_radius;
     const double inv2s2 = 1.0 / (2.0 * static_cast<double>(s.fit_sigma) * s.fit_sigma);
     Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
     fit_.clear();  // the region's points near the axis, with their weights: every fit below uses them
-    for (std::uint32_t i : queue_) {
-      const Eigen::Vector3d q = probe_[i].cast<double>();
+    for (std::uint32_t j : local_) {
+      const Eigen::Vector3d q = roi_pts_[j].cast<double>();
       const double r2 = q.x() * q.x() + q.y() * q.y();
       if (r2 <= r2max) fit_.push_back(Eigen::Vector4d(q.x(), q.y(), q.z(), std::exp(-r2 * inv2s2)));
     }
@@ -295,9 +301,9 @@ class TipSurfaceNormal {
 
   static constexpr double kImplicitMargin = 0.7;
   static constexpr double kEigenGap = 10.0;
-  std::vector<Eigen::Vector3f> probe_;
+  std::vector<Eigen::Vector3f> roi_pts_;  // the ROI's points in the probe frame [m]
   std::vector<std::uint8_t> in_region_;
-  std::vector<std::uint32_t> queue_;
+  std::vector<std::uint32_t> roi_idx_, local_, queue_;  // ROI -> cloud index; region (ROI, cloud indices)
   std::vector<Eigen::Vector4d, Eigen::aligned_allocator<Eigen::Vector4d>> fit_;  ///< x, y, z [m], weight
   GridIndex grid_;
   Eigen::Matrix<double, 6, 1> coef_ = Eigen::Matrix<double, 6, 1>::Zero();

@@ -3,9 +3,13 @@
 // points. Voxel membership, output order and centroids follow pcl::VoxelGrid: voxel (i, j, k) =
 // floor(p * (1 / leaf)) in float arithmetic, voxels ordered by PCL's linear index
 // i + j * nx + k * nx * ny (relative to the cloud's minimum voxel), centroid = float mean.
-// Sorting is an LSD radix sort over preallocated buffers: O(n), no allocation in steady state.
+// Points are summed into their voxel through a dense key -> voxel table, and only the voxels are
+// ordered (LSD radix sort over preallocated buffers); a grid too large for the table sorts the
+// points instead. O(n), no allocation in steady state. Centroids are float sums like PCL's, in
+// another order (they agree to float rounding, < 1e-6 m).
 #pragma once
 
+#include "asee/core/simd.hpp"
 #include "asee/core/stage_result.hpp"
 #include "asee/points/traits.hpp"
 
@@ -36,65 +40,114 @@ class VoxelGrid {
       return r;
     }
     const float inv = 1.0f / settings.leaf;  // as pcl: inverse_leaf_size_ = 1 / leaf_size_ (float)
-    // Pass 1: voxel coordinates of finite points and their bounds.
-    cell_.resize(n);
-    index_.resize(n);
-    std::size_t m = 0;
-    std::array<std::int64_t, 3> lo{std::numeric_limits<std::int64_t>::max(), std::numeric_limits<std::int64_t>::max(),
-                                   std::numeric_limits<std::int64_t>::max()};
-    std::array<std::int64_t, 3> hi{std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::min(),
-                                   std::numeric_limits<std::int64_t>::min()};
-    constexpr float kMaxCoord = 2.0e9f;  // |floor(p/leaf)| must fit in int32 like PCL's
+    // Pass 1: bounds. floor(p * inv) is monotonic in p, so the voxel bounds are the voxels of the
+    // bounds (PCL's min_b_, max_b_) and one range check covers every point. A larger box (the
+    // finite coordinates of a partly NaN point) changes no output: the key order is the
+    // lexicographic (k, j, i) order for any box that holds the points.
+    // Branch-free min/max first ("v < lo ? v : lo" passes NaN over); an infinite coordinate
+    // shows in the result, and only then are the bounds redone over the finite points.
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    Eigen::Array3f pmin = Eigen::Array3f::Constant(kInf), pmax = Eigen::Array3f::Constant(-kInf);
     for (std::size_t i = 0; i < n; ++i) {
       const Eigen::Vector3f p = cloud_point(cloud, i);
-      if (!p.allFinite()) continue;
-      const float fx = std::floor(p.x() * inv), fy = std::floor(p.y() * inv), fz = std::floor(p.z() * inv);
-      if (!(std::fabs(fx) < kMaxCoord && std::fabs(fy) < kMaxCoord && std::fabs(fz) < kMaxCoord)) {
-        r.status = Status::kInvalidArgument;  // coordinates too large for this leaf
+      for (int a = 0; a < 3; ++a) {
+        pmin[a] = p[a] < pmin[a] ? p[a] : pmin[a];
+        pmax[a] = p[a] > pmax[a] ? p[a] : pmax[a];
+      }
+    }
+    if (!(pmin.allFinite() && pmax.allFinite())) {
+      pmin.setConstant(kInf);
+      pmax.setConstant(-kInf);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3f p = cloud_point(cloud, i);
+        if (!finite_xyz(p)) continue;
+        pmin = pmin.min(p.array());
+        pmax = pmax.max(p.array());
+      }
+      if (!(pmin.allFinite() && pmax.allFinite())) {
+        r.status = Status::kEmptyInput;  // no finite point
         return r;
       }
-      const std::array<std::int64_t, 3> c{static_cast<std::int64_t>(fx), static_cast<std::int64_t>(fy),
-                                          static_cast<std::int64_t>(fz)};
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = std::min(lo[a], c[a]);
-        hi[a] = std::max(hi[a], c[a]);
-      }
-      cell_[m] = {c[0], c[1], c[2]};
-      index_[m] = static_cast<std::uint32_t>(i);
-      ++m;
     }
-    if (m == 0) {
-      r.status = Status::kEmptyInput;
+    constexpr float kMaxCoord = 2.0e9f;  // |floor(p/leaf)| must fit in int32 like PCL's
+    const Eigen::Array3f fmin = (pmin * inv).floor(), fmax = (pmax * inv).floor();
+    if (!((fmin.abs() < kMaxCoord).all() && (fmax.abs() < kMaxCoord).all())) {
+      r.status = Status::kInvalidArgument;  // coordinates too large for this leaf
       return r;
     }
-    const std::uint64_t nx = static_cast<std::uint64_t>(hi[0] - lo[0] + 1);
-    const std::uint64_t ny = static_cast<std::uint64_t>(hi[1] - lo[1] + 1);
-    const std::uint64_t nz = static_cast<std::uint64_t>(hi[2] - lo[2] + 1);
+    const Eigen::Array3i lo = fmin.cast<int>();
+    const std::uint64_t nx = static_cast<std::uint64_t>(static_cast<std::int64_t>(fmax.x()) - lo.x() + 1);
+    const std::uint64_t ny = static_cast<std::uint64_t>(static_cast<std::int64_t>(fmax.y()) - lo.y() + 1);
+    const std::uint64_t nz = static_cast<std::uint64_t>(static_cast<std::int64_t>(fmax.z()) - lo.z() + 1);
     if (nx > (1ull << 21) || ny > (1ull << 21) || nz > (1ull << 21) || nx * ny > (1ull << 42) ||
         (nx * ny) * nz > (1ull << 62)) {
       r.status = Status::kInvalidArgument;  // leaf far too small for the extent
       return r;
     }
-    // Pass 2: linear keys (PCL's order), then radix sort of (key, point) pairs.
-    key_.resize(m);
-    for (std::size_t j = 0; j < m; ++j) {
-      key_[j] = static_cast<std::uint64_t>(cell_[j][0] - lo[0]) +
-                static_cast<std::uint64_t>(cell_[j][1] - lo[1]) * nx +
-                static_cast<std::uint64_t>(cell_[j][2] - lo[2]) * nx * ny;
+    // Pass 2: linear keys (PCL's order, i + j nx + k nx ny). Grids of up to kDenseCells cells
+    // map each key to its voxel's accumulator through a dense table (reset after use, so it
+    // costs nothing per frame beyond the voxels touched); larger grids sort (key, point) pairs.
+    const std::uint64_t cells = nx * ny * nz;
+    const KeyMap key_of{inv, lo.x(), lo.y(), lo.z(), nx, ny};
+    std::size_t m = 0;  // voxels (dense) or points (sorted)
+    if (cells <= kDenseCells) {
+      if (slot_.size() < cells) slot_.resize(cells, kEmpty);  // grows with the extent only
+      grow(key_, n);
+      grow(sum_, n);
+      grow(count_, n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3f p = cloud_point(cloud, i);
+        if (!finite_xyz(p)) continue;
+        const std::uint64_t key = key_of(p);
+        std::uint32_t s = slot_[key];
+        if (s == kEmpty) {
+          s = static_cast<std::uint32_t>(m++);
+          slot_[key] = s;
+          key_[s] = key;
+          sum_[s] = p;
+          count_[s] = 1;
+        } else {
+          sum_[s] += p;
+          ++count_[s];
+        }
+      }
+      grow(index_, m);
+      for (std::size_t j = 0; j < m; ++j) {
+        index_[j] = static_cast<std::uint32_t>(j);
+        slot_[key_[j]] = kEmpty;
+      }
+    } else {
+      grow(key_, n);
+      grow(index_, n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3f p = cloud_point(cloud, i);
+        if (!finite_xyz(p)) continue;
+        key_[m] = key_of(p);
+        index_[m++] = static_cast<std::uint32_t>(i);
+      }
     }
-    const std::uint64_t max_key = nx * ny * nz - 1;
-    radix_sort(m, max_key);
-    // Pass 3: centroids of runs of equal keys.
+    if (m == 0) {
+      r.status = Status::kEmptyInput;  // finite bounds, but no point finite in all three
+      return r;
+    }
+    radix_sort(m, cells - 1);
+    // Pass 3: centroids in key order (runs of equal keys when sorted point by point).
     out.reserve(m);
+    const bool dense = cells <= kDenseCells;
     std::size_t j = 0;
     while (j < m) {
-      std::size_t e = j + 1;
-      while (e < m && key_[e] == key_[j]) ++e;
-      if (e - j >= settings.min_points_per_voxel) {
-        Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-        for (std::size_t q = j; q < e; ++q) sum += cloud_point(cloud, index_[q]);
-        out.push_back(sum / static_cast<float>(e - j));
+      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+      std::size_t count = 0, e = j;
+      for (; e < m && key_[e] == key_[j]; ++e) {
+        if (dense) {
+          sum += sum_[index_[e]];
+          count += count_[index_[e]];
+        } else {
+          sum += cloud_point(cloud, index_[e]);
+          ++count;
+        }
       }
+      if (count >= settings.min_points_per_voxel) out.push_back(sum / static_cast<float>(count));
       j = e;
     }
     r.points_out = out.size();
@@ -104,7 +157,8 @@ class VoxelGrid {
 
   /// Pre-sizes the work buffers for clouds of up to n points.
   void reserve(std::size_t n) {
-    cell_.reserve(n);
+    sum_.reserve(n);
+    count_.reserve(n);
     index_.reserve(n);
     key_.reserve(n);
     key_tmp_.reserve(n);
@@ -115,8 +169,8 @@ class VoxelGrid {
   void radix_sort(std::size_t m, std::uint64_t max_key) {
     constexpr int kBits = 11;
     constexpr std::size_t kBuckets = std::size_t{1} << kBits;
-    key_tmp_.resize(m);
-    index_tmp_.resize(m);
+    grow(key_tmp_, m);
+    grow(index_tmp_, m);
     int bits = 0;
     while (bits < 64 && (max_key >> bits) != 0) bits += kBits;
     for (int shift = 0; shift < bits; shift += kBits) {
@@ -133,7 +187,40 @@ class VoxelGrid {
     }
   }
 
-  std::vector<std::array<std::int64_t, 3>> cell_;
+  // Linear voxel key of a point relative to the minimum voxel (lo) [1].
+  struct KeyMap {
+    float inv;
+    int lx, ly, lz;
+    std::uint64_t nx, ny;
+    ASEE_INLINE std::uint64_t operator()(const Eigen::Vector3f& p) const {
+      const auto kx = static_cast<std::uint64_t>(floor_int(p.x() * inv) - lx);
+      const auto ky = static_cast<std::uint64_t>(floor_int(p.y() * inv) - ly);
+      const auto kz = static_cast<std::uint64_t>(floor_int(p.z() * inv) - lz);
+      return kx + (ky + kz * ny) * nx;
+    }
+  };
+
+  // Buffers only grow: shrinking and regrowing each frame would zero-fill them every time.
+  template <class V>
+  static void grow(V& v, std::size_t n) {
+    if (v.size() < n) v.resize(n);
+  }
+
+  static constexpr std::uint64_t kDenseCells = std::uint64_t{1} << 22;  // 16 MiB of slots at most
+  static constexpr std::uint32_t kEmpty = 0xffffffffu;
+
+  // floor for |v| < 2^31 without a libm call (SSE2 has no rounding instruction): exact, since a
+  // float of magnitude >= 2^24 is already an integer.
+  ASEE_INLINE static int floor_int(float v) {
+    const int i = static_cast<int>(v);
+    return i - (v < static_cast<float>(i));
+  }
+
+  // x * 0 is +-0 for finite x and NaN otherwise: one test for all three coordinates.
+  static bool finite_xyz(const Eigen::Vector3f& p) { return p.x() * 0.0f + p.y() * 0.0f + p.z() * 0.0f == 0.0f; }
+
+  std::vector<Eigen::Vector3f> sum_;
+  std::vector<std::uint32_t> count_, slot_;
   std::vector<std::uint32_t> index_, index_tmp_;
   std::vector<std::uint64_t> key_, key_tmp_;
 };

@@ -4,6 +4,7 @@
 // z_min <= z <= z_max, as pcl::PassThrough on "z" does, and returns their indices.
 #pragma once
 
+#include "asee/core/simd.hpp"
 #include "asee/core/stage_result.hpp"
 #include "asee/points/traits.hpp"
 
@@ -21,7 +22,7 @@ class ZCrop {
 
   /// kept receives the indices of the kept points, in input order (capacity is reused).
   template <class Cloud>
-  StageResult apply(const Cloud& cloud, std::vector<std::uint32_t>& kept) const {
+  StageResult apply(const Cloud& cloud, std::vector<std::uint32_t>& kept) {
     kept.clear();
     StageResult r;
     const std::size_t n = cloud_size(cloud);
@@ -34,22 +35,120 @@ class ZCrop {
       r.status = Status::kCapacityExceeded;
       return r;
     }
-    kept.resize(n);  // no allocation once capacity covers a frame
-    std::uint32_t* out = kept.data();
-    std::size_t m = 0;
+    // Written into a scratch buffer that keeps its size (+8: slack of the SIMD store), then
+    // copied out: resizing `kept` up to n each frame would zero-fill what the last frame left.
+    if (scratch_.size() < n + 8) scratch_.resize(n + 8);
+    std::uint32_t* out = scratch_.data();
+    std::size_t m = 0, i = 0;
     const float lo = settings.z_min, hi = settings.z_max;
-    for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3f p = cloud_point(cloud, i);
-      // NaN z fails both comparisons; x and y must be finite too.
-      const bool keep = (p.z() >= lo) & (p.z() <= hi) & std::isfinite(p.x()) & std::isfinite(p.y());
-      out[m] = static_cast<std::uint32_t>(i);
-      m += keep;
+#ifdef ASEE_SSE2
+    const FloatXyz xyz = cloud_xyz(cloud);
+#ifdef ASEE_AVX2_DISPATCH
+    if (xyz.data != nullptr && xyz.stride == 4 && avx2_) {
+      m = crop_avx2_stride4(xyz.data, n, lo, hi, out, i);
+    } else
+#endif
+    if (xyz.data != nullptr && xyz.stride >= 3) {
+      m = crop_sse2(xyz, n, lo, hi, out, i);
     }
-    kept.resize(m);
+#endif
+    for (; i < n; ++i) {
+      const Eigen::Vector3f p = cloud_point(cloud, i);
+      // NaN z fails both comparisons; x and y must be finite too: x * 0 is +-0 for finite x and
+      // NaN otherwise, so adding it leaves a kept z unchanged and makes a bad point fail (one
+      // range test instead of four).
+      const float z = p.z() + (p.x() * 0.0f + p.y() * 0.0f);
+      out[m] = static_cast<std::uint32_t>(i);
+      m += (z >= lo) & (z <= hi);
+    }
+    kept.assign(scratch_.begin(), scratch_.begin() + static_cast<std::ptrdiff_t>(m));
     r.points_out = m;
     r.status = m > 0 ? Status::kOk : Status::kEmptyInput;
     return r;
   }
+
+ private:
+  std::vector<std::uint32_t> scratch_;
+
+#ifdef ASEE_SSE2
+  // Packing table: for an 8-bit mask, the set lanes in order (then don't-care lanes).
+  struct Pack8 {
+    alignas(32) std::int32_t lane[256][8];
+    constexpr Pack8() : lane{} {
+      for (int m = 0; m < 256; ++m) {
+        int k = 0;
+        for (int l = 0; l < 8; ++l)
+          if (m & (1 << l)) lane[m][k++] = l;
+      }
+    }
+  };
+
+#ifdef ASEE_AVX2_DISPATCH
+  // Eight points of stride 4 (PCL's layout) per step: two points per 256-bit load, unpacked to
+  // x, y, z lanes in the order 0 2 4 6 | 1 3 5 7, the same test as the plain loop, and the mask
+  // put back in point order before packing the indices with the table.
+  ASEE_TARGET_AVX2 static std::size_t crop_avx2_stride4(const float* d, std::size_t n, float lo, float hi,
+                                                        std::uint32_t* out, std::size_t& i) {
+    static constexpr Pack8 kPack8{};
+    const __m256 vlo = _mm256_set1_ps(lo), vhi = _mm256_set1_ps(hi), zero = _mm256_setzero_ps();
+    const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    std::size_t m = 0;
+    for (i = 0; i + 8 <= n; i += 8) {
+      const float* p = d + i * 4;
+      const __m256 a = _mm256_loadu_ps(p), b = _mm256_loadu_ps(p + 8);
+      const __m256 c = _mm256_loadu_ps(p + 16), e = _mm256_loadu_ps(p + 24);
+      const __m256 t0 = _mm256_unpacklo_ps(a, b), t1 = _mm256_unpackhi_ps(a, b);  // x0 x2 y0 y2 | x1 x3 y1 y3
+      const __m256 t2 = _mm256_unpacklo_ps(c, e), t3 = _mm256_unpackhi_ps(c, e);  // z0 z2 w0 w2 | ...
+      const __m256 x = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));       // x0 x2 x4 x6 | x1 x3 x5 x7
+      const __m256 y = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+      const __m256 z0 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
+      const __m256 z = _mm256_add_ps(z0, _mm256_add_ps(_mm256_mul_ps(x, zero), _mm256_mul_ps(y, zero)));
+      const int lm = _mm256_movemask_ps(
+          _mm256_and_ps(_mm256_cmp_ps(z, vlo, _CMP_GE_OQ), _mm256_cmp_ps(z, vhi, _CMP_LE_OQ)));
+      // lane l holds point 2l (l < 4) or 2(l - 4) + 1: interleave the two nibbles.
+      const int mask = (lm & 1) | ((lm >> 3) & 2) | ((lm << 1) & 4) | ((lm >> 2) & 8) | ((lm << 2) & 16) |
+                       ((lm >> 1) & 32) | ((lm << 3) & 64) | (lm & 128);
+      const __m256i sel = _mm256_load_si256(reinterpret_cast<const __m256i*>(kPack8.lane[mask]));
+      const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(i)), _mm256_permutevar8x32_epi32(lanes, sel));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m), idx);
+      m += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(mask)));
+    }
+    return m;
+  }
+  static bool cpu_has_avx2() {
+    static const bool has = __builtin_cpu_supports("avx2");
+    return has;
+  }
+  bool avx2_ = cpu_has_avx2();
+#endif
+
+  // Four points at a time: transpose to x, y, z lanes, the same test as the plain loop, then the
+  // kept indices packed with a 16-entry table. Stops early enough that reading four floats at
+  // the last point of a group stays inside the cloud; returns the kept count, sets i.
+  static std::size_t crop_sse2(const FloatXyz& xyz, std::size_t n, float lo, float hi, std::uint32_t* out,
+                               std::size_t& i) {
+    alignas(16) static constexpr std::uint32_t kPack[16][4] = {
+        {0, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0}, {1, 2, 0, 0},
+        {0, 1, 2, 0}, {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0}, {2, 3, 0, 0}, {0, 2, 3, 0},
+        {1, 2, 3, 0}, {0, 1, 2, 3}};
+    const float* d = xyz.data;
+    const std::size_t st = xyz.stride;
+    const __m128 vlo = _mm_set1_ps(lo), vhi = _mm_set1_ps(hi), zero = _mm_setzero_ps();
+    std::size_t m = 0;
+    for (i = 0; i + 4 < n; i += 4) {  // point i + 3 < n - 1: its 4-float load ends inside the cloud
+      __m128 a = _mm_loadu_ps(d + i * st), b = _mm_loadu_ps(d + (i + 1) * st);
+      __m128 c = _mm_loadu_ps(d + (i + 2) * st), e = _mm_loadu_ps(d + (i + 3) * st);
+      _MM_TRANSPOSE4_PS(a, b, c, e);  // a = x, b = y, c = z
+      const __m128 z = _mm_add_ps(c, _mm_add_ps(_mm_mul_ps(a, zero), _mm_mul_ps(b, zero)));
+      const int mask = _mm_movemask_ps(_mm_and_ps(_mm_cmpge_ps(z, vlo), _mm_cmple_ps(z, vhi)));
+      const __m128i idx = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(i)),
+                                        _mm_load_si128(reinterpret_cast<const __m128i*>(kPack[mask])));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + m), idx);
+      m += static_cast<std::size_t>((0x4332322132212110ull >> (4 * mask)) & 0xf);  // popcount of mask
+    }
+    return m;
+  }
+#endif
 };
 
 }  // namespace asee

@@ -33,6 +33,7 @@ template <>
 struct Traits<OrganizedCloud> {
   static std::size_t size(const OrganizedCloud& c) { return c.points.size(); }
   static Eigen::Vector3f point(const OrganizedCloud& c, std::size_t i) { return c.points[i]; }
+  static FloatXyz xyz(const OrganizedCloud& c) { return c.points.empty() ? FloatXyz{} : FloatXyz{c.points[0].data(), 3}; }
   static std::size_t width(const OrganizedCloud& c) { return c.width; }
   static std::size_t height(const OrganizedCloud& c) { return c.height; }
 };

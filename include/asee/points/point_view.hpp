@@ -24,6 +24,13 @@ struct Traits<PointView<S>> {
     const S* p = c.data + i * c.stride;
     return Eigen::Vector3f(static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]));
   }
+  static FloatXyz xyz(const PointView<S>& c) {
+    if constexpr (std::is_same_v<S, float>) {
+      return c.data != nullptr && c.stride >= 3 ? FloatXyz{c.data, c.stride} : FloatXyz{};
+    } else {
+      return FloatXyz{};
+    }
+  }
   static std::size_t width(const PointView<S>& c) { return c.width > 0 ? c.width : c.count; }
   static std::size_t height(const PointView<S>& c) { return c.width > 0 ? c.height : (c.count > 0 ? 1 : 0); }
 };

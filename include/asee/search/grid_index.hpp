@@ -19,6 +19,9 @@ namespace asee {
 
 class GridIndex {
  public:
+  /// Floats of slack after the coordinate arrays: batch readers may copy whole chunks this long.
+  static constexpr std::size_t kSlack = 8;
+
   /// Largest number of cells the grid may use; the cell edge grows to respect it.
   std::size_t max_cells = std::size_t{1} << 21;
 
@@ -62,9 +65,9 @@ class GridIndex {
     }
     for (std::size_t c = 0; c < ncell; ++c) start_[c + 1] += start_[c];
     fill_.assign(start_.begin(), start_.end() - 1);
-    x_.resize(n);
-    y_.resize(n);
-    z_.resize(n);
+    x_.resize(n + kSlack);
+    y_.resize(n + kSlack);
+    z_.resize(n + kSlack);
     id_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint32_t dst = fill_[cell_of_[i]]++;
