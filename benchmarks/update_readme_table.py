@@ -66,6 +66,10 @@ def main():
     if cc:
         cc_us = cc["real_time"] * {"ns": 1e-3, "us": 1.0, "ms": 1e3}[cc.get("time_unit", "ns")]
         goals.append(("`BM_ControlCycle` <= 5 us", "%.2f us (worst %.1f us)" % (cc_us, cc.get("worst_us", 0)), cc_us <= 5.0))
+    touch = ms("BM_Touch/read_both_clouds")
+    if t_frame and touch:
+        out.append("One frame pair costs %.1fx one read of both clouds (`BM_Touch`, %.3f ms)." % (t_frame / touch, touch))
+        out.append("")
     out.append("| issue 5 goal | measured | met |")
     out.append("|---|---:|:---:|")
     for what, value, met in goals:

@@ -169,12 +169,14 @@ class StatisticalOutlierRemoval {
     }
     const float *X = grid_.xs(), *Y = grid_.ys(), *Z = grid_.zs();
     float *bx = b.x.data(), *by = b.y.data(), *bz = b.z.data();
+    const std::uint32_t* start = grid_.starts();
+    const std::size_t dx = static_cast<std::size_t>(grid_.dims().x()), dy = static_cast<std::size_t>(grid_.dims().y());
+    const std::size_t x0 = static_cast<std::size_t>(c0.x()), x1 = static_cast<std::size_t>(c1.x()) + 1;
     std::size_t o = 0;
     for (int z = c0.z(); z <= c1.z(); ++z) {
       for (int y = c0.y(); y <= c1.y(); ++y) {
-        const std::uint32_t row = grid_.linear({0, y, z});
-        const std::uint32_t s = grid_.start(row + static_cast<std::uint32_t>(c0.x()));
-        const std::uint32_t e = grid_.start(row + static_cast<std::uint32_t>(c1.x()) + 1);
+        const std::size_t row = (static_cast<std::size_t>(z) * dy + static_cast<std::size_t>(y)) * dx;
+        const std::uint32_t s = start[row + x0], e = start[row + x1];
         // Whole chunks of kChunk floats (one or two for a typical run, so the loop is predictable):
         // the grid keeps kChunk floats of slack and the block's arrays too; what a chunk copies
         // beyond the run is overwritten by the next run or the pads.

@@ -47,14 +47,18 @@ class VoxelGrid {
     // Branch-free min/max first ("v < lo ? v : lo" passes NaN over); an infinite coordinate
     // shows in the result, and only then are the bounds redone over the finite points.
     constexpr float kInf = std::numeric_limits<float>::infinity();
-    Eigen::Array3f pmin = Eigen::Array3f::Constant(kInf), pmax = Eigen::Array3f::Constant(-kInf);
+    float lx = kInf, ly = kInf, lz = kInf, hx = -kInf, hy = -kInf, hz = -kInf;  // scalars stay in registers
     for (std::size_t i = 0; i < n; ++i) {
       const Eigen::Vector3f p = cloud_point(cloud, i);
-      for (int a = 0; a < 3; ++a) {
-        pmin[a] = p[a] < pmin[a] ? p[a] : pmin[a];
-        pmax[a] = p[a] > pmax[a] ? p[a] : pmax[a];
-      }
+      const float x = p.x(), y = p.y(), z = p.z();
+      lx = x < lx ? x : lx;
+      ly = y < ly ? y : ly;
+      lz = z < lz ? z : lz;
+      hx = x > hx ? x : hx;
+      hy = y > hy ? y : hy;
+      hz = z > hz ? z : hz;
     }
+    Eigen::Array3f pmin(lx, ly, lz), pmax(hx, hy, hz);
     if (!(pmin.allFinite() && pmax.allFinite())) {
       pmin.setConstant(kInf);
       pmax.setConstant(-kInf);

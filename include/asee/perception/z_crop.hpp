@@ -71,27 +71,32 @@ class ZCrop {
   std::vector<std::uint32_t> scratch_;
 
 #ifdef ASEE_SSE2
-  // Packing table: for an 8-bit mask, the set lanes in order (then don't-care lanes).
+  // Packing table for the AVX2 crop: lane l holds point kLanePoint[l]; for an 8-bit lane mask,
+  // the set lanes ordered by their point (then don't-care lanes), so packed indices ascend.
+  static constexpr int kLanePoint[8] = {0, 2, 4, 6, 1, 3, 5, 7};
   struct Pack8 {
     alignas(32) std::int32_t lane[256][8];
     constexpr Pack8() : lane{} {
       for (int m = 0; m < 256; ++m) {
         int k = 0;
-        for (int l = 0; l < 8; ++l)
+        for (int point = 0; point < 8; ++point) {
+          const int l = point % 2 == 0 ? point / 2 : 4 + point / 2;  // the lane holding this point
           if (m & (1 << l)) lane[m][k++] = l;
+        }
       }
     }
   };
 
 #ifdef ASEE_AVX2_DISPATCH
   // Eight points of stride 4 (PCL's layout) per step: two points per 256-bit load, unpacked to
-  // x, y, z lanes in the order 0 2 4 6 | 1 3 5 7, the same test as the plain loop, and the mask
-  // put back in point order before packing the indices with the table.
+  // x, y, z lanes in the point order 0 2 4 6 | 1 3 5 7, the same test as the plain loop, and the
+  // kept points' indices packed in ascending order with the table.
   ASEE_TARGET_AVX2 static std::size_t crop_avx2_stride4(const float* d, std::size_t n, float lo, float hi,
                                                         std::uint32_t* out, std::size_t& i) {
     static constexpr Pack8 kPack8{};
     const __m256 vlo = _mm256_set1_ps(lo), vhi = _mm256_set1_ps(hi), zero = _mm256_setzero_ps();
-    const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    const __m256i points = _mm256_setr_epi32(kLanePoint[0], kLanePoint[1], kLanePoint[2], kLanePoint[3], kLanePoint[4],
+                                             kLanePoint[5], kLanePoint[6], kLanePoint[7]);
     std::size_t m = 0;
     for (i = 0; i + 8 <= n; i += 8) {
       const float* p = d + i * 4;
@@ -103,13 +108,10 @@ class ZCrop {
       const __m256 y = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
       const __m256 z0 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
       const __m256 z = _mm256_add_ps(z0, _mm256_add_ps(_mm256_mul_ps(x, zero), _mm256_mul_ps(y, zero)));
-      const int lm = _mm256_movemask_ps(
+      const int mask = _mm256_movemask_ps(
           _mm256_and_ps(_mm256_cmp_ps(z, vlo, _CMP_GE_OQ), _mm256_cmp_ps(z, vhi, _CMP_LE_OQ)));
-      // lane l holds point 2l (l < 4) or 2(l - 4) + 1: interleave the two nibbles.
-      const int mask = (lm & 1) | ((lm >> 3) & 2) | ((lm << 1) & 4) | ((lm >> 2) & 8) | ((lm << 2) & 16) |
-                       ((lm >> 1) & 32) | ((lm << 3) & 64) | (lm & 128);
       const __m256i sel = _mm256_load_si256(reinterpret_cast<const __m256i*>(kPack8.lane[mask]));
-      const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(i)), _mm256_permutevar8x32_epi32(lanes, sel));
+      const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(i)), _mm256_permutevar8x32_epi32(points, sel));
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m), idx);
       m += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(mask)));
     }

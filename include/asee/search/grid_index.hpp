@@ -168,6 +168,7 @@ class GridIndex {
 
   // CSR access for batch algorithms (SOR): points of cell c are [start(c), start(c + 1)).
   std::uint32_t start(std::size_t c) const { return start_[c]; }
+  const std::uint32_t* starts() const { return start_.data(); }
   const float* xs() const { return x_.data(); }
   const float* ys() const { return y_.data(); }
   const float* zs() const { return z_.data(); }
