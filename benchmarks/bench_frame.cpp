@@ -29,6 +29,8 @@
 #include "sim/scenes.hpp"
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 
 using namespace asee;
@@ -62,12 +64,13 @@ const Frame& frame(int width = 848, int height = 480) {
   return f;
 }
 
-// n finite points drawn from the 1280x720 pair (half per camera), unorganized.
+// n finite points drawn from a dense 1920x1080 rendering of the same scene (half per camera, up
+// to ~0.8M each), unorganized.
 const Frame& unorganized(std::size_t n) {
   static std::map<std::size_t, Frame> cache;
   auto it = cache.find(n);
   if (it != cache.end()) return it->second;
-  const Frame& big = frame(1280, 720);
+  const Frame& big = frame(1920, 1080);
   Frame& f = cache[n];
   for (int c = 0; c < 2; ++c) {
     const bench::Cloud& src = c == 0 ? *big.cam1 : *big.cam2;
@@ -75,7 +78,12 @@ const Frame& unorganized(std::size_t n) {
     std::vector<std::size_t> finite;
     for (std::size_t i = 0; i < src.size(); ++i)
       if (pcl::isFinite(src[i])) finite.push_back(i);
-    const std::size_t want = std::min(n / 2, finite.size());
+    if (finite.size() < n / 2) {
+      std::fprintf(stderr, "asee_bench: the source frame has only %zu finite points per camera, %zu wanted\n",
+                   finite.size(), n / 2);
+      std::exit(1);
+    }
+    const std::size_t want = n / 2;
     std::mt19937_64 rng(7 + c);
     std::shuffle(finite.begin(), finite.end(), rng);
     finite.resize(want);
