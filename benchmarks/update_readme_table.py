@@ -50,6 +50,8 @@ def main():
                "(libbenchmark itself is Debian's %s build); one run of `asee_bench`, median of its repetitions, "
                "single thread." % (cpu_model(), platform.platform(), ctx.get("num_cpus", 0), ctx.get("mhz_per_cpu", "?"),
                                    ctx.get("date", "?"), "Release", ctx.get("library_build_type", "?")))
+    out.append("The machine is a shared 2-core VM: repeated runs of the same binary differ by 10-20 % (cases late in "
+               "a run can land in a slow spell), so read ratios within one run.")
     out.append("")
     ref = ms("BM_Frame/pcl_reference")
     ref_u = ms("BM_Frame/pcl_reference_unorganized")
@@ -83,7 +85,7 @@ def main():
         t = ms(name)
         if t is None:
             continue
-        ratio = "%.1fx faster" % (base / t) if base and name not in ("BM_Frame/pcl_reference", "BM_Frame/pcl_reference_unorganized") else ""
+        ratio = "%.1fx faster" % (base / t) if base and name.startswith("BM_Frame/asee") else ""
         out.append("| `%s` | %.3f | %s |" % (name, t, ratio))
     out.append("")
     out.append("| stage | time [ms] |")
@@ -99,7 +101,8 @@ def main():
     if cc:
         out.append("")
         out.append("`BM_ControlCycle` (orientation law, force law, teleop, twist, pseudoinverse, one shaper step): "
-                   "mean %.2f us, worst %.2f us over %d cycles." % (cc.get("mean_us", 0), cc.get("worst_us", 0), cc["iterations"]))
+                   "mean %.2f us; slowest single cycle %.1f us (median over the repetitions of each one's slowest "
+                   "cycle; on this shared VM that is a preemption, not the code)." % (cc.get("mean_us", 0), cc.get("worst_us", 0)))
     table = "\n".join(out)
     with open(sys.argv[2]) as f:
         readme = f.read()

@@ -36,14 +36,22 @@ class Fusion {
     out_cam1.camera.resize(r.points_in);
     std::size_t m = 0;
     const std::size_t n1 = cloud_size(cam1), n2 = cloud_size(cam2);
-    for (std::uint32_t i : idx1) {
+    // The selected pixels are sparse in a cloud far larger than the cache: fetch ahead.
+    const FloatXyz f1 = cloud_xyz(cam1), f2 = cloud_xyz(cam2);
+    for (std::size_t k = 0; k < idx1.size(); ++k) {
+      const std::uint32_t i = idx1[k];
+      if (f1.data != nullptr && k + kAhead < idx1.size() && idx1[k + kAhead] < n1)
+        prefetch(f1.data + static_cast<std::size_t>(idx1[k + kAhead]) * f1.stride);
       if (i >= n1) continue;
       out_cam1.points[m] = cloud_point(cam1, i);
       out_cam1.camera[m++] = 1;
     }
     const Eigen::Matrix3f R = settings.cam1_T_cam2.linear();
     const Eigen::Vector3f t = settings.cam1_T_cam2.translation();
-    for (std::uint32_t i : idx2) {
+    for (std::size_t k = 0; k < idx2.size(); ++k) {
+      const std::uint32_t i = idx2[k];
+      if (f2.data != nullptr && k + kAhead < idx2.size() && idx2[k + kAhead] < n2)
+        prefetch(f2.data + static_cast<std::size_t>(idx2[k + kAhead]) * f2.stride);
       if (i >= n2) continue;
       out_cam1.points[m] = R * cloud_point(cam2, i) + t;
       out_cam1.camera[m++] = 2;
@@ -53,6 +61,16 @@ class Fusion {
     r.points_out = m;
     r.status = m > 0 ? Status::kOk : Status::kEmptyInput;
     return r;
+  }
+
+ private:
+  static constexpr std::size_t kAhead = 16;  // selected points fetched ahead [points]
+  static void prefetch(const float* p) {
+#if defined(__GNUC__) || defined(__clang__)
+    __builtin_prefetch(p);
+#else
+    (void)p;
+#endif
   }
 };
 
