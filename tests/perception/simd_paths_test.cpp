@@ -175,3 +175,32 @@ TEST(StatisticalOutlierRemoval, MeanDistancesMatchBruteForceOnSparseEdges) {
     }
   }
 }
+
+TEST(StatisticalOutlierRemoval, NoStateCarriesOverFromAHostileFrame) {
+  // The cell edge follows the last frame's k-th distance. Whatever frame came before (all points
+  // equal, two clusters 900 km apart, an extent the grid rejects, a microscopic cloud), the next
+  // normal frame must give exactly what a fresh filter gives (any cell edge is exact; a bad one
+  // must not make it fail or differ).
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<float> u(-0.05f, 0.05f);
+  std::vector<Eigen::Vector3f> normal;
+  for (int i = 0; i < 2000; ++i) normal.emplace_back(u(rng), u(rng), 0.2f + 0.1f * u(rng) * u(rng));
+  std::vector<std::vector<Eigen::Vector3f>> hostile(5);
+  hostile[0].assign(300, Eigen::Vector3f(0.1f, 0.1f, 0.2f));
+  for (int i = 0; i < 300; ++i) hostile[1].emplace_back(i < 150 ? 0.0f : 9.0e5f, u(rng), u(rng));
+  hostile[2] = {{-1.0e6f, 0, 0}, {1.0e6f, 0, 0}, {0, 0, 0}};
+  for (int i = 0; i < 300; ++i) hostile[3].emplace_back(1e-9f * u(rng), 1e-9f * u(rng), 0.2f);
+  // Ten points too few for their own k neighbours, 900 km from the rest: a huge carried edge.
+  for (int i = 0; i < 310; ++i) hostile[4].emplace_back(i < 300 ? 0.0f : 9.0e5f, u(rng), u(rng));
+  StatisticalOutlierRemoval fresh;
+  std::vector<std::uint32_t> want, got;
+  ASSERT_EQ(fresh.apply(normal, want).status, Status::kOk);
+  for (std::size_t h = 0; h < hostile.size(); ++h) {
+    StatisticalOutlierRemoval sor;
+    sor.apply(hostile[h], got);  // any status; it must not poison the next frame
+    ASSERT_EQ(sor.apply(normal, got).status, Status::kOk) << "after hostile frame " << h;
+    EXPECT_EQ(got, want) << "after hostile frame " << h;
+    for (std::size_t i = 0; i < normal.size(); ++i)
+      ASSERT_NEAR(sor.mean_distances()[i], fresh.mean_distances()[i], 1e-7) << "after hostile frame " << h;
+  }
+}
