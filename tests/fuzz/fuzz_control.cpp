@@ -10,7 +10,9 @@
 #include "asee/control/probe_controller.hpp"
 #include "asee/core/asee2_rig.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace {
@@ -146,9 +148,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const double a = (v(i) - v_prev(i)) / T;
         const double j = (a - a_prev(i)) / T;
         const double tol = 1e-6;
+        // Velocities live on the double grid: a few ulps of the velocity scale, and never less
+        // than the denormal spacing (limits so small that velocities are denormal).
+        const double dv = 64 * std::max(2.3e-16 * vmax[g], std::numeric_limits<double>::denorm_min());
         ASEE_FUZZ_CHECK(std::abs(v(i)) <= vmax[g] * (1 + 1e-12));
-        ASEE_FUZZ_CHECK(std::abs(a) <= amax[g] * (1 + tol) + 64 * 2.3e-16 * vmax[g] / T);
-        ASEE_FUZZ_CHECK(std::abs(j) <= jmax[g] * (1 + tol) + 2 * (amax[g] * tol + 64 * 2.3e-16 * vmax[g] / T) / T);
+        ASEE_FUZZ_CHECK(std::abs(a) <= amax[g] * (1 + tol) + dv / T);
+        ASEE_FUZZ_CHECK(std::abs(j) <= jmax[g] * (1 + tol) + 2 * (amax[g] * tol + dv / T) / T);
         a_prev(i) = a;
       }
       v_prev = v;

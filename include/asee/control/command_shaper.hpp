@@ -36,7 +36,9 @@ struct AxisLimits {
 /// the target (clamped to [-V, V]); by induction |S| <= V. While a >= 0, v rises monotonically
 /// and v <= S, and it cannot fall below its previous value (symmetric for a < 0), so |v| <= V.
 /// For a constant target the plan never overshoots and ends on the target exactly (the last
-/// step, and any crossing by rounding only, is snapped to it).
+/// step, and any crossing by rounding only, is snapped to it). In floating point the limits hold
+/// to the velocity grid: a few ulps of V per step, and never finer than the denormal spacing
+/// (4.9e-324) when the limits are so small that velocities are denormal.
 template <class Scalar>
 class AxisShaper {
  public:
