@@ -17,6 +17,13 @@
 #include <immintrin.h>
 #define ASEE_AVX2_DISPATCH 1
 #define ASEE_TARGET_AVX2 __attribute__((target("avx2")))
+namespace asee {
+/// True when this CPU runs AVX2 (asked once; every dispatching kernel shares the answer).
+inline bool cpu_has_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+}  // namespace asee
 #endif
 
 // Small per-point helpers that must inline into their loops whatever the caller's size.

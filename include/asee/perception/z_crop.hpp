@@ -117,10 +117,6 @@ class ZCrop {
     }
     return m;
   }
-  static bool cpu_has_avx2() {
-    static const bool has = __builtin_cpu_supports("avx2");
-    return has;
-  }
   bool avx2_ = cpu_has_avx2();
 #endif
 
