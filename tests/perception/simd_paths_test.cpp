@@ -152,18 +152,21 @@ TEST(VoxelGrid, DenseAndSortedPathsGivePclOrderAndCentroids) {
 }
 
 TEST(StatisticalOutlierRemoval, MeanDistancesMatchBruteForceOnSparseEdges) {
-  // A dense patch with a sparse fringe: fringe points' k nearest lie beyond the first block, so
-  // the widening search runs; every mean distance must still be exact.
+  // A dense patch with a sparse fringe and a thin line leaving it: the fringe's and the line's
+  // k nearest lie beyond the first block, so the search past the block (points outside it that
+  // are closer than the block's k-th, and the ring-by-ring widening) runs; every mean distance
+  // must still be exact.
   std::mt19937_64 rng(21);
   std::uniform_real_distribution<float> u(-0.02f, 0.02f);
   std::vector<Eigen::Vector3f> pts;
   for (int i = 0; i < 1500; ++i) pts.emplace_back(u(rng), u(rng), 0.2f);
   for (int i = 0; i < 40; ++i) pts.emplace_back(0.03f + 3.0f * u(rng), 3.0f * u(rng), 0.2f + u(rng));
+  for (int i = 0; i < 120; ++i) pts.emplace_back(0.02f + 0.0008f * static_cast<float>(i), 0.001f * u(rng), 0.2f);
   StatisticalOutlierRemoval sor;
   std::vector<std::uint32_t> kept;
   for (int frame = 0; frame < 2; ++frame) {  // the second frame starts from the first's cell size
     ASSERT_EQ(sor.apply(pts, kept).status, Status::kOk);
-    for (std::size_t i = 0; i < pts.size(); i += 7) {
+    for (std::size_t i = 0; i < pts.size(); ++i) {
       std::vector<double> d;
       for (std::size_t j = 0; j < pts.size(); ++j)
         if (j != i) d.push_back(static_cast<double>((pts[j] - pts[i]).norm()));

@@ -124,11 +124,22 @@ class StatisticalOutlierRemoval {
             if (nc >= kq) {
               sum = cell_block_.select(select_, q, kq, guess2, kth2);
               const float g = grid_.guaranteed_radius(q, c0, c1);
-              sure = kth2 <= g * g;
+              if (kth2 > g * g) {
+                // Near the cloud's edge the k-th distance outgrows the block's guaranteed radius:
+                // the points outside the block that are closer than the block's k-th are the only
+                // ones that can change the result; select again over the block plus them.
+                const std::size_t extra = append_closer_outside(q, c0, c1, kth2, nc, cell_block_);
+                if (extra > 0) {
+                  cell_block_.pad(nc + extra);
+                  sum = cell_block_.select(select_, q, kq, guess2, kth2);
+                  cell_block_.pad(nc);  // the block again, for the cell's next points
+                }
+              }
+              sure = true;
               if (kth2 > 0.0f) guess2 = kth2;
             }
-            // The block did not hold the k nearest for sure (a sparse edge): widen ring by ring;
-            // the whole grid always does.
+            // The block held fewer than k points: widen ring by ring; the whole grid always holds
+            // the k nearest.
             for (int ring = kRing + 1; !sure; ++ring) {
               const Eigen::Vector3i w0 = (c.array() - ring).max(0).matrix();
               const Eigen::Vector3i w1 = (c.array() + ring).min(dims.array() - 1).matrix();
@@ -153,6 +164,11 @@ class StatisticalOutlierRemoval {
   struct Block {
     std::vector<float> x, y, z;
     std::size_t padded = 0;  // candidates incl. pads (a multiple of KnnSelect::kLanes)
+    // Pads the first n candidates to a multiple of KnnSelect::kLanes.
+    void pad(std::size_t n) {
+      for (; n % KnnSelect::kLanes != 0; ++n) x[n] = y[n] = z[n] = KnnSelect::kPad;
+      padded = n;
+    }
     double select(KnnSelect& ks, const Eigen::Vector3f& q, std::size_t kq, float guess2, float& kth2) const {
       return ks.sum_roots(x.data(), y.data(), z.data(), padded, q.x(), q.y(), q.z(), kq, guess2, kth2);
     }
@@ -188,10 +204,49 @@ class StatisticalOutlierRemoval {
         o += e - s;
       }
     }
-    const std::size_t n = o;
-    for (; o % KnnSelect::kLanes != 0; ++o) bx[o] = by[o] = bz[o] = KnnSelect::kPad;
-    b.padded = o;
-    return n;
+    b.pad(o);
+    return o;
+  }
+
+  // Appends to b (after its first `n` candidates) every point outside the block [c0, c1] that
+  // is closer to q than sqrt(kth2), the block's k-th distance; returns how many. Only cells that
+  // overlap the box q +- sqrt(kth2) can hold one. With them, the block's candidates hold every
+  // point within the block's k-th distance, so a selection over both is exact (the true k-th
+  // distance can only be smaller). At an edge these cells are mostly empty: a scan of a few rows
+  // instead of a wider gather and selection.
+  std::size_t append_closer_outside(const Eigen::Vector3f& q, const Eigen::Vector3i& c0, const Eigen::Vector3i& c1,
+                                    float kth2, std::size_t n, Block& b) const {
+    const float r = std::sqrt(kth2);
+    const Eigen::Vector3i b0 = grid_.cell_coords(q - Eigen::Vector3f::Constant(r));
+    const Eigen::Vector3i b1 = grid_.cell_coords(q + Eigen::Vector3f::Constant(r));
+    const float *X = grid_.xs(), *Y = grid_.ys(), *Z = grid_.zs();
+    const std::uint32_t* start = grid_.starts();
+    const std::size_t dx = static_cast<std::size_t>(grid_.dims().x()), dy = static_cast<std::size_t>(grid_.dims().y());
+    std::size_t o = n;
+    const auto scan = [&](std::size_t row, int x0, int x1) {  // cells x0..x1 of one row
+      const std::uint32_t e = start[row + static_cast<std::size_t>(x1) + 1];
+      for (std::uint32_t j = start[row + static_cast<std::size_t>(x0)]; j < e; ++j) {
+        const float ex = X[j] - q.x(), ey = Y[j] - q.y(), ez = Z[j] - q.z();
+        if ((ex * ex + ey * ey) + ez * ez < kth2) {  // d^2 as KnnSelect computes it
+          b.x[o] = X[j];
+          b.y[o] = Y[j];
+          b.z[o] = Z[j];
+          ++o;
+        }
+      }
+    };
+    for (int z = b0.z(); z <= b1.z(); ++z) {
+      for (int y = b0.y(); y <= b1.y(); ++y) {
+        const std::size_t row = (static_cast<std::size_t>(z) * dy + static_cast<std::size_t>(y)) * dx;
+        if (z < c0.z() || z > c1.z() || y < c0.y() || y > c1.y()) {
+          scan(row, b0.x(), b1.x());
+          continue;
+        }
+        if (b0.x() < c0.x()) scan(row, b0.x(), c0.x() - 1);
+        if (b1.x() > c1.x()) scan(row, c1.x() + 1, b1.x());
+      }
+    }
+    return o - n;
   }
 
   GridIndex grid_;

@@ -86,18 +86,7 @@ class TipSurfaceNormal {
       est.status = gs;
       return est;
     }
-    in_region_.assign(roi_pts_.size(), 0);
-    local_.clear();
-    local_.push_back(static_cast<std::uint32_t>(seed));
-    in_region_[seed] = 1;
-    for (std::size_t head = 0; head < local_.size(); ++head) {
-      const Eigen::Vector3f p = roi_pts_[local_[head]];
-      grid_.for_each_in_radius(p, s.connect_radius, [&](std::uint32_t j, float) {
-        if (in_region_[j]) return;
-        in_region_[j] = 1;
-        local_.push_back(j);
-      });
-    }
+    grow_region(static_cast<std::uint32_t>(seed), s.connect_radius);
     queue_.clear();
     for (std::uint32_t j : local_) queue_.push_back(roi_idx_[j]);
     // Weighted least squares of the height field over the region near the axis.
@@ -166,6 +155,45 @@ class TipSurfaceNormal {
   const std::vector<std::uint32_t>& region() const { return queue_; }
 
  private:
+  // Breadth-first growth from `seed` over neighbours within r [m] into local_ (ROI indices, in
+  // the order found). Branch-free: whether a candidate is near and new follows no pattern the
+  // CPU could predict, so each candidate is written and the region's length advances by 0 or 1.
+  void grow_region(std::uint32_t seed, float r) {
+    const std::size_t n = roi_pts_.size();
+    in_region_.assign(n, 0);
+    local_.resize(n + 1);  // each point enters once; the extra slot takes the last unused write
+    local_[0] = seed;
+    in_region_[seed] = 1;
+    std::size_t len = 1;
+    const float r2 = r * r;
+    const float *X = grid_.xs(), *Y = grid_.ys(), *Z = grid_.zs();
+    const std::uint32_t *start = grid_.starts(), *id = grid_.ids();
+    const std::size_t dx = static_cast<std::size_t>(grid_.dims().x()), dy = static_cast<std::size_t>(grid_.dims().y());
+    std::uint8_t* in = in_region_.data();
+    std::uint32_t* out = local_.data();
+    for (std::size_t head = 0; head < len; ++head) {
+      const Eigen::Vector3f p = roi_pts_[out[head]];
+      const Eigen::Vector3i c0 = grid_.cell_coords(p - Eigen::Vector3f::Constant(r));
+      const Eigen::Vector3i c1 = grid_.cell_coords(p + Eigen::Vector3f::Constant(r));
+      for (int z = c0.z(); z <= c1.z(); ++z) {
+        for (int y = c0.y(); y <= c1.y(); ++y) {
+          const std::size_t row = (static_cast<std::size_t>(z) * dy + static_cast<std::size_t>(y)) * dx;
+          const std::uint32_t e = start[row + static_cast<std::size_t>(c1.x()) + 1];
+          for (std::uint32_t j = start[row + static_cast<std::size_t>(c0.x())]; j < e; ++j) {
+            const float ex = X[j] - p.x(), ey = Y[j] - p.y(), ez = Z[j] - p.z();
+            const std::uint8_t near = ex * ex + ey * ey + ez * ez <= r2;
+            const std::uint32_t k = id[j];
+            const std::uint8_t fresh = near & static_cast<std::uint8_t>(in[k] ^ 1u);
+            in[k] |= near;
+            out[len] = k;
+            len += fresh;
+          }
+        }
+      }
+    }
+    local_.resize(len);
+  }
+
   // Weighted RMS of the height field's vertical residual scaled to a distance [m].
   double height_field_rms() const {
     double num = 0.0, den = 0.0;
