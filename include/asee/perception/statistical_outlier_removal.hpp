@@ -120,8 +120,8 @@ class StatisticalOutlierRemoval {
             const Eigen::Vector3f q(grid_.xs()[qi], grid_.ys()[qi], grid_.zs()[qi]);
             float kth2 = 0.0f;
             double sum = 0.0;
-            bool sure = false;
-            if (nc >= kq) {
+            bool sure = nc >= kq;  // the block, with what append_closer_outside adds, holds the k nearest
+            if (sure) {
               sum = cell_block_.select(select_, q, kq, guess2, kth2);
               const float g = grid_.guaranteed_radius(q, c0, c1);
               if (kth2 > g * g) {
@@ -135,7 +135,6 @@ class StatisticalOutlierRemoval {
                   cell_block_.pad(nc);  // the block again, for the cell's next points
                 }
               }
-              sure = true;
               if (kth2 > 0.0f) guess2 = kth2;
             }
             // The block held fewer than k points: widen ring by ring; the whole grid always holds
@@ -185,25 +184,18 @@ class StatisticalOutlierRemoval {
     }
     const float *X = grid_.xs(), *Y = grid_.ys(), *Z = grid_.zs();
     float *bx = b.x.data(), *by = b.y.data(), *bz = b.z.data();
-    const std::uint32_t* start = grid_.starts();
-    const std::size_t dx = static_cast<std::size_t>(grid_.dims().x()), dy = static_cast<std::size_t>(grid_.dims().y());
-    const std::size_t x0 = static_cast<std::size_t>(c0.x()), x1 = static_cast<std::size_t>(c1.x()) + 1;
     std::size_t o = 0;
-    for (int z = c0.z(); z <= c1.z(); ++z) {
-      for (int y = c0.y(); y <= c1.y(); ++y) {
-        const std::size_t row = (static_cast<std::size_t>(z) * dy + static_cast<std::size_t>(y)) * dx;
-        const std::uint32_t s = start[row + x0], e = start[row + x1];
-        // Whole chunks of kChunk floats (one or two for a typical run, so the loop is predictable):
-        // the grid keeps kChunk floats of slack and the block's arrays too; what a chunk copies
-        // beyond the run is overwritten by the next run or the pads.
-        for (std::uint32_t k = s; k < e; k += kChunk) {
-          std::memcpy(bx + o + (k - s), X + k, kChunk * sizeof(float));
-          std::memcpy(by + o + (k - s), Y + k, kChunk * sizeof(float));
-          std::memcpy(bz + o + (k - s), Z + k, kChunk * sizeof(float));
-        }
-        o += e - s;
+    grid_.for_each_run(c0, c1, [&](std::uint32_t s, std::uint32_t e) {
+      // Whole chunks of kChunk floats (one or two for a typical run, so the loop is predictable):
+      // the grid keeps kChunk floats of slack and the block's arrays too; what a chunk copies
+      // beyond the run is overwritten by the next run or the pads.
+      for (std::uint32_t k = s; k < e; k += kChunk) {
+        std::memcpy(bx + o + (k - s), X + k, kChunk * sizeof(float));
+        std::memcpy(by + o + (k - s), Y + k, kChunk * sizeof(float));
+        std::memcpy(bz + o + (k - s), Z + k, kChunk * sizeof(float));
       }
-    }
+      o += e - s;
+    });
     b.pad(o);
     return o;
   }
@@ -220,12 +212,10 @@ class StatisticalOutlierRemoval {
     const Eigen::Vector3i b0 = grid_.cell_coords(q - Eigen::Vector3f::Constant(r));
     const Eigen::Vector3i b1 = grid_.cell_coords(q + Eigen::Vector3f::Constant(r));
     const float *X = grid_.xs(), *Y = grid_.ys(), *Z = grid_.zs();
-    const std::uint32_t* start = grid_.starts();
-    const std::size_t dx = static_cast<std::size_t>(grid_.dims().x()), dy = static_cast<std::size_t>(grid_.dims().y());
     std::size_t o = n;
-    const auto scan = [&](std::size_t row, int x0, int x1) {  // cells x0..x1 of one row
-      const std::uint32_t e = start[row + static_cast<std::size_t>(x1) + 1];
-      for (std::uint32_t j = start[row + static_cast<std::size_t>(x0)]; j < e; ++j) {
+    const auto scan = [&](int y, int z, int x0, int x1) {  // cells x0..x1 of row (y, z)
+      const GridIndex::Run r = grid_.run(y, z, x0, x1);
+      for (std::uint32_t j = r.first; j < r.last; ++j) {
         const float ex = X[j] - q.x(), ey = Y[j] - q.y(), ez = Z[j] - q.z();
         if ((ex * ex + ey * ey) + ez * ez < kth2) {  // d^2 as KnnSelect computes it
           b.x[o] = X[j];
@@ -237,13 +227,12 @@ class StatisticalOutlierRemoval {
     };
     for (int z = b0.z(); z <= b1.z(); ++z) {
       for (int y = b0.y(); y <= b1.y(); ++y) {
-        const std::size_t row = (static_cast<std::size_t>(z) * dy + static_cast<std::size_t>(y)) * dx;
         if (z < c0.z() || z > c1.z() || y < c0.y() || y > c1.y()) {
-          scan(row, b0.x(), b1.x());
+          scan(y, z, b0.x(), b1.x());
           continue;
         }
-        if (b0.x() < c0.x()) scan(row, b0.x(), c0.x() - 1);
-        if (b1.x() > c1.x()) scan(row, c1.x() + 1, b1.x());
+        if (b0.x() < c0.x()) scan(y, z, b0.x(), c0.x() - 1);
+        if (b1.x() > c1.x()) scan(y, z, c1.x() + 1, b1.x());
       }
     }
     return o - n;

@@ -167,29 +167,24 @@ class TipSurfaceNormal {
     std::size_t len = 1;
     const float r2 = r * r;
     const float *X = grid_.xs(), *Y = grid_.ys(), *Z = grid_.zs();
-    const std::uint32_t *start = grid_.starts(), *id = grid_.ids();
-    const std::size_t dx = static_cast<std::size_t>(grid_.dims().x()), dy = static_cast<std::size_t>(grid_.dims().y());
+    const std::uint32_t* id = grid_.ids();
     std::uint8_t* in = in_region_.data();
     std::uint32_t* out = local_.data();
     for (std::size_t head = 0; head < len; ++head) {
       const Eigen::Vector3f p = roi_pts_[out[head]];
       const Eigen::Vector3i c0 = grid_.cell_coords(p - Eigen::Vector3f::Constant(r));
       const Eigen::Vector3i c1 = grid_.cell_coords(p + Eigen::Vector3f::Constant(r));
-      for (int z = c0.z(); z <= c1.z(); ++z) {
-        for (int y = c0.y(); y <= c1.y(); ++y) {
-          const std::size_t row = (static_cast<std::size_t>(z) * dy + static_cast<std::size_t>(y)) * dx;
-          const std::uint32_t e = start[row + static_cast<std::size_t>(c1.x()) + 1];
-          for (std::uint32_t j = start[row + static_cast<std::size_t>(c0.x())]; j < e; ++j) {
-            const float ex = X[j] - p.x(), ey = Y[j] - p.y(), ez = Z[j] - p.z();
-            const std::uint8_t near = ex * ex + ey * ey + ez * ez <= r2;
-            const std::uint32_t k = id[j];
-            const std::uint8_t fresh = near & static_cast<std::uint8_t>(in[k] ^ 1u);
-            in[k] |= near;
-            out[len] = k;
-            len += fresh;
-          }
+      grid_.for_each_run(c0, c1, [&](std::uint32_t b, std::uint32_t e) {
+        for (std::uint32_t j = b; j < e; ++j) {
+          const float ex = X[j] - p.x(), ey = Y[j] - p.y(), ez = Z[j] - p.z();
+          const std::uint8_t near = ex * ex + ey * ey + ez * ez <= r2;
+          const std::uint32_t k = id[j];
+          const std::uint8_t fresh = near & static_cast<std::uint8_t>(in[k] ^ 1u);
+          in[k] |= near;
+          out[len] = k;
+          len += fresh;
         }
-      }
+      });
     }
     local_.resize(len);
   }

@@ -92,6 +92,32 @@ class GridIndex {
     return static_cast<std::uint32_t>((static_cast<std::size_t>(c.z()) * dims_.y() + c.y()) * dims_.x() + c.x());
   }
 
+  /// CSR range [first, last) of the points in cells x0..x1 of row (y, z): one contiguous run.
+  struct Run {
+    std::uint32_t first, last;
+  };
+  Run run(int y, int z, int x0, int x1) const {
+    const std::size_t row = (static_cast<std::size_t>(z) * dims_.y() + static_cast<std::size_t>(y)) * dims_.x();
+    return {start_[row + static_cast<std::size_t>(x0)], start_[row + static_cast<std::size_t>(x1) + 1]};
+  }
+
+  /// Calls f(first, last) with the run of every row of the block of cells [c0, c1] (inside the grid).
+  /// The grid's sizes and CSR pointer are held in locals: f may store through pointers the
+  /// compiler cannot tell apart from them (a byte array aliases anything), and would otherwise
+  /// make it reload them every row.
+  template <class F>
+  void for_each_run(const Eigen::Vector3i& c0, const Eigen::Vector3i& c1, F&& f) const {
+    const std::uint32_t* start = start_.data();
+    const std::size_t dx = static_cast<std::size_t>(dims_.x()), dy = static_cast<std::size_t>(dims_.y());
+    const std::size_t x0 = static_cast<std::size_t>(c0.x()), x1 = static_cast<std::size_t>(c1.x()) + 1;
+    for (int z = c0.z(); z <= c1.z(); ++z) {
+      for (int y = c0.y(); y <= c1.y(); ++y) {
+        const std::size_t row = (static_cast<std::size_t>(z) * dy + static_cast<std::size_t>(y)) * dx;
+        f(start[row + x0], start[row + x1]);
+      }
+    }
+  }
+
   /// Calls f(original_index, squared_distance) for every point with |p - q| <= radius.
   template <class F>
   void for_each_in_radius(const Eigen::Vector3f& q, float radius, F&& f) const {
@@ -99,17 +125,13 @@ class GridIndex {
     const float r2 = radius * radius;
     const Eigen::Vector3i c0 = cell_coords(q - Eigen::Vector3f::Constant(radius));
     const Eigen::Vector3i c1 = cell_coords(q + Eigen::Vector3f::Constant(radius));
-    for (int cz = c0.z(); cz <= c1.z(); ++cz) {
-      for (int cy = c0.y(); cy <= c1.y(); ++cy) {
-        const std::size_t row = (static_cast<std::size_t>(cz) * dims_.y() + cy) * dims_.x();
-        const std::uint32_t b = start_[row + c0.x()], e = start_[row + c1.x() + 1];
-        for (std::uint32_t j = b; j < e; ++j) {
-          const float dx = x_[j] - q.x(), dy = y_[j] - q.y(), dz = z_[j] - q.z();
-          const float d2 = dx * dx + dy * dy + dz * dz;
-          if (d2 <= r2) f(id_[j], d2);
-        }
+    for_each_run(c0, c1, [&](std::uint32_t b, std::uint32_t e) {
+      for (std::uint32_t j = b; j < e; ++j) {
+        const float dx = x_[j] - q.x(), dy = y_[j] - q.y(), dz = z_[j] - q.z();
+        const float d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 <= r2) f(id_[j], d2);
       }
-    }
+    });
   }
 
   /// Squared distances of the k nearest points to q (q itself included if it is in the set),
@@ -125,16 +147,12 @@ class GridIndex {
       const Eigen::Vector3i c0 = (c.array() - ring).max(0).matrix();
       const Eigen::Vector3i c1 = (c.array() + ring).min(dims_.array() - 1).matrix();
       scratch.clear();
-      for (int cz = c0.z(); cz <= c1.z(); ++cz) {
-        for (int cy = c0.y(); cy <= c1.y(); ++cy) {
-          const std::size_t row = (static_cast<std::size_t>(cz) * dims_.y() + cy) * dims_.x();
-          const std::uint32_t b = start_[row + c0.x()], e = start_[row + c1.x() + 1];
-          for (std::uint32_t j = b; j < e; ++j) {
-            const float dx = x_[j] - q.x(), dy = y_[j] - q.y(), dz = z_[j] - q.z();
-            scratch.push_back(dx * dx + dy * dy + dz * dz);
-          }
+      for_each_run(c0, c1, [&](std::uint32_t b, std::uint32_t e) {
+        for (std::uint32_t j = b; j < e; ++j) {
+          const float dx = x_[j] - q.x(), dy = y_[j] - q.y(), dz = z_[j] - q.z();
+          scratch.push_back(dx * dx + dy * dy + dz * dz);
         }
-      }
+      });
       const bool whole = (c0.array() == 0).all() && (c1.array() == dims_.array() - 1).all();
       if (scratch.size() >= k) {
         std::nth_element(scratch.begin(), scratch.begin() + static_cast<std::ptrdiff_t>(k - 1), scratch.end());
@@ -168,7 +186,6 @@ class GridIndex {
 
   // CSR access for batch algorithms (SOR): points of cell c are [start(c), start(c + 1)).
   std::uint32_t start(std::size_t c) const { return start_[c]; }
-  const std::uint32_t* starts() const { return start_.data(); }
   const float* xs() const { return x_.data(); }
   const float* ys() const { return y_.data(); }
   const float* zs() const { return z_.data(); }
