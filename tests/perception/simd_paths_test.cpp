@@ -108,6 +108,41 @@ TEST(ZCrop, FastPathsMatchThePointByPointLoop) {
   }
 }
 
+TEST(VoxelGrid, FastPathsMatchThePointByPointLoop) {
+  // Bounds and keys four points at a time (stride 3 and stride 4) against the generic loop:
+  // the same voxels bit for bit, with negative coordinates, points on voxel faces (p = k leaf,
+  // where floor decides), non-finite coordinates in every lane and sizes off multiples of four.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<float> u(-0.06f, 0.06f);
+  const float bad[] = {NAN, INFINITY, -INFINITY};
+  VoxelGrid vg;
+  for (std::size_t n : {1u, 3u, 4u, 5u, 7u, 9u, 64u, 1001u, 4003u}) {
+    std::vector<Eigen::Vector3f> pts(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      pts[i] = Eigen::Vector3f(u(rng), u(rng), 0.2f + u(rng));
+      const auto r = rng() % 10;
+      if (r < 3 && i > 0) pts[i][static_cast<int>(r)] = bad[rng() % 3];
+      if (r == 3) pts[i].x() = vg.settings.leaf * static_cast<float>(static_cast<int>(rng() % 21) - 10);
+      if (r == 4) pts[i].z() = vg.settings.leaf * 50.0f;
+    }
+    std::vector<Eigen::Vector3f> ref, got3, got4;
+    const Status s_ref = vg.apply(PointByPoint{&pts}, ref).status;
+    const Status s3 = vg.apply(pts, got3).status;
+    std::vector<float> four;
+    for (const auto& p : pts) four.insert(four.end(), {p.x(), p.y(), p.z(), 7.0f});
+    const Status s4 = vg.apply(PointView<float>{four.data(), n, 4}, got4).status;
+    EXPECT_EQ(s_ref, Status::kOk) << n;
+    EXPECT_EQ(s3, s_ref) << n;
+    EXPECT_EQ(s4, s_ref) << n;
+    ASSERT_EQ(got3.size(), ref.size()) << n;
+    ASSERT_EQ(got4.size(), ref.size()) << n;
+    for (std::size_t i = 0; i < ref.size(); ++i) {
+      EXPECT_EQ(got3[i], ref[i]) << n << " voxel " << i;
+      EXPECT_EQ(got4[i], ref[i]) << n << " voxel " << i;
+    }
+  }
+}
+
 TEST(VoxelGrid, DenseAndSortedPathsGivePclOrderAndCentroids) {
   // Two patches 10 m apart: the grid then exceeds the dense table and the points are sorted; a
   // patch alone uses the table. Both must list voxels by PCL's linear index with exact centroids.

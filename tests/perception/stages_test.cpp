@@ -82,6 +82,33 @@ TEST(Downsample, ExactCountDistinctOrderedDeterministic) {
   EXPECT_EQ(a, in);
 }
 
+TEST(Downsample, PicksTheDocumentedIndexOfEveryStratum) {
+  // The definition stepped stratum by stratum with one generator: stratum i is
+  // [floor(i n / N), floor((i + 1) n / N)), pick lo + floor(u w) with u the low then the high
+  // 32 bits of each SplitMix64 draw. The stage steps four strata blocks at once; the picks must
+  // be these, for sizes that split into blocks unevenly and odd N (a last pair of one stratum).
+  for (std::size_t n : {2u, 9u, 1000u, 130508u})
+    for (std::size_t N : {1u, 3u, 8u, 9u, 35000u, 35001u})
+      for (std::uint64_t seed : {0ull, 0x5eedull, ~0ull}) {
+        if (N >= n) continue;
+        std::vector<std::uint32_t> in(n), got;
+        for (std::size_t i = 0; i < n; ++i) in[i] = static_cast<std::uint32_t>(7 * i + 1);
+        Downsample ds;
+        ds.settings.max_points = N;
+        ds.settings.seed = seed;
+        ds.apply(in, got);
+        ASSERT_EQ(got.size(), N);
+        SplitMix64 rng(seed);
+        std::uint64_t bits = 0;
+        for (std::size_t i = 0; i < N; ++i) {
+          const std::uint64_t lo = i * n / N, w = (i + 1) * n / N - lo;
+          if (i % 2 == 0) bits = rng.next();
+          const std::uint64_t u = i % 2 == 0 ? (bits & 0xffffffffull) : (bits >> 32);
+          ASSERT_EQ(got[i], in[lo + ((u * w) >> 32)]) << "n " << n << " N " << N << " stratum " << i;
+        }
+      }
+}
+
 TEST(Downsample, EveryPointEquallyLikely) {
   // Over many seeds each of n points is kept with probability N/n; check each quarter of the
   // input receives N/4 picks per call exactly (strata are equal) and single points ~ N/n.

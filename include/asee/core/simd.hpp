@@ -4,6 +4,8 @@
 // keep a plain-code path with the same results for every other target.
 #pragma once
 
+#include <cstddef>
+
 // Define ASEE_NO_SIMD to build the plain paths only (the tests do, to check they agree).
 #if !defined(ASEE_NO_SIMD) && (defined(__SSE2__) || defined(_M_X64) || (defined(_M_IX86_FP) && _M_IX86_FP >= 2))
 #include <emmintrin.h>
@@ -22,6 +24,29 @@ namespace asee {
 inline bool cpu_has_avx2() {
   static const bool has = __builtin_cpu_supports("avx2");
   return has;
+}
+}  // namespace asee
+#endif
+
+#ifdef ASEE_SSE2
+namespace asee {
+/// Points i..i+3 of packed xyz floats (12 floats: x y z x | y z x y | z x y z) as x, y, z lanes.
+inline void load_xyz4_packed(const float* p, __m128& x, __m128& y, __m128& z) {
+  const __m128 a = _mm_loadu_ps(p), b = _mm_loadu_ps(p + 4), c = _mm_loadu_ps(p + 8);
+  x = _mm_shuffle_ps(a, _mm_shuffle_ps(b, c, _MM_SHUFFLE(1, 1, 2, 2)), _MM_SHUFFLE(2, 0, 3, 0));
+  y = _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(0, 0, 1, 1)), _mm_shuffle_ps(b, c, _MM_SHUFFLE(2, 2, 3, 3)),
+                     _MM_SHUFFLE(2, 0, 2, 0));
+  z = _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(1, 1, 2, 2)), _mm_shuffle_ps(c, c, _MM_SHUFFLE(3, 3, 0, 0)),
+                     _MM_SHUFFLE(2, 0, 2, 0));
+}
+/// Four points `stride` >= 4 floats apart as x, y, z lanes (one load each, transposed).
+inline void load_xyz4_strided(const float* p, std::size_t stride, __m128& x, __m128& y, __m128& z) {
+  __m128 a = _mm_loadu_ps(p), b = _mm_loadu_ps(p + stride), c = _mm_loadu_ps(p + 2 * stride),
+         d = _mm_loadu_ps(p + 3 * stride);
+  _MM_TRANSPOSE4_PS(a, b, c, d);
+  x = a;
+  y = b;
+  z = c;
 }
 }  // namespace asee
 #endif

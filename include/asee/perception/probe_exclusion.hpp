@@ -62,13 +62,8 @@ class ProbeExclusion {
     };
     const auto within = [](__m128 v, __m128 l, __m128 h) { return _mm_and_ps(_mm_cmpge_ps(v, l), _mm_cmple_ps(v, h)); };
     for (; i + 4 <= n; i += 4) {
-      const float* f = P[i].data();
-      const __m128 a = _mm_loadu_ps(f), b = _mm_loadu_ps(f + 4), c = _mm_loadu_ps(f + 8);
-      const __m128 x = _mm_shuffle_ps(a, _mm_shuffle_ps(b, c, _MM_SHUFFLE(1, 1, 2, 2)), _MM_SHUFFLE(2, 0, 3, 0));
-      const __m128 y = _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(0, 0, 1, 1)),
-                                      _mm_shuffle_ps(b, c, _MM_SHUFFLE(2, 2, 3, 3)), _MM_SHUFFLE(2, 0, 2, 0));
-      const __m128 z = _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(1, 1, 2, 2)),
-                                      _mm_shuffle_ps(c, c, _MM_SHUFFLE(3, 3, 0, 0)), _MM_SHUFFLE(2, 0, 2, 0));
+      __m128 x, y, z;
+      load_xyz4_packed(P[i].data(), x, y, z);
       const __m128 in = _mm_and_ps(_mm_and_ps(within(row(vr00, vr01, vr02, vtx, x, y, z), vlx, vhx),
                                               within(row(vr10, vr11, vr12, vty, x, y, z), vly, vhy)),
                                    within(row(vr20, vr21, vr22, vtz, x, y, z), vlz, vhz));

@@ -48,7 +48,12 @@ class VoxelGrid {
     // shows in the result, and only then are the bounds redone over the finite points.
     constexpr float kInf = std::numeric_limits<float>::infinity();
     float lx = kInf, ly = kInf, lz = kInf, hx = -kInf, hy = -kInf, hz = -kInf;  // scalars stay in registers
-    for (std::size_t i = 0; i < n; ++i) {
+    std::size_t i0 = 0;
+#ifdef ASEE_SSE2
+    const FloatXyz xyz = cloud_xyz(cloud);
+    i0 = bounds_sse2(xyz, n, lx, ly, lz, hx, hy, hz);
+#endif
+    for (std::size_t i = i0; i < n; ++i) {
       const Eigen::Vector3f p = cloud_point(cloud, i);
       const float x = p.x(), y = p.y(), z = p.z();
       lx = x < lx ? x : lx;
@@ -99,10 +104,22 @@ class VoxelGrid {
       grow(key_, n);
       grow(sum_, n);
       grow(count_, n);
-      for (std::size_t i = 0; i < n; ++i) {
+      grow(key32_, n);
+      // The keys first, four points at a time where the coordinates are floats in memory
+      // (kNoKey marks a non-finite point), then the voxels in point order.
+      std::uint32_t* K = key32_.data();
+      std::size_t i1 = 0;
+#ifdef ASEE_SSE2
+      i1 = dense_keys_sse2(xyz, n, key_of, K);
+#endif
+      for (std::size_t i = i1; i < n; ++i) {
         const Eigen::Vector3f p = cloud_point(cloud, i);
-        if (!finite_xyz(p)) continue;
-        const std::uint64_t key = key_of(p);
+        K[i] = finite_xyz(p) ? static_cast<std::uint32_t>(key_of(p)) : kNoKey;
+      }
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::uint32_t key = K[i];
+        if (key == kNoKey) continue;
+        const Eigen::Vector3f p = cloud_point(cloud, i);
         std::uint32_t s = slot_[key];
         if (s == kEmpty) {
           s = static_cast<std::uint32_t>(m++);
@@ -167,6 +184,7 @@ class VoxelGrid {
     key_.reserve(n);
     key_tmp_.reserve(n);
     index_tmp_.reserve(n);
+    key32_.reserve(n);
   }
 
  private:
@@ -204,6 +222,83 @@ class VoxelGrid {
     }
   };
 
+#ifdef ASEE_SSE2
+  // Points i..i+3 of the cloud's float coordinates as x, y, z lanes.
+  ASEE_INLINE static void load4(const FloatXyz& f, std::size_t i, __m128& x, __m128& y, __m128& z) {
+    if (f.stride == 3) {
+      load_xyz4_packed(f.data + 3 * i, x, y, z);
+    } else {
+      load_xyz4_strided(f.data + f.stride * i, f.stride, x, y, z);
+    }
+  }
+
+  // Pass 1 four points at a time: min/max lanes with the scalar loop's NaN rule (minps keeps
+  // the accumulator when the point's coordinate is NaN). Returns the points done.
+  static std::size_t bounds_sse2(const FloatXyz& f, std::size_t n, float& lx, float& ly, float& lz, float& hx,
+                                 float& hy, float& hz) {
+    if (f.data == nullptr || f.stride < 3) return 0;
+    __m128 vlx = _mm_set1_ps(lx), vly = _mm_set1_ps(ly), vlz = _mm_set1_ps(lz);
+    __m128 vhx = _mm_set1_ps(hx), vhy = _mm_set1_ps(hy), vhz = _mm_set1_ps(hz);
+    std::size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+      __m128 x, y, z;
+      load4(f, i, x, y, z);
+      vlx = _mm_min_ps(x, vlx);
+      vly = _mm_min_ps(y, vly);
+      vlz = _mm_min_ps(z, vlz);
+      vhx = _mm_max_ps(x, vhx);
+      vhy = _mm_max_ps(y, vhy);
+      vhz = _mm_max_ps(z, vhz);
+    }
+    alignas(16) float l[6][4];
+    _mm_store_ps(l[0], vlx);
+    _mm_store_ps(l[1], vly);
+    _mm_store_ps(l[2], vlz);
+    _mm_store_ps(l[3], vhx);
+    _mm_store_ps(l[4], vhy);
+    _mm_store_ps(l[5], vhz);
+    for (int k = 0; k < 4; ++k) {
+      lx = std::min(lx, l[0][k]);
+      ly = std::min(ly, l[1][k]);
+      lz = std::min(lz, l[2][k]);
+      hx = std::max(hx, l[3][k]);
+      hy = std::max(hy, l[4][k]);
+      hz = std::max(hz, l[5][k]);
+    }
+    return i;
+  }
+
+  // Dense keys four points at a time, in float: every term is an integer below 2^24 (cells <=
+  // kDenseCells), so kx + (ky + kz ny) nx is exact and equals KeyMap's; floor(v) is
+  // trunc(v) - (v < trunc(v)) as in floor_int. Returns the points done.
+  static std::size_t dense_keys_sse2(const FloatXyz& f, std::size_t n, const KeyMap& km, std::uint32_t* K) {
+    if (f.data == nullptr || f.stride < 3) return 0;
+    const __m128 inv = _mm_set1_ps(km.inv), one = _mm_set1_ps(1.0f), zero = _mm_setzero_ps();
+    const __m128 lx = _mm_set1_ps(static_cast<float>(km.lx)), ly = _mm_set1_ps(static_cast<float>(km.ly));
+    const __m128 lz = _mm_set1_ps(static_cast<float>(km.lz));
+    const __m128 nx = _mm_set1_ps(static_cast<float>(km.nx)), ny = _mm_set1_ps(static_cast<float>(km.ny));
+    const auto floor4 = [one](__m128 v) {
+      const __m128 t = _mm_cvtepi32_ps(_mm_cvttps_epi32(v));
+      return _mm_sub_ps(t, _mm_and_ps(_mm_cmplt_ps(v, t), one));
+    };
+    std::size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+      __m128 x, y, z;
+      load4(f, i, x, y, z);
+      const __m128 finite = _mm_cmpeq_ps(
+          _mm_add_ps(_mm_add_ps(_mm_mul_ps(x, zero), _mm_mul_ps(y, zero)), _mm_mul_ps(z, zero)), zero);
+      const __m128 kx = _mm_sub_ps(floor4(_mm_mul_ps(x, inv)), lx);
+      const __m128 ky = _mm_sub_ps(floor4(_mm_mul_ps(y, inv)), ly);
+      const __m128 kz = _mm_sub_ps(floor4(_mm_mul_ps(z, inv)), lz);
+      const __m128i key = _mm_cvttps_epi32(_mm_add_ps(kx, _mm_mul_ps(_mm_add_ps(ky, _mm_mul_ps(kz, ny)), nx)));
+      const __m128i fin = _mm_castps_si128(finite);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(K + i),
+                       _mm_or_si128(_mm_and_si128(fin, key), _mm_andnot_si128(fin, _mm_set1_epi32(-1))));
+    }
+    return i;
+  }
+#endif
+
   // Buffers only grow: shrinking and regrowing each frame would zero-fill them every time.
   template <class V>
   static void grow(V& v, std::size_t n) {
@@ -212,6 +307,7 @@ class VoxelGrid {
 
   static constexpr std::uint64_t kDenseCells = std::uint64_t{1} << 22;  // 16 MiB of slots at most
   static constexpr std::uint32_t kEmpty = 0xffffffffu;
+  static constexpr std::uint32_t kNoKey = 0xffffffffu;  // a non-finite point's key (keys < kDenseCells)
 
   // floor for |v| < 2^31 without a libm call (SSE2 has no rounding instruction): exact, since a
   // float of magnitude >= 2^24 is already an integer.
@@ -227,6 +323,7 @@ class VoxelGrid {
   std::vector<std::uint32_t> count_, slot_;
   std::vector<std::uint32_t> index_, index_tmp_;
   std::vector<std::uint64_t> key_, key_tmp_;
+  std::vector<std::uint32_t> key32_;  // dense keys of the points, in point order
 };
 
 }  // namespace asee

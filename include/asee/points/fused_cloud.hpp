@@ -34,6 +34,7 @@ template <>
 struct Traits<FusedCloud> {
   static std::size_t size(const FusedCloud& c) { return c.points.size(); }
   static Eigen::Vector3f point(const FusedCloud& c, std::size_t i) { return c.points[i]; }
+  static FloatXyz xyz(const FusedCloud& c) { return c.points.empty() ? FloatXyz{} : FloatXyz{c.points[0].data(), 3}; }
 };
 }  // namespace traits
 
