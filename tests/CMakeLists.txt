@@ -96,9 +96,12 @@ asee_add_test(asee_perception_test SOURCES perception/stages_test.cpp perception
                                            perception/normals_test.cpp)
 target_include_directories(asee_perception_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 
-# The vectorised kernels against plain oracles, twice: as built (AVX2/SSE2 on x86-64) and with
-# ASEE_NO_SIMD (the plain paths of every other target).
+# The vectorised kernels against plain oracles, three times: as built (AVX-512/AVX2/SSE2 on
+# x86-64, whichever the CPU runs), without the AVX-512 kernels (the AVX2 ones, on a CPU that has
+# both) and with ASEE_NO_SIMD (the plain paths of every other target).
 asee_add_test(asee_simd_test PREFIX "simd." SOURCES perception/simd_paths_test.cpp)
+asee_add_test(asee_simd_avx2_test PREFIX "simd_avx2." SOURCES perception/simd_paths_test.cpp)
+target_compile_definitions(asee_simd_avx2_test PRIVATE ASEE_NO_AVX512_DISPATCH)
 asee_add_test(asee_simd_plain_test PREFIX "simd_plain." SOURCES perception/simd_paths_test.cpp)
 target_compile_definitions(asee_simd_plain_test PRIVATE ASEE_NO_SIMD)
 

@@ -28,6 +28,21 @@ inline bool cpu_has_avx2() {
 }  // namespace asee
 #endif
 
+// AVX-512F kernels the same way (the k-nearest selection only, where sixteen lanes and mask
+// registers halve the instructions per candidate). ASEE_NO_AVX512_DISPATCH keeps them out, so
+// the tests can run the AVX2 kernels on a machine that has both.
+#if defined(ASEE_AVX2_DISPATCH) && !defined(ASEE_NO_AVX512_DISPATCH)
+#define ASEE_AVX512_DISPATCH 1
+#define ASEE_TARGET_AVX512 __attribute__((target("avx512f")))
+namespace asee {
+/// True when this CPU runs AVX-512F.
+inline bool cpu_has_avx512f() {
+  static const bool has = __builtin_cpu_supports("avx512f");
+  return has;
+}
+}  // namespace asee
+#endif
+
 #ifdef ASEE_SSE2
 namespace asee {
 /// Points i..i+3 of packed xyz floats (12 floats: x y z x | y z x y | z x y z) as x, y, z lanes.

@@ -6,9 +6,9 @@
 // Two thresholds that bracket the k-th value split the set into A (all among the k), a thin band
 // B and the rest; pass 2 sums the roots over A and marks B, and only B (a handful of values) is
 // ordered. A guess that brackets nothing is moved by the count ratio and the counts are redone
-// on the stored distances. AVX2 when the CPU has it (run-time check), else SSE2 (the x86-64
-// baseline), else plain code; all compute the same squared distances, so they select the same
-// neighbours; the sums differ only by float rounding (AVX2 adds in eight lanes, the others four).
+// on the stored distances. AVX-512F or AVX2 when the CPU has it (run-time check), else SSE2 (the
+// x86-64 baseline), else plain code; all compute the same squared distances, so they select the
+// same neighbours; the sums differ only by float rounding (in sixteen, eight or four lanes).
 #pragma once
 
 #include "asee/core/simd.hpp"
@@ -37,7 +37,7 @@ class KnnSelect {
                    float qz, std::size_t kq, float guess2, float& kth2) {
     if (d2_.size() < m_padded) {
       d2_.resize(m_padded);
-      band_.resize(m_padded);
+      band_.resize(m_padded + 16);  // + 16: slack of the AVX-512 band store
       mask_.resize(m_padded / 64 + 1);
     }
     float t[kT];
@@ -95,6 +95,9 @@ class KnnSelect {
   void distances(const float* X, const float* Y, const float* Z, std::size_t m, float qx, float qy, float qz,
                  const float* t, std::uint32_t* cnt) {
     float* D = d2_.data();
+#ifdef ASEE_AVX512_DISPATCH
+    if (avx512_) return distances_avx512(X, Y, Z, m, qx, qy, qz, t, cnt);
+#endif
 #ifdef ASEE_AVX2_DISPATCH
     if (avx2_) return distances_avx2(X, Y, Z, m, qx, qy, qz, t, cnt);
 #endif
@@ -140,6 +143,9 @@ class KnnSelect {
     std::uint64_t* W = mask_.data();  // bit j: D[j] is in B
     float acc[4] = {0.0f, 0.0f, 0.0f, 0.0f};
     const std::size_t words = (m + 63) / 64;
+#ifdef ASEE_AVX512_DISPATCH
+    if (avx512_) return band_avx512(m, lo, hi, na);
+#endif
 #ifdef ASEE_AVX2_DISPATCH
     if (avx2_) {
       band_avx2(m, lo, hi, na, acc);
@@ -304,6 +310,70 @@ class KnnSelect {
   }
 
   bool avx2_ = cpu_has_avx2();
+#endif
+
+#ifdef ASEE_AVX512_DISPATCH
+  // The two passes sixteen lanes wide. m is a multiple of eight: a last half register runs
+  // under a mask. The counts go through mask registers and scalar popcounts (the vector units
+  // are the busy ones), and B is packed with a register compress (not a compress to memory,
+  // which some CPUs run slowly).
+  ASEE_TARGET_AVX512 void distances_avx512(const float* X, const float* Y, const float* Z, std::size_t m, float qx,
+                                           float qy, float qz, const float* t, std::uint32_t* cnt) {
+    float* D = d2_.data();
+    const __m512 vx = _mm512_set1_ps(qx), vy = _mm512_set1_ps(qy), vz = _mm512_set1_ps(qz);
+    __m512 vt[kT];
+    std::uint32_t c[kT];
+    for (int i = 0; i < kT; ++i) {
+      vt[i] = _mm512_set1_ps(t[i]);
+      c[i] = 0;
+    }
+    for (std::size_t j = 0; j < m; j += 16) {
+      const __mmask16 live = j + 16 <= m ? __mmask16(0xffff) : __mmask16(0x00ff);
+      const __m512 dx = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, X + j), vx);
+      const __m512 dy = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, Y + j), vy);
+      const __m512 dz = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, Z + j), vz);
+      // Explicitly rounded mul and add: AVX-512F has FMA, and a compiler may fuse plain ones,
+      // which would change the squared distances the other paths compute.
+      constexpr int kNear = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
+      // (The zero-masked forms: GCC's unmasked ones read an undefined register and warn.)
+      const __m512 d = _mm512_maskz_add_round_ps(
+          live,
+          _mm512_maskz_add_round_ps(live, _mm512_maskz_mul_round_ps(live, dx, dx, kNear),
+                                    _mm512_maskz_mul_round_ps(live, dy, dy, kNear), kNear),
+          _mm512_maskz_mul_round_ps(live, dz, dz, kNear), kNear);
+      _mm512_mask_storeu_ps(D + j, live, d);
+      for (int i = 0; i < kT; ++i)
+        c[i] += static_cast<std::uint32_t>(
+            __builtin_popcount(static_cast<unsigned>(_mm512_mask_cmp_ps_mask(live, d, vt[i], _CMP_LE_OQ))));
+    }
+    for (int i = 0; i < kT; ++i) cnt[i] = c[i];
+  }
+
+  ASEE_TARGET_AVX512 double band_avx512(std::size_t m, float lo, float hi, std::size_t& na) {
+    const float* D = d2_.data();
+    float* B = band_.data();
+    const __m512 vlo = _mm512_set1_ps(lo), vhi = _mm512_set1_ps(hi);
+    __m512 vacc = _mm512_setzero_ps();
+    std::size_t ca = 0, cb = 0;
+    for (std::size_t j = 0; j < m; j += 16) {
+      const __mmask16 live = j + 16 <= m ? __mmask16(0xffff) : __mmask16(0x00ff);
+      const __m512 d = _mm512_maskz_loadu_ps(live, D + j);
+      const __mmask16 in_a = _mm512_mask_cmp_ps_mask(live, d, vlo, _CMP_LE_OQ);
+      const __mmask16 in_b = _mm512_kandn(in_a, _mm512_mask_cmp_ps_mask(live, d, vhi, _CMP_LE_OQ));
+      vacc = _mm512_add_ps(vacc, _mm512_maskz_sqrt_ps(in_a, d));
+      ca += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(in_a)));
+      _mm512_storeu_ps(B + cb, _mm512_maskz_compress_ps(in_b, d));
+      cb += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(in_b)));
+    }
+    na = ca;
+    nb_ = cb;
+    alignas(64) float l[16];
+    _mm512_store_ps(l, vacc);
+    double sum = 0.0;
+    for (int i = 0; i < 4; ++i) sum += (static_cast<double>(l[i]) + l[i + 4]) + (static_cast<double>(l[i + 8]) + l[i + 12]);
+    return sum;
+  }
+  bool avx512_ = cpu_has_avx512f();
 #endif
 
 #ifdef ASEE_SSE2
