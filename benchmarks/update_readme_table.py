@@ -20,6 +20,13 @@ def cpu_model():
     return platform.processor() or "unknown CPU"
 
 
+def repetitions(run):
+    for b in run["benchmarks"]:
+        if b.get("aggregate_name") == "median" and "repetitions" in b:
+            return str(b["repetitions"])
+    return "?"
+
+
 def main():
     if len(sys.argv) != 3:
         sys.stderr.write("usage: update_readme_table.py BENCH.json README.md\n")
@@ -47,11 +54,12 @@ def main():
 
     out = []
     out.append("Machine: %s, %s, %d CPUs at %s MHz (as Google Benchmark reports), %s; asee built %s "
-               "(libbenchmark itself is Debian's %s build); one run of `asee_bench`, median of its repetitions, "
+               "(libbenchmark itself is Debian's %s build); one run of `asee_bench`, median of its %s repetitions, "
                "single thread." % (cpu_model(), platform.platform(), ctx.get("num_cpus", 0), ctx.get("mhz_per_cpu", "?"),
-                                   ctx.get("date", "?"), "Release", ctx.get("library_build_type", "?")))
-    out.append("The machine is a shared 2-core VM: repeated runs of the same binary differ by 10-20 % (cases late in "
-               "a run can land in a slow spell), so read ratios within one run.")
+                                   ctx.get("date", "?"), "Release", ctx.get("library_build_type", "?"),
+                                   repetitions(run)))
+    out.append("The machine is a shared 2-core VM whose speed drifts by up to 30 % over minutes (the PCL chain alone "
+               "has measured 68-92 ms here on the same binary), so ratios within one run are the steady figure.")
     out.append("")
     ref = ms("BM_Frame/pcl_reference")
     ref_u = ms("BM_Frame/pcl_reference_unorganized")

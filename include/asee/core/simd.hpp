@@ -66,6 +66,17 @@ inline void load_xyz4_strided(const float* p, std::size_t stride, __m128& x, __m
 }  // namespace asee
 #endif
 
+namespace asee {
+/// Asks for the cache line at p ahead of use (a hint: never faults, no effect where unsupported).
+inline void prefetch(const void* p) {
+#if defined(__GNUC__) || defined(__clang__)
+  __builtin_prefetch(p);
+#else
+  (void)p;
+#endif
+}
+}  // namespace asee
+
 // Small per-point helpers that must inline into their loops whatever the caller's size.
 #if defined(__GNUC__) || defined(__clang__)
 #define ASEE_INLINE inline __attribute__((always_inline))

@@ -40,17 +40,18 @@ class Downsample {
 
   /// Selects from `in` (e.g. ZCrop's indices) into `out` (capacity reused).
   StageResult apply(const std::vector<std::uint32_t>& in, std::vector<std::uint32_t>& out) const {
-    out.clear();
     StageResult r;
     const std::size_t n = in.size();
     r.points_in = n;
     if (settings.max_points == 0) {
+      out.clear();
       r.status = Status::kInvalidArgument;
       return r;
     }
     if (n <= settings.max_points) {
       out.assign(in.begin(), in.end());
     } else {
+      // Not cleared first: at a steady N the size is already right, and resize zero-fills nothing.
       out.resize(settings.max_points);
       pick(in.data(), n, settings.max_points, settings.seed, out.data());
     }

@@ -4,6 +4,7 @@
 // the camera it came from.
 #pragma once
 
+#include "asee/core/simd.hpp"
 #include "asee/core/stage_result.hpp"
 #include "asee/points/fused_cloud.hpp"
 
@@ -64,14 +65,7 @@ class Fusion {
   }
 
  private:
-  static constexpr std::size_t kAhead = 16;  // selected points fetched ahead [points]
-  static void prefetch(const float* p) {
-#if defined(__GNUC__) || defined(__clang__)
-    __builtin_prefetch(p);
-#else
-    (void)p;
-#endif
-  }
+  static constexpr std::size_t kAhead = 64;  // selected points fetched ahead [points]
 };
 
 }  // namespace asee
