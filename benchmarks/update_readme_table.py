@@ -104,7 +104,9 @@ def main():
     out.append("| scaling | time [ms] |")
     out.append("|---|---:|")
     for prefix in ("BM_Resolution/", "BM_Roi/", "BM_Unorganized/"):
-        for name in [n for n in rows if n.startswith(prefix)]:
+        # By their arguments (w, h / cm / n), whatever order the run listed them in.
+        for name in sorted((n for n in rows if n.startswith(prefix)),
+                           key=lambda n: [int(v) for v in re.findall(r":(\d+)", n)]):
             out.append("| `%s` | %.3f |" % (name, ms(name)))
     if cc:
         out.append("")
