@@ -54,7 +54,8 @@ inline void load_xyz4_packed(const float* p, __m128& x, __m128& y, __m128& z) {
   z = _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(1, 1, 2, 2)), _mm_shuffle_ps(c, c, _MM_SHUFFLE(3, 3, 0, 0)),
                      _MM_SHUFFLE(2, 0, 2, 0));
 }
-/// Four points `stride` >= 4 floats apart as x, y, z lanes (one load each, transposed).
+/// Four points `stride` >= 3 floats apart as x, y, z lanes (one four-float load each, transposed:
+/// the last point's load reads one float past its z, which must lie inside the caller's buffer).
 inline void load_xyz4_strided(const float* p, std::size_t stride, __m128& x, __m128& y, __m128& z) {
   __m128 a = _mm_loadu_ps(p), b = _mm_loadu_ps(p + stride), c = _mm_loadu_ps(p + 2 * stride),
          d = _mm_loadu_ps(p + 3 * stride);

@@ -134,10 +134,9 @@ class ZCrop {
     const __m128 vlo = _mm_set1_ps(lo), vhi = _mm_set1_ps(hi), zero = _mm_setzero_ps();
     std::size_t m = 0;
     for (i = 0; i + 4 < n; i += 4) {  // point i + 3 < n - 1: its 4-float load ends inside the cloud
-      __m128 a = _mm_loadu_ps(d + i * st), b = _mm_loadu_ps(d + (i + 1) * st);
-      __m128 c = _mm_loadu_ps(d + (i + 2) * st), e = _mm_loadu_ps(d + (i + 3) * st);
-      _MM_TRANSPOSE4_PS(a, b, c, e);  // a = x, b = y, c = z
-      const __m128 z = _mm_add_ps(c, _mm_add_ps(_mm_mul_ps(a, zero), _mm_mul_ps(b, zero)));
+      __m128 x, y, z0;
+      load_xyz4_strided(d + i * st, st, x, y, z0);
+      const __m128 z = _mm_add_ps(z0, _mm_add_ps(_mm_mul_ps(x, zero), _mm_mul_ps(y, zero)));
       const int mask = _mm_movemask_ps(_mm_and_ps(_mm_cmpge_ps(z, vlo), _mm_cmple_ps(z, vhi)));
       const __m128i idx = _mm_add_epi32(_mm_set1_epi32(static_cast<int>(i)),
                                         _mm_load_si128(reinterpret_cast<const __m128i*>(kPack[mask])));
