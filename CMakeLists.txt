@@ -35,6 +35,13 @@ target_include_directories(asee INTERFACE
 target_compile_features(asee INTERFACE cxx_std_17)
 target_link_libraries(asee INTERFACE Eigen3::Eigen)
 
+# Opt-in two-thread stages (include/asee/parallel): the library plus the platform's threads.
+find_package(Threads REQUIRED)
+add_library(asee_parallel INTERFACE)
+add_library(asee::parallel ALIAS asee_parallel)
+set_target_properties(asee_parallel PROPERTIES EXPORT_NAME parallel)
+target_link_libraries(asee_parallel INTERFACE asee Threads::Threads)
+
 # ---- project-wide flags for our own binaries (never pushed on consumers) --------------------
 # No -march=native and nothing that changes Eigen's alignment: Debian's PCL is built without it.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -80,7 +87,7 @@ if(ASEE_BUILD_BENCHMARKS)
 endif()
 
 # ---- install and package ---------------------------------------------------------------------
-install(TARGETS asee EXPORT aseeTargets)
+install(TARGETS asee asee_parallel EXPORT aseeTargets)
 install(DIRECTORY include/asee DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set(ASEE_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/asee)
 install(EXPORT aseeTargets NAMESPACE asee:: DESTINATION ${ASEE_CMAKE_DIR})

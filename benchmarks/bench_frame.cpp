@@ -9,6 +9,8 @@
 //                                 surface fit) and the moving average: the filtered probe normal
 //   BM_Frame/asee_paper_normal    the same with the paper's estimator (local normals + ROI
 //                                 average, eq. 1), the one the PCL chain computes
+//   BM_Frame/asee_2threads        opt-in: the same with the outlier removal on two threads
+//                                 (asee/parallel; not a single-thread figure)
 //   BM_Frame/pcl_reference        PassThrough -> RandomSample -> concatenate -> CropBox ->
 //                                 VoxelGrid -> StatisticalOutlierRemoval -> NormalEstimation ->
 //                                 ROI average, same parameters
@@ -19,6 +21,7 @@
 // Single thread. Built without -march=native (Debian's PCL is built without it).
 #include <asee/control/command_shaper.hpp>
 #include <asee/control/probe_controller.hpp>
+#include <asee/parallel/parallel_pipeline.hpp>
 #include <asee/pcl/point_traits.hpp>
 #include <asee/perception/organized_normal.hpp>
 #include <asee/pipeline/perception_pipeline.hpp>
@@ -102,8 +105,8 @@ PerceptionPipeline<> paper_pipeline() {
 }
 
 // The library's frame: the pipeline, then the moving average of Sec. II-C (the filtered normal).
-template <class Cloud>
-void run_frames(benchmark::State& state, PerceptionPipeline<>& p, const Cloud& c1, const Cloud& c2) {
+template <class Pipe, class Cloud>
+void run_frames(benchmark::State& state, Pipe& p, const Cloud& c1, const Cloud& c2) {
   NormalMovingAverage<double> avg;
   Eigen::Vector3d filtered = Eigen::Vector3d::UnitZ();
   for (int i = 0; i < 3; ++i) p.process(c1, c2);  // warm-up: buffers reach their size
@@ -125,6 +128,14 @@ void BM_Frame_asee(benchmark::State& state) {
   run_frames(state, p, *f.cam1, *f.cam2);
 }
 BENCHMARK(BM_Frame_asee)->Name("BM_Frame/asee")->Unit(benchmark::kMillisecond);
+
+// Opt-in, not a single-thread figure: the outlier removal on two threads (asee/parallel).
+void BM_Frame_asee_2threads(benchmark::State& state) {
+  ParallelPerceptionPipeline p;
+  const Frame& f = frame();
+  run_frames(state, p, *f.cam1, *f.cam2);
+}
+BENCHMARK(BM_Frame_asee_2threads)->Name("BM_Frame/asee_2threads")->UseRealTime()->Unit(benchmark::kMillisecond);
 
 void BM_Frame_asee_paper_normal(benchmark::State& state) {
   auto p = paper_pipeline();
@@ -275,6 +286,17 @@ void BM_Stage_sor(benchmark::State& state) {
   state.counters["points"] = static_cast<double>(s.voxels.size());
 }
 BENCHMARK(BM_Stage_sor)->Name("BM_Stage/g_outlier_removal")->Unit(benchmark::kMicrosecond);
+
+void BM_Stage_sor_2threads(benchmark::State& state) {
+  auto& s = stage_inputs();
+  ParallelStatisticalOutlierRemoval sor;
+  std::vector<std::uint32_t> out;
+  for (auto _ : state) {
+    sor.apply(s.voxels, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+BENCHMARK(BM_Stage_sor_2threads)->Name("BM_Stage/g_outlier_removal_2threads")->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 void BM_Stage_normal_paper(benchmark::State& state) {
   auto& s = stage_inputs();

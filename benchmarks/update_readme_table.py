@@ -37,6 +37,8 @@ def main():
     rows = {}
     for b in run["benchmarks"]:
         name = b.get("run_name", b["name"])
+        if name.endswith("/real_time"):  # cases timed by the wall clock (the two-thread ones)
+            name = name[: -len("/real_time")]
         agg = b.get("aggregate_name")
         if agg not in (None, "median"):
             continue
@@ -88,7 +90,7 @@ def main():
     out.append("| case | time [ms] | vs the PCL chain |")
     out.append("|---|---:|---:|")
     for name, base in [("BM_Touch/read_both_clouds", ref), ("BM_Frame/asee", ref), ("BM_Frame/asee_paper_normal", ref),
-                       ("BM_Frame/pcl_reference", ref), ("BM_Frame/asee_unorganized", ref_u),
+                       ("BM_Frame/asee_2threads", ref), ("BM_Frame/pcl_reference", ref), ("BM_Frame/asee_unorganized", ref_u),
                        ("BM_Frame/pcl_reference_unorganized", ref_u)]:
         t = ms(name)
         if t is None:
@@ -96,6 +98,10 @@ def main():
         ratio = "%.1fx faster" % (base / t) if base and name.startswith("BM_Frame/asee") else ""
         out.append("| `%s` | %.3f | %s |" % (name, t, ratio))
     out.append("")
+    if ms("BM_Frame/asee_2threads") is not None:
+        out.append("`BM_Frame/asee_2threads` is the opt-in `ParallelPerceptionPipeline` (outlier removal on two threads, "
+                   "`include/asee/parallel`); every goal above is single-thread.")
+        out.append("")
     out.append("| stage | time [ms] |")
     out.append("|---|---:|")
     for name in sorted(n for n in rows if n.startswith("BM_Stage/")):

@@ -93,7 +93,8 @@ add_test(NAME package.find_package_consumer
 set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT 600)
 
 asee_add_test(asee_perception_test SOURCES perception/stages_test.cpp perception/filters_test.cpp
-                                           perception/normals_test.cpp)
+                                           perception/normals_test.cpp perception/parallel_test.cpp
+                                   LIBS asee::parallel)
 target_include_directories(asee_perception_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 
 # The vectorised kernels against plain oracles, three times: as built (AVX-512/AVX2/SSE2 on
@@ -106,7 +107,7 @@ asee_add_test(asee_simd_plain_test PREFIX "simd_plain." SOURCES perception/simd_
 target_compile_definitions(asee_simd_plain_test PRIVATE ASEE_NO_SIMD)
 
 # Counting global operator new: its own binary, so no other test's allocations interfere.
-asee_add_test(asee_alloc_test PREFIX "alloc." SOURCES perception/alloc_test.cpp)
+asee_add_test(asee_alloc_test PREFIX "alloc." SOURCES perception/alloc_test.cpp LIBS asee::parallel)
 target_include_directories(asee_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 
 asee_add_test(asee_pcl_oracle_test PCL SOURCES pcl/oracle_test.cpp pcl/real_data_test.cpp pcl/benchmark_scene_test.cpp)

@@ -21,3 +21,4 @@ run_step("configure" ${CMAKE_COMMAND} -S "${ASEE_CONSUMER_SOURCE}" -B "${build}"
   -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_COMPILER=${ASEE_CXX_COMPILER} -DCMAKE_BUILD_TYPE=Release)
 run_step("build" ${CMAKE_COMMAND} --build "${build}")
 run_step("run" "${build}/consumer_app")
+run_step("run parallel" "${build}/consumer_parallel")

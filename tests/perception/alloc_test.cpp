@@ -3,6 +3,7 @@
 // a frame of the whole Pipeline (perception and control) allocates nothing; a control cycle
 // allocates nothing at all, from its first call.
 #include <asee/control/command_shaper.hpp>
+#include <asee/parallel/parallel_pipeline.hpp>
 #include <asee/pipeline/pipeline.hpp>
 #include <gtest/gtest.h>
 
@@ -82,6 +83,25 @@ TEST(Allocations, PipelineFrameAllocatesNothingInSteadyState) {
     EXPECT_EQ(pipe.state(), asee::WorkflowState::kScanning) << asee::to_string(pipe.state());
     EXPECT_EQ(allocs, 0) << "allocations in 18 steady-state frames, estimator " << asee::to_string(m);
   }
+}
+
+TEST(Allocations, TwoThreadPerceptionAllocatesNothingInSteadyState) {
+  // The opt-in ParallelPerceptionPipeline: its helper thread starts on the first frame; after
+  // that, handing work to it and waiting for it allocates nothing either.
+  const auto f = frames(6);
+  asee::ParallelPerceptionPipeline p;
+  for (int w = 0; w < 2; ++w)
+    for (const auto& fr : f) p.process(fr.first, fr.second);
+  long allocs = 0;
+  asee::Status last = asee::Status::kNotInitialized;
+  {
+    Counting c;
+    for (int rep = 0; rep < 3; ++rep)
+      for (const auto& fr : f) last = p.process(fr.first, fr.second).estimate.status;
+    allocs = c.count();
+  }
+  EXPECT_EQ(last, asee::Status::kOk) << asee::to_string(last);
+  EXPECT_EQ(allocs, 0) << "allocations in 18 steady-state two-thread frames";
 }
 
 TEST(Allocations, ControlCycleAllocatesNothingAtAll) {

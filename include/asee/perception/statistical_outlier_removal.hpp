@@ -28,6 +28,22 @@ class StatisticalOutlierRemoval {
   /// Filters `points` (finite, e.g. the voxel grid's output) into `kept` (indices into points).
   /// With fewer than k + 1 points, each point uses all the others.
   StageResult apply(const std::vector<Eigen::Vector3f>& points, std::vector<std::uint32_t>& kept) {
+    return apply_in_parts(points, kept, 1, [](auto& part) { part(0); });
+  }
+
+  /// The last call's per-point mean neighbour distance [m] and threshold [m].
+  const std::vector<float>& mean_distances() const { return mean_dist_; }
+  double threshold() const { return threshold_; }
+
+ protected:
+  static constexpr int kMaxParts = 2;
+
+  // apply() with the cells split into `parts` (1 or 2) runs of about equal point counts;
+  // run(part) must call part(p) once for every p < parts, in any order or at once (each part
+  // has its own selection state and writes its own points' distances).
+  template <class Run>
+  StageResult apply_in_parts(const std::vector<Eigen::Vector3f>& points, std::vector<std::uint32_t>& kept, int parts,
+                             Run&& run) {
     kept.clear();
     StageResult r;
     const std::size_t n = points.size();
@@ -53,7 +69,29 @@ class StatisticalOutlierRemoval {
       return r;
     }
     mean_dist_.resize(n);
-    mean_distances(kk);
+    parts = std::clamp(parts, 1, kMaxParts);
+    const std::uint32_t cells = grid_.linear(grid_.dims() - Eigen::Vector3i::Ones()) + 1;
+    // Part p covers cells [cut[p], cut[p + 1]); the cut is the first cell at or past half the points.
+    std::uint32_t cut[kMaxParts + 1] = {0, cells, cells};
+    if (parts == 2) {
+      std::uint32_t lo = 0, hi = cells;
+      while (lo < hi) {
+        const std::uint32_t mid = lo + (hi - lo) / 2;
+        if (grid_.start(mid) < n / 2) {
+          lo = mid + 1;
+        } else {
+          hi = mid;
+        }
+      }
+      cut[1] = lo;
+    }
+    const float guess2 = static_cast<float>(last_mean_dk_ * last_mean_dk_);
+    auto part = [&](int p) { part_[p].dk_sum = mean_distances(kk, cut[p], cut[p + 1], guess2, part_[p]); };
+    run(part);
+    double dk_sum = 0.0;
+    for (int p = 0; p < parts; ++p) dk_sum += part_[p].dk_sum;
+    last_mean_dk_ = dk_sum / static_cast<double>(grid_.size());
+    if (!std::isfinite(last_mean_dk_)) last_mean_dk_ = 0.0;  // never carry a bad edge to the next frame
     // Sample mean and standard deviation, accumulated in double as PCL does.
     double sum = 0.0, sq = 0.0;
     for (float d : mean_dist_) {
@@ -71,10 +109,6 @@ class StatisticalOutlierRemoval {
     r.status = kept.empty() ? Status::kEmptyInput : Status::kOk;
     return r;
   }
-
-  /// The last call's per-point mean neighbour distance [m] and threshold [m].
-  const std::vector<float>& mean_distances() const { return mean_dist_; }
-  double threshold() const { return threshold_; }
 
  private:
   // Cell edge: half the k-th neighbour distance seen in the last frame (a block of 5 x 5 x 5
@@ -99,63 +133,73 @@ class StatisticalOutlierRemoval {
     return static_cast<float>(std::max(dk / kRing, 1e-6));
   }
 
-  void mean_distances(std::size_t kk) {
+  struct Part;
+
+  // Mean distances of the points in cells [lin_begin, lin_end) (linear order) with the selection
+  // state of one part; returns the sum of their k-th distances [m]. guess2 [m^2]: a first guess
+  // of the k-th squared distance (the last frame's mean; 0 lets the selection find it), then the
+  // previous point's.
+  double mean_distances(std::size_t kk, std::uint32_t lin_begin, std::uint32_t lin_end, float guess2, Part& part) {
     const Eigen::Vector3i dims = grid_.dims();
     const std::size_t kq = kk + 1;  // the point itself is among the candidates
+    KnnSelect& ks = part.select;
+    Block &block = part.cell_block, &wide = part.wide_block;
     double dk_sum = 0.0;
-    // First guess of the k-th squared distance: the last frame's mean (0 lets the selection find it).
-    float guess2 = static_cast<float>(last_mean_dk_ * last_mean_dk_);
-    for (int cz = 0; cz < dims.z(); ++cz) {
-      for (int cy = 0; cy < dims.y(); ++cy) {
-        for (int cx = 0; cx < dims.x(); ++cx) {
-          const Eigen::Vector3i c(cx, cy, cz);
-          const std::uint32_t lin = grid_.linear(c);
-          const std::uint32_t qb = grid_.start(lin), qe = grid_.start(lin + 1);
-          if (qb == qe) continue;
-          // Candidates: the block of cells around this one, gathered once for all its points.
-          const Eigen::Vector3i c0 = (c.array() - kRing).max(0).matrix();
-          const Eigen::Vector3i c1 = (c.array() + kRing).min(dims.array() - 1).matrix();
-          const std::size_t nc = gather(c0, c1, cell_block_);
-          for (std::uint32_t qi = qb; qi < qe; ++qi) {
-            const Eigen::Vector3f q(grid_.xs()[qi], grid_.ys()[qi], grid_.zs()[qi]);
-            float kth2 = 0.0f;
-            double sum = 0.0;
-            bool sure = nc >= kq;  // the block, with what append_closer_outside adds, holds the k nearest
-            if (sure) {
-              sum = cell_block_.select(select_, q, kq, guess2, kth2);
-              const float g = grid_.guaranteed_radius(q, c0, c1);
-              if (kth2 > g * g) {
-                // Near the cloud's edge the k-th distance outgrows the block's guaranteed radius:
-                // the points outside the block that are closer than the block's k-th are the only
-                // ones that can change the result; select again over the block plus them.
-                const std::size_t extra = append_closer_outside(q, c0, c1, kth2, nc, cell_block_);
-                if (extra > 0) {
-                  cell_block_.pad(nc + extra);
-                  sum = cell_block_.select(select_, q, kq, guess2, kth2);
-                  cell_block_.pad(nc);  // the block again, for the cell's next points
-                }
-              }
-              if (kth2 > 0.0f) guess2 = kth2;
-            }
-            // The block held fewer than k points: widen ring by ring; the whole grid always holds
-            // the k nearest.
-            for (int ring = kRing + 1; !sure; ++ring) {
-              const Eigen::Vector3i w0 = (c.array() - ring).max(0).matrix();
-              const Eigen::Vector3i w1 = (c.array() + ring).min(dims.array() - 1).matrix();
-              if (gather(w0, w1, wide_block_) < kq) continue;
-              sum = wide_block_.select(select_, q, kq, guess2, kth2);
-              const float g = grid_.guaranteed_radius(q, w0, w1);
-              sure = kth2 <= g * g;
-              if (kth2 > 0.0f) guess2 = kth2;
-            }
-            mean_dist_[grid_.ids()[qi]] = static_cast<float>(sum / static_cast<double>(kk));
-            dk_sum += std::sqrt(kth2);
-          }
+    const auto dx = static_cast<std::uint32_t>(dims.x()), dy = static_cast<std::uint32_t>(dims.y());
+    Eigen::Vector3i next(static_cast<int>(lin_begin % dx), static_cast<int>(lin_begin / dx % dy),
+                         static_cast<int>(lin_begin / (dx * dy)));
+    for (std::uint32_t lin = lin_begin; lin < lin_end; ++lin) {
+      const Eigen::Vector3i c = next;  // the coordinates of cell lin
+      if (++next.x() == dims.x()) {
+        next.x() = 0;
+        if (++next.y() == dims.y()) {
+          next.y() = 0;
+          ++next.z();
         }
       }
+      const std::uint32_t qb = grid_.start(lin), qe = grid_.start(lin + 1);
+      if (qb == qe) continue;
+      // Candidates: the block of cells around this one, gathered once for all its points.
+      const Eigen::Vector3i c0 = (c.array() - kRing).max(0).matrix();
+      const Eigen::Vector3i c1 = (c.array() + kRing).min(dims.array() - 1).matrix();
+      const std::size_t nc = gather(c0, c1, block);
+      for (std::uint32_t qi = qb; qi < qe; ++qi) {
+        const Eigen::Vector3f q(grid_.xs()[qi], grid_.ys()[qi], grid_.zs()[qi]);
+        float kth2 = 0.0f;
+        double sum = 0.0;
+        bool sure = nc >= kq;  // the block, with what append_closer_outside adds, holds the k nearest
+        if (sure) {
+          sum = block.select(ks, q, kq, guess2, kth2);
+          const float g = grid_.guaranteed_radius(q, c0, c1);
+          if (kth2 > g * g) {
+            // Near the cloud's edge the k-th distance outgrows the block's guaranteed radius:
+            // the points outside the block that are closer than the block's k-th are the only
+            // ones that can change the result; select again over the block plus them.
+            const std::size_t extra = append_closer_outside(q, c0, c1, kth2, nc, block);
+            if (extra > 0) {
+              block.pad(nc + extra);
+              sum = block.select(ks, q, kq, guess2, kth2);
+              block.pad(nc);  // the block again, for the cell's next points
+            }
+          }
+          if (kth2 > 0.0f) guess2 = kth2;
+        }
+        // The block held fewer than k points: widen ring by ring; the whole grid always holds
+        // the k nearest.
+        for (int ring = kRing + 1; !sure; ++ring) {
+          const Eigen::Vector3i w0 = (c.array() - ring).max(0).matrix();
+          const Eigen::Vector3i w1 = (c.array() + ring).min(dims.array() - 1).matrix();
+          if (gather(w0, w1, wide) < kq) continue;
+          sum = wide.select(ks, q, kq, guess2, kth2);
+          const float g = grid_.guaranteed_radius(q, w0, w1);
+          sure = kth2 <= g * g;
+          if (kth2 > 0.0f) guess2 = kth2;
+        }
+        mean_dist_[grid_.ids()[qi]] = static_cast<float>(sum / static_cast<double>(kk));
+        dk_sum += std::sqrt(kth2);
+      }
     }
-    last_mean_dk_ = dk_sum / static_cast<double>(grid_.size());
-    if (!std::isfinite(last_mean_dk_)) last_mean_dk_ = 0.0;  // never carry a bad edge to the next frame
+    return dk_sum;
   }
 
   // Candidate points of a block of cells, structure of arrays padded for KnnSelect. The arrays
@@ -241,8 +285,13 @@ class StatisticalOutlierRemoval {
   GridIndex grid_;
   static constexpr int kRing = 2;  // cells searched on each side of the query's cell
   static constexpr std::size_t kChunk = GridIndex::kSlack;  // floats per copy step of a gather
-  KnnSelect select_;
-  Block cell_block_, wide_block_;
+  // The selection state of one part of the cells (apply_in_parts).
+  struct Part {
+    KnnSelect select;
+    Block cell_block, wide_block;
+    double dk_sum = 0.0;
+  };
+  Part part_[kMaxParts];
   std::vector<float> mean_dist_;
   double last_mean_dk_ = 0.0;
   double threshold_ = 0.0;
