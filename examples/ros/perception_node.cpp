@@ -73,6 +73,7 @@ bool load(const ros::NodeHandle& p, asee::PerceptionPipeline<>& pl, NodeParams& 
   pl.estimator.tip.settings.roi = roi;
   auto& t = pl.estimator.tip.settings;
   ok &= read_real(p, "tip/seed_radius", t.seed_radius);
+  ok &= read_real(p, "tip/seed_fallback_radius", t.seed_fallback_radius);
   ok &= read_real(p, "tip/connect_radius", t.connect_radius);
   ok &= read_real(p, "tip/fit_radius", t.fit_radius);
   ok &= read_real(p, "tip/fit_sigma", t.fit_sigma);

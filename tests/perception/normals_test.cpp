@@ -230,9 +230,32 @@ TEST(TipSurfaceNormal, PlanesAndTorsoAsAccurateAsThePaper) {
   EXPECT_LT(angle_deg(e.normal_probe.cast<double>(), truth), 2.0);
 }
 
+TEST(TipSurfaceNormal, FlatContactAtFullResolutionStillSeeds) {
+  // The probe flat on the skin at the D405's 848 x 480: its footprint hides the skin under it
+  // and the probe exclusion removes what lies there, so after the downsample (1 in 11 pixels),
+  // voxel grid and outlier removal the strip within seed_radius of the axis can be empty. The
+  // seed then comes from within seed_fallback_radius; these frames used to give kTooFewPoints.
+  for (double deg : {0.0, 2.0, 5.0}) {
+    for (const Eigen::Vector3d& axis : {Eigen::Vector3d(1, 0.4, 0), Eigen::Vector3d(0, 1, 0)}) {
+      for (std::uint64_t seed = 30; seed < 34; ++seed) {
+        sim::Scene scene;
+        const Eigen::Vector3d truth = test::tilted_normal_probe(deg, axis);
+        test::add_plane_under_tip(scene, truth);
+        OrganizedCloud c1, c2;
+        test::render_pair(scene, c1, c2, seed, 848, 480);
+        PerceptionPipeline<> p;
+        const NormalEstimate e = p.process(c1, c2).estimate;
+        ASSERT_TRUE(e.valid()) << deg << " deg, seed " << seed << ": " << to_string(e.status);
+        EXPECT_LT(angle_deg(e.normal_probe.cast<double>(), truth), 0.5) << deg << " deg, seed " << seed;
+        EXPECT_GE(e.points_used, 100u);
+      }
+    }
+  }
+}
+
 TEST(TipSurfaceNormal, NoSurfaceNearTheAxisIsAStatus) {
   TipSurfaceNormal tip;
-  std::vector<Eigen::Vector3f> ring;  // points in the ROI but none within 2 cm of the axis
+  std::vector<Eigen::Vector3f> ring;  // points in the ROI but none within 3 cm of the axis
   for (int i = 0; i < 400; ++i) {
     const float a = 0.0157f * static_cast<float>(i);
     ring.emplace_back(0.04f * std::cos(a), 0.04f * std::sin(a), 0.01f);

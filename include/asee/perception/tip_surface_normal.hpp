@@ -4,7 +4,10 @@
 // than the ROI (a forearm: the table shows through) or strongly curved (off the arm's ridge).
 // This estimator
 //   1. seeds on the surface the probe touches: the point nearest the probe along +z (smallest
-//      z_probe) among those within seed_radius of the probe axis,
+//      z_probe) among those within seed_radius of the probe axis, or, when none is (flat on
+//      the skin, the probe's own footprint hides and the probe exclusion removes what lies
+//      under it, and a sparse frame may leave nothing in the thin strip beside it), among
+//      those within seed_fallback_radius,
 //   2. grows the connected surface from the seed (neighbours within connect_radius, so a depth
 //      step such as arm -> table ends the region), restricted to the ROI,
 //   3. fits z = a + b x + c y + d x^2 + e x y + f y^2 in the probe frame by weighted least
@@ -32,6 +35,7 @@ class TipSurfaceNormal {
     Eigen::Isometry3f cam1_T_probe = Eigen::Isometry3f::Identity();  ///< probe tip in cam1 [m]
     RoiSettings roi;                  ///< search region (min_points applies to the fit here)
     float seed_radius = 0.02f;        ///< seeds within this distance of the probe axis [m]
+    float seed_fallback_radius = 0.03f;  ///< ... or within this one when none is [m]
     float connect_radius = 0.009f;    ///< region-growing neighbour distance [m] (>= 2 voxels)
     float fit_radius = 0.045f;        ///< points within this distance of the axis are fitted [m]
     float fit_sigma = 0.0225f;        ///< Gaussian weight width over the distance to the axis [m]
@@ -42,7 +46,8 @@ class TipSurfaceNormal {
     NormalEstimate est;
     const Settings& s = settings;
     if (!s.roi.valid() || !s.cam1_T_probe.matrix().allFinite() || !(s.connect_radius > 0.0f) ||
-        !(s.fit_radius > 0.0f) || !(s.fit_sigma > 0.0f) || !(s.seed_radius > 0.0f)) {
+        !(s.fit_radius > 0.0f) || !(s.fit_sigma > 0.0f) || !(s.seed_radius > 0.0f) ||
+        !(s.seed_fallback_radius >= 0.0f)) {
       est.status = Status::kInvalidArgument;
       return est;
     }
@@ -55,8 +60,10 @@ class TipSurfaceNormal {
     // grid holds just these (a tenth of the cloud), not the whole cloud.
     roi_pts_.clear();
     roi_idx_.clear();
-    std::size_t seed = std::numeric_limits<std::size_t>::max();  // index into roi_pts_
-    float seed_z = std::numeric_limits<float>::infinity();
+    constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+    std::size_t seed = kNone, wide_seed = kNone;  // indices into roi_pts_
+    float seed_z = std::numeric_limits<float>::infinity(), wide_z = seed_z;
+    const float wide_radius = std::max(s.seed_radius, s.seed_fallback_radius);
     for (std::size_t i = 0; i < cloud_cam1.size(); ++i) {
       if (!cloud_cam1[i].allFinite()) {
         est.status = Status::kNonFiniteInput;
@@ -64,9 +71,14 @@ class TipSurfaceNormal {
       }
       const Eigen::Vector3f q = probe_T_cam1 * cloud_cam1[i];
       if (!s.roi.contains(q)) continue;
-      if (q.head<2>().squaredNorm() <= s.seed_radius * s.seed_radius && q.z() < seed_z) {
+      const float r2 = q.head<2>().squaredNorm();
+      if (r2 <= s.seed_radius * s.seed_radius && q.z() < seed_z) {
         seed_z = q.z();
         seed = roi_pts_.size();
+      }
+      if (r2 <= wide_radius * wide_radius && q.z() < wide_z) {
+        wide_z = q.z();
+        wide_seed = roi_pts_.size();
       }
       roi_pts_.push_back(q);
       roi_idx_.push_back(static_cast<std::uint32_t>(i));
@@ -76,7 +88,8 @@ class TipSurfaceNormal {
       est.status = Status::kEmptyRoi;
       return est;
     }
-    if (seed == std::numeric_limits<std::size_t>::max()) {
+    if (seed == kNone) seed = wide_seed;
+    if (seed == kNone) {
       est.status = Status::kTooFewPoints;  // nothing near the probe axis
       return est;
     }
