@@ -86,10 +86,10 @@ class StatisticalOutlierRemoval {
       cut[1] = lo;
     }
     const float guess2 = static_cast<float>(last_mean_dk_ * last_mean_dk_);
-    auto part = [&](int p) { part_[p].dk_sum = mean_distances(kk, cut[p], cut[p + 1], guess2, part_[p]); };
+    double dk[kMaxParts] = {0.0, 0.0};  // each part's sum of k-th distances [m]
+    auto part = [&](int p) { dk[p] = mean_distances(kk, cut[p], cut[p + 1], guess2, part_[p]); };
     run(part);
-    double dk_sum = 0.0;
-    for (int p = 0; p < parts; ++p) dk_sum += part_[p].dk_sum;
+    const double dk_sum = dk[0] + dk[1];
     last_mean_dk_ = dk_sum / static_cast<double>(grid_.size());
     if (!std::isfinite(last_mean_dk_)) last_mean_dk_ = 0.0;  // never carry a bad edge to the next frame
     // Sample mean and standard deviation, accumulated in double as PCL does.
@@ -289,7 +289,6 @@ class StatisticalOutlierRemoval {
   struct Part {
     KnnSelect select;
     Block cell_block, wide_block;
-    double dk_sum = 0.0;
   };
   Part part_[kMaxParts];
   std::vector<float> mean_dist_;
