@@ -2,8 +2,9 @@
 // libFuzzer target: the file readers on arbitrary bytes. The first byte picks the reader
 // (0 npy, 1 pcd, 2 ply, 3 rig JSON; anything else runs all four on the rest). Checks that no
 // reader crashes or throws, that an accepted cloud is consistent (points.size() == width *
-// height, organized invalid points all-NaN), that errors are one non-empty line, and that an
-// accepted rig has rigid transforms and an ordered probe box (and a refused one is untouched).
+// height, organized invalid points all-NaN, an empty one 0 wide and 1 tall), that errors are one
+// non-empty line, and that an accepted rig has rigid transforms and an ordered probe box (and a
+// refused one is untouched).
 #include "fuzz_util.hpp"
 
 #include "asee/io/npy.hpp"
@@ -34,6 +35,7 @@ void check_cloud(const ReadResult& r, const CloudData& c, bool may_be_organized)
   ASEE_FUZZ_CHECK(c.points.size() == c.width * c.height);
   ASEE_FUZZ_CHECK(c.width == 0 || c.points.size() / c.width == c.height);  // no wrap-around
   if (!may_be_organized) ASEE_FUZZ_CHECK(c.height == 1);
+  if (c.points.empty()) ASEE_FUZZ_CHECK(c.width == 0 && c.height == 1);  // one empty form
   if (c.organized()) {
     for (const Eigen::Vector3f& p : c.points) ASEE_FUZZ_CHECK(p.allFinite() || p.array().isNaN().all());
   }

@@ -107,6 +107,8 @@ def readers():
     write("fuzz_readers", "npy_f4_flat", b"\x00" + npy(pts, [12, 3]))
     write("fuzz_readers", "npy_f8_grid_fortran", b"\x00" + npy(pts, [3, 4, 3], "<f8", fortran=True))
     write("fuzz_readers", "npy_v2_grid", b"\x00" + npy(org, [3, 4, 3], version=2))
+    # Regression seed: an empty dimension beside a huge one (a timeout fuzz_readers found).
+    write("fuzz_readers", "npy_empty_dim_huge_rows", b"\x00" + npy([], [34444444444, 0, 3], "<f8", fortran=True))
     write("fuzz_readers", "pcd_ascii", b"\x01" + pcd(pts, 12, 1))
     write("fuzz_readers", "pcd_binary_organized", b"\x01" + pcd(org, 4, 3, "binary", extra_field=True))
     write("fuzz_readers", "pcd_compressed", b"\x01" + pcd(pts, 4, 3, "binary_compressed"))

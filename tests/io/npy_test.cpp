@@ -92,6 +92,24 @@ TEST(Npy, DoubleQuotesKeyOrderAndEmptyArray) {
   EXPECT_TRUE(r.ok) << r.error;
 }
 
+// A shape with no points is an empty cloud, width 0 and height 1, read at once: a huge other
+// side (found by fuzz_readers: (34444444444, 0, 3) looped 3.4e10 empty rows and was returned
+// 0 wide and 3.4e10 tall) must reach neither the reader's loops nor the caller's.
+TEST(Npy, ShapesWithNoPointsGiveOneEmptyForm) {
+  for (const char* shape : {"(0, 3)", "(0, 0, 3)", "(1, 0, 3)", "(34444444444, 0, 3)", "(0, 18446744073709551615, 3)"}) {
+    for (bool fortran : {false, true}) {
+      CloudData c;
+      c.points.resize(4);  // stale content must go
+      const ReadResult r = read(make_npy(npy_dict("<f8", fortran, shape), {}), c);
+      ASSERT_TRUE(r.ok) << shape << ": " << r.error;
+      EXPECT_TRUE(c.points.empty()) << shape;
+      EXPECT_EQ(c.width, 0u) << shape;
+      EXPECT_EQ(c.height, 1u) << shape;
+      EXPECT_FALSE(c.organized()) << shape;
+    }
+  }
+}
+
 TEST(Npy, RejectsWrongShapes) {
   const Bytes payload(4 * 4 * 5, 0);
   for (const char* shape : {"(5, 4)", "(20,)", "()", "(5, 4, 1)", "(1, 1, 5, 3)", "(3, 5)"}) {

@@ -91,6 +91,19 @@ TEST(Pcd, EmptyClouds) {
     ASSERT_TRUE(r.ok) << r.error;
     EXPECT_TRUE(c.points.empty());
   }
+  // No points, whatever the other side: one empty form, never a huge dimension.
+  for (const char* wh : {"WIDTH 0\nHEIGHT 4000000000\n", "WIDTH 5\nHEIGHT 0\n", "WIDTH 0\nHEIGHT 0\n"}) {
+    for (const char* data : {"ascii", "binary"}) {
+      CloudData c;
+      const ReadResult r = read(bytes(std::string("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n") + wh +
+                                      "POINTS 0\nDATA " + data + "\n"),
+                                c);
+      ASSERT_TRUE(r.ok) << wh << data << ": " << r.error;
+      EXPECT_TRUE(c.points.empty());
+      EXPECT_EQ(c.width, 0u) << wh;
+      EXPECT_EQ(c.height, 1u) << wh;
+    }
+  }
   // PCL writes "0 0" size words for an empty compressed cloud.
   Bytes b = bytes("FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nPOINTS 0\nDATA binary_compressed\n");
   append_le<std::uint32_t>(b, 0);

@@ -2,6 +2,7 @@
 // NumPy .npy reader (format versions 1.0, 2.0, 3.0) for xyz clouds [m]: dtype '<f4' or '<f8',
 // shape (N, 3) -> unorganized N points, shape (H, W, 3) -> organized W x H (row v = first index).
 // C and Fortran order are both supported. Bounded: the declared shape must fit the bytes present.
+// A shape with no points, e.g. (0, 3) or (H, 0, 3), gives an empty cloud: width 0, height 1.
 #pragma once
 
 #include "asee/io/detail/parse_util.hpp"
@@ -196,6 +197,11 @@ inline ReadResult read_npy_impl(const std::uint8_t* data, std::size_t size, Clou
                                (mul_ok(n, 3 * item, need) ? std::to_string(need) : std::string("too many")) +
                                " bytes, " + std::to_string(body) + " present");
 
+  if (n == 0) {  // (0, 3), or a grid with an empty dimension: no points, and no huge other side
+    out.width = 0;
+    out.height = 1;
+    return ReadResult::success();
+  }
   const std::uint8_t* p = data + header_start + header_len;
   out.points.resize(n);
   // Element (point i, component c): C order i*3 + c; Fortran order i' + n*c, where for the grid

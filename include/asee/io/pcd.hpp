@@ -2,7 +2,8 @@
 // PCL's PCD reader (v0.7; v0.5/0.6 headers tolerated: COLUMNS, missing SIZE/TYPE/COUNT/WIDTH/HEIGHT)
 // for xyz [m]: DATA ascii, binary and binary_compressed (LZF, fields stored as contiguous arrays).
 // x, y, z must be TYPE F of SIZE 4 or 8 and COUNT 1; every other field is skipped by SIZE * COUNT.
-// Organized when HEIGHT > 1. Bounded: declared sizes must fit the bytes present.
+// Organized when HEIGHT > 1. Bounded: declared sizes must fit the bytes present. A cloud with no
+// points comes back as width 0, height 1.
 #pragma once
 
 #include "asee/io/detail/lzf.hpp"
@@ -276,8 +277,10 @@ inline ReadResult read_pcd_impl(const std::uint8_t* data, std::size_t size, Clou
     out.clear();
     return r;
   }
-  out.width = h.width;
-  out.height = h.height;
+  // No points: width 0, height 1, whatever the header's other side says (a WIDTH 0 HEIGHT 10^18
+  // header would otherwise hand its reader a loop of 10^18 empty rows).
+  out.width = h.points == 0 ? 0 : h.width;
+  out.height = h.points == 0 ? 1 : h.height;
   mark_invalid_points(out);
   return r;
 }
