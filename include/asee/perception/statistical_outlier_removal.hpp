@@ -111,12 +111,15 @@ class StatisticalOutlierRemoval {
   }
 
  private:
-  // Cell edge: half the k-th neighbour distance seen in the last frame (a block of 5 x 5 x 5
-  // cells then nearly always holds the k nearest), or an estimate from the x-y footprint on the
-  // first frame. Any value is exact; this one keeps the candidate lists short.
+  // Cell edge: about the k-th neighbour distance seen in the last frame (the 3 x 3 x 3 block
+  // around a point's cell then holds its k nearest unless the point sits near its cell's face;
+  // append_closer_outside covers those), or an estimate from the x-y footprint on the first
+  // frame. Any value is exact; this one keeps the work short. Measured on the benchmark scene
+  // against a 5 x 5 x 5 block of half-size cells: 12 % less time (fewer, longer gathers shared
+  // by more points outweigh the longer candidate lists).
   float cell_for(const std::vector<Eigen::Vector3f>& pts, std::size_t k) const {
     if (last_mean_dk_ > 0.0) {  // a non-finite edge (a frame of far-apart points) falls back below
-      const float c = static_cast<float>(1.15 * last_mean_dk_ / kRing);
+      const float c = static_cast<float>(1.04 * last_mean_dk_ / kRing);
       if (c > 0.0f && std::isfinite(c)) return c;
     }
     Eigen::Vector3f lo = pts[0], hi = pts[0];
@@ -283,7 +286,7 @@ class StatisticalOutlierRemoval {
   }
 
   GridIndex grid_;
-  static constexpr int kRing = 2;  // cells searched on each side of the query's cell
+  static constexpr int kRing = 1;  // cells searched on each side of the query's cell
   static constexpr std::size_t kChunk = GridIndex::kSlack;  // floats per copy step of a gather
   // The selection state of one part of the cells (apply_in_parts).
   struct Part {

@@ -76,20 +76,14 @@ class KnnSelect {
   }
 
   // lo = the largest threshold with count(d <= t) < kq, hi = the smallest with count >= kq.
+  // The thresholds ascend (g > 0), so the counts do too: the bracket is at the number of
+  // counts below kq (no branch on data that changes from point to point).
   static bool bracket(const float* t, const std::uint32_t* cnt, std::size_t kq, float& lo, float& hi) {
-    lo = -1.0f;
-    hi = std::numeric_limits<float>::max();
-    bool has_lo = false, has_hi = false;
-    for (int i = 0; i < kT; ++i) {
-      if (cnt[i] < kq) {
-        lo = std::max(lo, t[i]);
-        has_lo = true;
-      } else if (t[i] < hi) {
-        hi = t[i];
-        has_hi = true;
-      }
-    }
-    return has_lo && has_hi;
+    int below = 0;
+    for (int i = 0; i < kT; ++i) below += cnt[i] < kq ? 1 : 0;
+    lo = below > 0 ? t[below - 1] : -1.0f;
+    hi = below < kT ? t[below] : std::numeric_limits<float>::max();
+    return below > 0 && below < kT;
   }
 
   void distances(const float* X, const float* Y, const float* Z, std::size_t m, float qx, float qy, float qz,
