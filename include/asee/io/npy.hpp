@@ -197,9 +197,8 @@ inline ReadResult read_npy_impl(const std::uint8_t* data, std::size_t size, Clou
                                (mul_ok(n, 3 * item, need) ? std::to_string(need) : std::string("too many")) +
                                " bytes, " + std::to_string(body) + " present");
 
-  if (n == 0) {  // (0, 3), or a grid with an empty dimension: no points, and no huge other side
-    out.width = 0;
-    out.height = 1;
+  if (n == 0) {  // (0, 3), or a grid with an empty dimension: no rows to walk
+    set_layout(out, W, H);
     return ReadResult::success();
   }
   const std::uint8_t* p = data + header_start + header_len;
@@ -217,9 +216,7 @@ inline ReadResult read_npy_impl(const std::uint8_t* data, std::size_t size, Clou
       out.points[v * W + u] = q;
     }
   }
-  out.width = W;
-  out.height = H;
-  mark_invalid_points(out);
+  set_layout(out, W, H);
   return ReadResult::success();
 }
 

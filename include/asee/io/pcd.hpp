@@ -277,11 +277,7 @@ inline ReadResult read_pcd_impl(const std::uint8_t* data, std::size_t size, Clou
     out.clear();
     return r;
   }
-  // No points: width 0, height 1, whatever the header's other side says (a WIDTH 0 HEIGHT 10^18
-  // header would otherwise hand its reader a loop of 10^18 empty rows).
-  out.width = h.points == 0 ? 0 : h.width;
-  out.height = h.points == 0 ? 1 : h.height;
-  mark_invalid_points(out);
+  set_layout(out, h.width, h.height);
   return r;
 }
 

@@ -277,8 +277,7 @@ inline ReadResult read_ply_impl(const std::uint8_t* data, std::size_t size, Clou
     }
     out.points.push_back(q);
   }
-  out.width = out.points.size();
-  out.height = 1;
+  set_layout(out, out.points.size(), 1);
   return ReadResult::success();
 }
 

@@ -59,6 +59,15 @@ inline void mark_invalid_points(CloudData& c) {
   for (Eigen::Vector3f& p : c.points)
     if (!p.allFinite()) p.setConstant(std::numeric_limits<float>::quiet_NaN());
 }
+
+/// Gives a read cloud its layout, width x height [points], and marks its invalid points. A cloud
+/// with no points always comes back as width 0, height 1, whatever the file declared for the
+/// other side (a header of 0 x 10^18 must not become a loop bound for the caller).
+inline void set_layout(CloudData& c, std::size_t width, std::size_t height) {
+  c.width = c.points.empty() ? 0 : width;
+  c.height = c.points.empty() ? 1 : height;
+  mark_invalid_points(c);
+}
 }  // namespace detail
 
 inline ReadResult ReadResult::failure(std::string message) {
