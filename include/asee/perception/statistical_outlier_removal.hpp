@@ -86,10 +86,11 @@ class StatisticalOutlierRemoval {
       cut[1] = lo;
     }
     const float guess2 = static_cast<float>(last_mean_dk_ * last_mean_dk_);
-    double dk[kMaxParts] = {0.0, 0.0};  // each part's sum of k-th distances [m]
+    double dk[kMaxParts] = {};  // each part's sum of k-th distances [m]
     auto part = [&](int p) { dk[p] = mean_distances(kk, cut[p], cut[p + 1], guess2, part_[p]); };
     run(part);
-    const double dk_sum = dk[0] + dk[1];
+    double dk_sum = 0.0;
+    for (int p = 0; p < parts; ++p) dk_sum += dk[p];
     last_mean_dk_ = dk_sum / static_cast<double>(grid_.size());
     if (!std::isfinite(last_mean_dk_)) last_mean_dk_ = 0.0;  // never carry a bad edge to the next frame
     // Sample mean and standard deviation, accumulated in double as PCL does.
