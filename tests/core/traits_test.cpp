@@ -3,6 +3,9 @@
 #include <asee/asee.hpp>
 #include <gtest/gtest.h>
 
+#include <set>
+#include <string>
+
 #include <cmath>
 
 namespace {
@@ -68,7 +71,11 @@ TEST(Traits, OrganizedCloudKeepsNaNHoles) {
 }
 
 TEST(Status, EveryCodeHasAName) {
-  for (int s = 0; s <= static_cast<int>(asee::Status::kNotInitialized); ++s) {
-    EXPECT_STRNE(asee::to_string(static_cast<asee::Status>(s)), "unknown") << s;
+  std::set<std::string> names;
+  for (int s = 0; s <= static_cast<int>(asee::kLastStatus); ++s) {
+    const std::string name = asee::to_string(static_cast<asee::Status>(s));
+    EXPECT_NE(name, "unknown") << s;
+    EXPECT_TRUE(names.insert(name).second) << "duplicate name " << name;
   }
+  EXPECT_STREQ(asee::to_string(static_cast<asee::Status>(static_cast<int>(asee::kLastStatus) + 1)), "unknown");
 }

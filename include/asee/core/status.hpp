@@ -22,7 +22,11 @@ enum class Status : std::uint8_t {
   kNearSingular,      ///< Jacobian close to singular; damped least squares was used
   kNotInitialized,    ///< a filter or law has no state yet (e.g. moving average with no sample)
   kTooFewSamples,     ///< fewer samples (poses, time samples, values) than the method's minimum
+  kJointLimit,        ///< a joint at its soft position limit was asked to go further; stopped there
 };
+
+/// The last enumerator: statuses are the values 0 .. kLastStatus.
+constexpr Status kLastStatus = Status::kJointLimit;
 
 /// Short, stable, lower-case name of a status ("ok", "empty_roi", ...).
 constexpr const char* to_string(Status s) noexcept {
@@ -41,6 +45,7 @@ constexpr const char* to_string(Status s) noexcept {
     case Status::kNearSingular: return "near_singular";
     case Status::kNotInitialized: return "not_initialized";
     case Status::kTooFewSamples: return "too_few_samples";
+    case Status::kJointLimit: return "joint_limit";
   }
   return "unknown";
 }

@@ -1,0 +1,158 @@
+// SPDX-License-Identifier: MIT
+// The joint-space consequence of a tip twist, bounded before the command leaves the library.
+// A Franka executing a Cartesian velocity command turns it into joint motion itself, with an
+// undamped inverse: eq. (5), q_dot = J^+ V, taken here without damping, as the robot does.
+// The whole twist is scaled (its direction kept) so that every joint stays inside its
+// (position-dependent) velocity bounds, brakes before its soft position limit, and slows in
+// proportion near a singularity. Fixed-size Eigen only: no heap allocation.
+#pragma once
+
+#include <cmath>
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+#include "asee/core/status.hpp"
+#include "asee/robot/robot_model.hpp"
+
+namespace asee {
+
+/// Settings of the joint guard. Library choices, each with its reason.
+struct JointGuardSettings {
+  /// Share of the robot's joint velocity bound a command may use [-]: room for the 1 kHz
+  /// shaper's lag and for the change of J^+ within a control frame.
+  double velocity_fraction = 0.5;
+  /// Soft limit inside each joint position limit [rad]: no command moves a joint past
+  /// q_max - limit_margin or below q_min + limit_margin. 0.05 rad lies outside the FR3's
+  /// zero-velocity bands (at most 0.036 rad wide), so the robot's own bound is never the
+  /// one that stops the joint.
+  double limit_margin = 0.05;
+  /// Braking toward the soft limit [rad/s^2]: |q_dot| <= sqrt(2 brake_acc d), d the distance
+  /// left to the soft limit. Below the 1 kHz shaper's joint acceleration, so it can follow.
+  double brake_acc = 0.3;
+  /// Smallest singular value of the tip Jacobian [m/rad] below which the twist slows in
+  /// proportion (sigma_min / singular_threshold) and kNearSingular is reported.
+  double singular_threshold = 0.03;
+  /// sigma_min [m/rad] at or below which the command stops (the inverse is not trusted).
+  double singular_stop = 0.002;
+  /// Joint-centering gain in the Jacobian's null space [rad/s per unit of normalised
+  /// distance from mid-range] (joint-velocity path only; the robot's own inverse has none).
+  double nullspace_gain = 0.3;
+  /// Bound on each joint's null-space velocity [rad/s].
+  double nullspace_max = 0.1;
+};
+
+/// What the guard did with one command.
+struct JointGuardReport {
+  double scale = 1.0;          ///< factor applied to the whole twist [-], in [0, 1]
+  double sigma_min = 0.0;      ///< smallest singular value of the tip Jacobian [m/rad]
+  bool near_singular = false;  ///< sigma_min < singular_threshold: slowed (or stopped)
+  bool joint_limit = false;    ///< a joint at its soft limit was asked to go further: stopped there
+  bool velocity_bound = false; ///< a joint velocity bound scaled the twist
+};
+
+/// Joint velocity bounds at q [rad/s], lo <= 0 <= hi: velocity_fraction of the robot's
+/// (position-dependent) bounds, and the braking curve toward each soft limit.
+template <class Scalar>
+void joint_velocity_bounds(const RobotModel& m, const JointGuardSettings& s, const Eigen::Matrix<Scalar, 7, 1>& q,
+                           Eigen::Matrix<Scalar, 7, 1>& lo, Eigen::Matrix<Scalar, 7, 1>& hi) {
+  using std::sqrt;
+  for (int i = 0; i < 7; ++i) {
+    const double qi = double(q(i));
+    const double up_room = m.q_max[i] - s.limit_margin - qi;
+    const double down_room = qi - (m.q_min[i] + s.limit_margin);
+    const double brake_up = up_room > 0 ? sqrt(2.0 * s.brake_acc * up_room) : 0.0;
+    const double brake_down = down_room > 0 ? sqrt(2.0 * s.brake_acc * down_room) : 0.0;
+    hi(i) = Scalar(std::fmin(s.velocity_fraction * m.qdot_upper(i, qi), brake_up));
+    lo(i) = Scalar(-std::fmin(-s.velocity_fraction * m.qdot_lower(i, qi), brake_down));
+  }
+}
+
+/// Largest s in [0, 1] with lo <= s x + n <= hi (n already inside the bounds).
+template <class Scalar>
+Scalar scale_into_bounds(const Eigen::Matrix<Scalar, 7, 1>& x, const Eigen::Matrix<Scalar, 7, 1>& n,
+                         const Eigen::Matrix<Scalar, 7, 1>& lo, const Eigen::Matrix<Scalar, 7, 1>& hi) {
+  Scalar s = 1;
+  for (int i = 0; i < 7; ++i) {
+    if (x(i) > Scalar(0) && s * x(i) + n(i) > hi(i)) s = (hi(i) - n(i)) / x(i);
+    if (x(i) < Scalar(0) && s * x(i) + n(i) < lo(i)) s = (lo(i) - n(i)) / x(i);
+  }
+  return s > Scalar(0) ? s : Scalar(0);
+}
+
+/// Bounds the joint-space consequence of the tip twist V_tip = [p_dot; omega] (base frame,
+/// linear first, [m/s; rad/s]) at joint positions q, with J_tip the geometric Jacobian of the
+/// tip (linear first). Writes the scaled twist V_out = scale V_tip and the joint velocities
+/// qdot = scale J^+ V_tip (+ the bounded null-space joint-centering term when `nullspace`).
+/// Returns kOk, kNearSingular (slowed or stopped), kJointLimit (a joint at its soft limit
+/// would go further: the task stops there), or kNonFiniteInput (all zero).
+template <class Scalar>
+Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const Eigen::Matrix<Scalar, 6, 7>& J_tip,
+                       const Eigen::Matrix<Scalar, 7, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& V_tip, bool nullspace,
+                       Eigen::Matrix<Scalar, 7, 1>& qdot, Eigen::Matrix<Scalar, 6, 1>& V_out, JointGuardReport& rep) {
+  using Vector7 = Eigen::Matrix<Scalar, 7, 1>;
+  using std::sqrt;
+  qdot.setZero();
+  V_out.setZero();
+  rep = JointGuardReport{};
+  rep.scale = 0;
+  if (!(J_tip.allFinite() && q.allFinite() && V_tip.allFinite())) return Status::kNonFiniteInput;
+  // Undamped minimum-norm inverse J^+ = J^T (J J^T)^-1 from the eigen-decomposition of J J^T.
+  const Eigen::Matrix<Scalar, 6, 6> A = J_tip.lazyProduct(J_tip.transpose());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Scalar, 6, 6>> es(A);
+  if (es.info() != Eigen::Success) return Status::kNonFiniteInput;
+  const Scalar lmin = es.eigenvalues()(0);
+  rep.sigma_min = lmin > Scalar(0) ? double(sqrt(lmin)) : 0.0;
+  if (rep.sigma_min <= s.singular_stop) {
+    rep.near_singular = true;
+    return Status::kNearSingular;
+  }
+  const Eigen::Matrix<Scalar, 6, 1> w = es.eigenvalues().cwiseInverse();
+  const Eigen::Matrix<Scalar, 6, 6> Ainv = es.eigenvectors() * w.asDiagonal() * es.eigenvectors().transpose();
+  const Eigen::Matrix<Scalar, 7, 6> Jp = J_tip.transpose() * Ainv;
+  const Vector7 task = Jp * V_tip;
+
+  Vector7 lo, hi;
+  joint_velocity_bounds(m, s, q, lo, hi);
+  Vector7 n = Vector7::Zero();
+  if (nullspace) {
+    Vector7 z;
+    for (int i = 0; i < 7; ++i) {
+      const Scalar mid = Scalar(0.5 * (m.q_min[i] + m.q_max[i])), half = Scalar(0.5 * (m.q_max[i] - m.q_min[i]));
+      Scalar zi = Scalar(s.nullspace_gain) * (mid - q(i)) / half;
+      const Scalar zmax = Scalar(s.nullspace_max);
+      z(i) = zi > zmax ? zmax : (zi < -zmax ? -zmax : zi);
+    }
+    n = z - Jp * (J_tip * z);  // (I - J^+ J) z: no tip motion
+    const Scalar sn = scale_into_bounds<Scalar>(n, Vector7::Zero(), lo, hi);
+    n *= sn;
+  }
+  Scalar scale = scale_into_bounds<Scalar>(task, n, lo, hi);
+  rep.velocity_bound = scale < Scalar(1);
+  // A joint inside its soft band that the task pushes further out: its bound is 0 there, so
+  // the scale stops the task (the null-space term may still move the joint back in).
+  for (int i = 0; i < 7; ++i) {
+    const bool at_top = double(q(i)) >= m.q_max[i] - s.limit_margin && task(i) > Scalar(0);
+    const bool at_bottom = double(q(i)) <= m.q_min[i] + s.limit_margin && task(i) < Scalar(0);
+    if (at_top || at_bottom) rep.joint_limit = true;
+  }
+  if (rep.sigma_min < s.singular_threshold) {
+    rep.near_singular = true;
+    const Scalar r = Scalar(rep.sigma_min / s.singular_threshold);
+    if (r < scale) scale = r;
+  }
+  rep.scale = double(scale);
+  qdot = scale * task + n;
+  V_out = scale * V_tip;
+  if (!(qdot.allFinite() && V_out.allFinite())) {
+    qdot.setZero();
+    V_out.setZero();
+    rep.scale = 0;
+    return Status::kNonFiniteInput;
+  }
+  if (rep.joint_limit) return Status::kJointLimit;
+  if (rep.near_singular) return Status::kNearSingular;
+  return Status::kOk;
+}
+
+}  // namespace asee

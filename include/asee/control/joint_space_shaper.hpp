@@ -1,0 +1,214 @@
+// SPDX-License-Identifier: MIT
+// 1 kHz command stream for a Franka, shaped in joint space so that the robot's own joint
+// limits hold whichever interface carries it. Each 1 ms period it takes the measured joints,
+// recomputes the undamped inverse of eq. (5) (as the robot does for a Cartesian command),
+// bounds the target through the joint guard, and moves every joint's velocity toward it with
+// a jerk-limited AxisShaper. The Cartesian command is then J(q) q_dot: the robot's own inverse
+// gives back q_dot (J J^+ = I away from singularities), so its joint velocity, acceleration
+// and jerk are the shaped ones. The joint limits are set low enough that the Cartesian
+// velocity, acceleration and jerk of J(q) q_dot stay inside the robot's Cartesian limits too.
+// Fixed-size Eigen only: step() makes no heap allocation.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "asee/control/command_shaper.hpp"
+#include "asee/control/joint_guard.hpp"
+#include "asee/control/panda_kinematics.hpp"
+#include "asee/control/safety.hpp"
+#include "asee/core/status.hpp"
+#include "asee/robot/robot_model.hpp"
+
+namespace asee {
+
+/// Which interface the stream feeds.
+enum class CommandPath : std::uint8_t {
+  kCartesianVelocity = 0,  ///< franka::CartesianVelocities (O_dP_EE, end effector = probe tip)
+  kJointVelocity,          ///< franka::JointVelocities (with null-space joint centering)
+};
+
+constexpr const char* to_string(CommandPath p) {
+  return p == CommandPath::kJointVelocity ? "joint_velocity" : "cartesian_velocity";
+}
+
+/// Settings of JointSpaceShaper. Library choices, each with its reason.
+struct JointShaperSettings {
+  CommandPath path = CommandPath::kCartesianVelocity;
+  /// Share of the robot's joint acceleration and jerk limits the stream may use [-].
+  double joint_fraction = 0.5;
+  /// Share of the robot's Cartesian acceleration and jerk limits that the joint limits are
+  /// derived to respect [-]: sum_i r_i |q_ddot_i| <= fraction * a_lin and sum_i |q_ddot_i|
+  /// <= fraction * a_rot, with r_i a bound on the tip's distance from joint axis i. The rest
+  /// is left to the velocity-product terms (J_dot q_dot), small at probe speeds.
+  double cartesian_fraction = 0.5;
+  /// Share of the Cartesian velocity limits a command may use [-].
+  double cartesian_velocity_fraction = 0.5;
+  double period = 0.001;  ///< [s] (libfranka: 1 ms)
+  JointGuardSettings guard{};
+};
+
+/// Output of one 1 ms period.
+struct JointShaperOutput {
+  Eigen::Matrix<double, 7, 1> qdot = Eigen::Matrix<double, 7, 1>::Zero();  ///< [rad/s]
+  /// J(q) qdot: probe-tip velocity in the base frame, [v; omega] (linear first) [m/s; rad/s].
+  Eigen::Matrix<double, 6, 1> tip_twist_base = Eigen::Matrix<double, 6, 1>::Zero();
+  JointGuardReport guard{};
+  Status status = Status::kOk;
+};
+
+/// Shapes the latest target (a tip twist from the control loop, or joint velocities, e.g. the
+/// return home) into a 1 kHz stream inside the robot model's limits. Call step() every period
+/// with the measured joint positions; send qdot (JointVelocities) or tip_twist_base
+/// (CartesianVelocities), whichever `path` says; the other is for logging.
+template <class Scalar = double>
+class JointSpaceShaper {
+ public:
+  using Vector6 = Eigen::Matrix<Scalar, 6, 1>;
+  using Vector7 = Eigen::Matrix<Scalar, 7, 1>;
+  using Iso = Eigen::Transform<Scalar, 3, Eigen::Isometry>;
+
+  JointSpaceShaper() { configure(panda_model(), JointShaperSettings{}, Iso::Identity()); }
+  JointSpaceShaper(const RobotModel& m, const JointShaperSettings& s, const Iso& flange_T_probe) {
+    configure(m, s, flange_T_probe);
+  }
+
+  /// kInvalidArgument (nothing changed) for fractions outside (0, 1] or a bad period.
+  /// Resets the state to rest.
+  Status configure(const RobotModel& m, const JointShaperSettings& s, const Iso& flange_T_probe) {
+    const auto in01 = [](double f) { return std::isfinite(f) && f > 0.0 && f <= 1.0; };
+    if (!(in01(s.joint_fraction) && in01(s.cartesian_fraction) && in01(s.cartesian_velocity_fraction) &&
+          in01(s.guard.velocity_fraction)) ||
+        !(std::isfinite(s.period) && s.period > 0.0))
+      return Status::kInvalidArgument;
+    // Reach bound r_i: every DH offset beyond joint i, the flange and the probe.
+    double reach[7];
+    const double probe = double(flange_T_probe.translation().norm());
+    double tail = PandaParameters<double>::flange_d + probe;
+    for (int i = 6; i >= 0; --i) {
+      reach[i] = tail;
+      tail += std::fabs(PandaParameters<double>::a[i]) + (i > 0 ? std::fabs(PandaParameters<double>::d[i]) : 0.0);
+    }
+    double sum_r = 0;
+    for (double r : reach) sum_r += r;
+    const CartesianLimits& c = m.cartesian;
+    const double acc_cart = s.cartesian_fraction * std::fmin(c.max_lin_acc / sum_r, c.max_rot_acc / 7.0);
+    const double jerk_cart = s.cartesian_fraction * std::fmin(c.max_lin_jerk / sum_r, c.max_rot_jerk / 7.0);
+    for (int i = 0; i < 7; ++i) {
+      lim_[i].max_vel = s.guard.velocity_fraction * m.qdot_max[i];
+      lim_[i].max_acc = std::fmin(s.joint_fraction * m.qddot_max[i], acc_cart);
+      lim_[i].max_jerk = std::fmin(s.joint_fraction * m.qdddot_max[i], jerk_cart);
+      axes_[i].configure(lim_[i], Scalar(s.period));
+    }
+    model_ = m;
+    settings_ = s;
+    kin_.set_flange_T_probe(flange_T_probe);
+    reset();
+    return Status::kOk;
+  }
+
+  /// Back to rest: zero joint velocity and acceleration, zero target.
+  void reset() {
+    for (auto& a : axes_) a.reset();
+    target_twist_.setZero();
+    target_qdot_.setZero();
+    joint_target_ = false;
+  }
+
+  /// New target: probe-tip velocity in the base frame [v; omega] [m/s; rad/s], e.g.
+  /// FrameOutput::command_tip_base. A non-finite target becomes zero (a smooth stop) and
+  /// returns kNonFiniteInput.
+  Status set_target_tip_twist(const Vector6& V) {
+    joint_target_ = false;
+    if (!V.allFinite()) {
+      target_twist_.setZero();
+      return Status::kNonFiniteInput;
+    }
+    target_twist_ = V;
+    return Status::kOk;
+  }
+
+  /// New target in joint space [rad/s] (e.g. the return home). Bounded like a twist target.
+  Status set_target_qdot(const Vector7& qd) {
+    joint_target_ = true;
+    if (!qd.allFinite()) {
+      target_qdot_.setZero();
+      return Status::kNonFiniteInput;
+    }
+    target_qdot_ = qd;
+    return Status::kOk;
+  }
+
+  /// One period at the measured joint positions q [rad]. Non-finite q: the joints brake to
+  /// rest along their last Jacobian, kNonFiniteInput.
+  Status step(const Vector7& q, JointShaperOutput& out) {
+    out.guard = JointGuardReport{};
+    Status st = Status::kOk;
+    Vector7 qd_target = Vector7::Zero();
+    if (q.allFinite()) {
+      Iso T;
+      kin_.jacobian(q, J_, T);
+      if (joint_target_) {
+        Vector7 lo, hi;
+        joint_velocity_bounds(model_, settings_.guard, q, lo, hi);
+        const Scalar s = scale_into_bounds<Scalar>(target_qdot_, Vector7::Zero(), lo, hi);
+        qd_target = s * target_qdot_;
+        out.guard.scale = double(s);
+        out.guard.velocity_bound = s < Scalar(1);
+      } else {
+        Vector6 V = target_twist_;
+        limit_cartesian_velocity(V);
+        Vector6 V_out;
+        st = guard_tip_twist(model_, settings_.guard, J_, q, V, settings_.path == CommandPath::kJointVelocity,
+                             qd_target, V_out, out.guard);
+      }
+    } else {
+      st = Status::kNonFiniteInput;
+    }
+    Vector7 v;
+    for (int i = 0; i < 7; ++i) {
+      Scalar vi;
+      axes_[i].step(qd_target(i), vi);
+      v(i) = vi;
+    }
+    out.qdot = v.template cast<double>();
+    out.tip_twist_base = (J_ * v).template cast<double>();
+    out.status = st;
+    return st;
+  }
+
+  /// Joint velocity of the stream [rad/s].
+  Vector7 velocity() const {
+    Vector7 v;
+    for (int i = 0; i < 7; ++i) v(i) = axes_[i].velocity();
+    return v;
+  }
+  /// The per-joint limits in use [rad/s, rad/s^2, rad/s^3].
+  const AxisLimits& joint_limits(int i) const { return lim_[i]; }
+  const RobotModel& model() const { return model_; }
+  const JointShaperSettings& settings() const { return settings_; }
+
+ private:
+  void limit_cartesian_velocity(Vector6& V) const {
+    const Scalar f = Scalar(settings_.cartesian_velocity_fraction);
+    auto lin = V.template head<3>();
+    auto ang = V.template tail<3>();
+    saturate_norm(lin, f * Scalar(model_.cartesian.max_lin_vel));
+    saturate_norm(ang, f * Scalar(model_.cartesian.max_rot_vel));
+  }
+
+  RobotModel model_{};
+  JointShaperSettings settings_{};
+  PandaKinematics<Scalar> kin_{};
+  AxisLimits lim_[7];
+  AxisShaper<Scalar> axes_[7];
+  Eigen::Matrix<Scalar, 6, 7> J_ = Eigen::Matrix<Scalar, 6, 7>::Zero();
+  Vector6 target_twist_ = Vector6::Zero();
+  Vector7 target_qdot_ = Vector7::Zero();
+  bool joint_target_ = false;
+};
+
+}  // namespace asee
