@@ -67,6 +67,9 @@ if(PCL_FOUND)
   message(STATUS "asee: PCL ${PCL_VERSION} found; building PCL adapter tests and the PCL reference chain")
 endif()
 
+# libfranka for examples/franka: a user's install, else built here from the vendor tarball.
+include(cmake/asee_franka.cmake)
+
 if(ASEE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
