@@ -18,3 +18,7 @@ asee_add_example(asee_normal asee_normal.cpp)
 
 # ROS 1 nodes; built only when Debian's ROS packages are found (see examples/ros/CMakeLists.txt).
 add_subdirectory(ros)
+
+# The reference integration for a real Franka rig (libfranka, see cmake/asee_franka.cmake) and
+# its tests against libfranka's own MockServer and rate limiters.
+add_subdirectory(franka)
