@@ -77,20 +77,25 @@ inline RobotModel panda_model() {
   return m;
 }
 
-/// Franka Research 3: Franka's FR3 data sheet (joint limits, position-dependent velocity
-/// limits) and libfranka 0.21.2 rate_limiting.h (joint acceleration 10 rad/s^2 and jerk
-/// 5000 rad/s^3; Cartesian 3.0 m/s, 9 m/s^2, 4500 m/s^3; 2.5 rad/s, 17 rad/s^2, 8500 rad/s^3).
+/// Franka Research 3. Joint velocity bounds: the position-dependent formula above with the
+/// constants of libfranka 0.21.2's computeUpper/LowerLimitsJointVelocity (rate_limiting.h,
+/// Franka's implementation of the FR3 data sheet's limits): q_max / q_min are the positions in
+/// that formula, qdot_offset and qddot_dec its offsets and decelerations. The upper bound
+/// reaches zero at q_max - offset^2 / (2 qddot_dec) (joint 1: 2.7426 rad), and the joint guard
+/// stops limit_margin (0.05 rad) inside q_min / q_max, before that.
+/// Joint acceleration 10 rad/s^2 and jerk 5000 rad/s^3, Cartesian 3.0 m/s, 9 m/s^2,
+/// 4500 m/s^3; 2.5 rad/s, 17 rad/s^2, 8500 rad/s^3: libfranka 0.21.2 rate_limiting.h.
 inline RobotModel fr3_model() {
   RobotModel m;
   m.kind = RobotKind::kFr3;
   m.name = "fr3";
-  m.q_min = {-2.9007, -1.8361, -2.9007, -3.0770, -2.8763, 0.4398, -3.0508};
-  m.q_max = {2.9007, 1.8361, 2.9007, -0.1169, 2.8763, 4.6216, 3.0508};
+  m.q_min = {-2.7501, -1.7918, -2.9065, -3.0481, -2.8101, 0.54092, -3.0196};
+  m.q_max = {2.7501, 1.7918, 2.9065, -0.1458, 2.8101, 4.5205, 3.0196};
   m.qdot_max = {2.62, 2.62, 2.62, 2.62, 5.26, 4.18, 5.26};
   m.qddot_max = {10.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0};
   m.qdddot_max = {5000.0, 5000.0, 5000.0, 5000.0, 5000.0, 5000.0, 5000.0};
   m.position_dependent_velocity = true;
-  m.qdot_offset = {0.6599, 0.2517, 0.2, 0.3533, 0.5757, 0.4878, 0.4628};
+  m.qdot_offset = {0.30, 0.20, 0.20, 0.30, 0.35, 0.35, 0.35};
   m.qddot_dec = {6.0, 2.585, 3.5, 4.0, 17.0, 5.5, 17.0};
   m.cartesian = {3.0, 9.0, 4500.0, 2.5, 17.0, 8500.0};
   return m;
