@@ -27,7 +27,7 @@ endfunction()
 
 asee_add_test(asee_core_test SOURCES core/traits_test.cpp)
 set(_asee_control_sources control/laws_test.cpp control/kinematics_test.cpp control/shaper_test.cpp
-  control/controller_test.cpp control/no_malloc_test.cpp)
+  control/controller_test.cpp control/no_malloc_test.cpp control/joint_guard_test.cpp)
 asee_add_test(asee_control_test PREFIX "control." SOURCES ${_asee_control_sources})
 # Eigen's allocation check must be live in this binary: EIGEN_RUNTIME_NO_MALLOC on every TU
 # (one definition of Eigen's inline code) and NDEBUG removed so eigen_assert fires.

@@ -9,6 +9,7 @@
 #include "asee_ros/params.hpp"
 
 #include <asee/control/probe_controller.hpp>
+#include <asee/core/asee2_rig.hpp>
 
 #include <geometry_msgs/TwistStamped.h>
 #include <geometry_msgs/Vector3Stamped.h>
@@ -54,7 +55,6 @@ bool load(const ros::NodeHandle& p, Settings& s, NodeParams& np) {
   ok &= read_real(p, "orientation/kp", s.orientation.kp);
   ok &= read_real(p, "orientation/kd", s.orientation.kd);
   ok &= read_real(p, "orientation/max_rate", s.orientation.max_rate);
-  ok &= read_real(p, "force/d_threshold", s.force.d_threshold);
   ok &= read_real(p, "force/force_ref", s.force.force_ref);
   ok &= read_real(p, "force/kp_landing", s.force.kp_landing);
   ok &= read_real(p, "force/kp_scanning", s.force.kp_scanning);
@@ -71,10 +71,27 @@ bool load(const ros::NodeHandle& p, Settings& s, NodeParams& np) {
   ok &= read_real(p, "safety/max_angular_speed", s.safety.max_angular_speed);
   ok &= read_real(p, "safety/normal_timeout", s.safety.normal_timeout);
   ok &= read_real(p, "safety/force_timeout", s.safety.force_timeout);
-  ok &= read_real(p, "pseudoinverse/singular_threshold", s.pseudoinverse.singular_threshold);
-  ok &= read_real(p, "pseudoinverse/max_damping", s.pseudoinverse.max_damping);
+  ok &= read_real(p, "joint_guard/velocity_fraction", s.joint_guard.velocity_fraction);
+  ok &= read_real(p, "joint_guard/limit_margin", s.joint_guard.limit_margin);
+  ok &= read_real(p, "joint_guard/brake_acc", s.joint_guard.brake_acc);
+  ok &= read_real(p, "joint_guard/singular_threshold", s.joint_guard.singular_threshold);
+  ok &= read_real(p, "joint_guard/singular_stop", s.joint_guard.singular_stop);
+  ok &= read_real(p, "joint_guard/nullspace_gain", s.joint_guard.nullspace_gain);
+  ok &= read_real(p, "joint_guard/nullspace_max", s.joint_guard.nullspace_max);
   ok &= read_bool(p, "teleop_only_when_scanning", s.teleop_only_when_scanning);
   ok &= read_transform(p, "flange_T_probe", s.flange_T_probe);
+  // The landing threshold d~ of eq. (4) has one source, the rig: the tip's depth in cam1.
+  Eigen::Isometry3d cam1_T_probe = asee::asee2::cam1_T_probe<double>();
+  ok &= read_transform(p, "cam1_T_probe", cam1_T_probe);
+  s.force.d_threshold = cam1_T_probe.translation().z();
+  std::string robot = asee::to_string(s.robot.kind);
+  ok &= read_string(p, "robot", robot);
+  asee::RobotKind kind = s.robot.kind;
+  if (!asee::parse_robot_kind(robot.c_str(), kind)) {
+    ROS_ERROR("param ~robot: '%s' is not panda or fr3", robot.c_str());
+    ok = false;
+  }
+  s.robot = asee::robot_model(kind);
   ok &= read_real(p, "rate_hz", np.rate_hz);
   if (!(np.rate_hz > 0.0 && np.rate_hz <= 1000.0)) {
     ROS_ERROR("param ~rate_hz: %g is not in (0, 1000]", np.rate_hz);
@@ -119,7 +136,8 @@ class ControlNode {
   void on_normal(const geometry_msgs::Vector3StampedConstPtr& m) {
     in_.normal_probe = Eigen::Vector3d(m->vector.x, m->vector.y, m->vector.z);
     in_.normal_time = stamp_or_now(m->header.stamp);
-    in_.normal_valid = in_.normal_probe.allFinite();
+    // The controller itself refuses a zero or non-finite normal, whatever this flag says.
+    in_.normal_valid = true;
   }
   // A failed estimate invalidates the held normal until the next one (the watchdog then holds
   // the orientation if failures persist).
@@ -228,6 +246,7 @@ class ControlNode {
     add(fl.force_cap, "force_cap");
     add(fl.saturated, "saturated");
     add(fl.near_singular, "near_singular");
+    add(fl.joint_limit, "joint_limit");
     add(fl.invalid_input, "invalid_input");
     s += " flags=" + (f.empty() ? std::string("none") : f);
     return s;
@@ -256,16 +275,18 @@ int main(int argc, char** argv) {
   Settings s;
   NodeParams np;
   bool ok = load(pnh, s, np);
-  if (ok && asee::ProbeController<double>().configure(s) != asee::Status::kOk) {
-    ROS_ERROR("param ~moving_average/window: %d is not in [1, 64]", s.moving_average.window);
-    ok = false;
+  if (ok) {
+    if (const char* why = asee::validate(s)) {
+      ROS_ERROR("params: %s", why);
+      ok = false;
+    }
   }
   if (!ok) {
     ROS_FATAL("asee_control_node: invalid parameters (see above)");
     return 1;
   }
   ControlNode node(nh, s, np);
-  ROS_INFO("asee_control_node: %g Hz, force_ref %g N", np.rate_hz, s.force.force_ref);
+  ROS_INFO("asee_control_node: %s, %g Hz, force_ref %g N", s.robot.name, np.rate_hz, s.force.force_ref);
   ros::spin();
   return 0;
 }

@@ -14,7 +14,9 @@
 #include <gtest/gtest.h>
 
 #include "asee/control/command_shaper.hpp"
+#include "asee/control/joint_space_shaper.hpp"
 #include "asee/control/probe_controller.hpp"
+#include "asee/control/pseudoinverse.hpp"
 #include "asee/core/constants.hpp"
 
 namespace {
@@ -65,6 +67,8 @@ void run_cycles() {
   Eigen::Matrix<S, 6, 7> J;
   Eigen::Matrix<S, 7, 6> Jp;
   Eigen::Transform<S, 3, Eigen::Isometry> T;
+  asee::JointSpaceShaper<S> jshaper;
+  asee::JointShaperOutput jout;
   {
     NoMallocScope guard;
     for (int k = 0; k < 300; ++k) {
@@ -77,6 +81,8 @@ void run_cycles() {
       ASSERT_TRUE(ctrl.update(in, out) != Status::kInvalidArgument);
       shaper.set_target(out.twist_tip_base);
       for (int t = 0; t < 33; ++t) shaper.step(cmd);
+      jshaper.set_target_tip_twist(out.twist_tip_base);
+      for (int t = 0; t < 33; ++t) jshaper.step(in.q, jout);
       // The building blocks, one by one.
       avg.push(in.normal_probe, filt);
       orient.update(filt, in.dt, w);

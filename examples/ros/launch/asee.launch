@@ -48,7 +48,6 @@
     <param name="orientation/kp" value="1.5"/>                <!-- [1/s] -->
     <param name="orientation/kd" value="0.05"/>               <!-- [-] -->
     <param name="orientation/max_rate" value="0.5"/>          <!-- [rad/s] -->
-    <param name="force/d_threshold" value="0.150"/>           <!-- [m] -->
     <param name="force/force_ref" value="3.5"/>               <!-- [N] -->
     <param name="force/kp_landing" value="0.5"/>              <!-- [1/s] -->
     <param name="force/kp_scanning" value="0.0015"/>          <!-- [m/(N s)] -->

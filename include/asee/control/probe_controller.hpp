@@ -12,14 +12,15 @@
 #include <Eigen/Geometry>
 
 #include "asee/control/force_law.hpp"
+#include "asee/control/joint_guard.hpp"
 #include "asee/control/moving_average.hpp"
 #include "asee/control/orientation_law.hpp"
 #include "asee/control/panda_kinematics.hpp"
-#include "asee/control/pseudoinverse.hpp"
 #include "asee/control/safety.hpp"
 #include "asee/control/teleop.hpp"
 #include "asee/control/twist.hpp"
 #include "asee/core/status.hpp"
+#include "asee/robot/robot_model.hpp"
 
 namespace asee {
 
@@ -31,7 +32,8 @@ struct ControlInput {
   using Vector7 = Eigen::Matrix<Scalar, 7, 1>;
   /// Skin normal in the probe frame (eq. (1) sign rule: z >= 0), any length > 0.
   Vector3 normal_probe = Vector3(0, 0, 1);
-  /// False when perception produced no normal this frame.
+  /// False when perception produced no normal this frame. A zero or non-finite normal_probe
+  /// counts as invalid whatever this says.
   bool normal_valid = false;
   /// Time the normal was measured [s]; a normal is used once (only if newer than the last).
   Scalar normal_time = std::numeric_limits<Scalar>::quiet_NaN();
@@ -57,7 +59,8 @@ struct ControlFlags {
   bool force_stale = false;    ///< force reading stale or non-finite: v_z = 0
   bool force_cap = false;      ///< force above the cap: retract along -z, orientation paused
   bool saturated = false;      ///< a rate, speed or joint-speed limit scaled the command
-  bool near_singular = false;  ///< damped least squares was used for eq. (5)
+  bool near_singular = false;  ///< sigma_min below the guard's threshold: the command slowed (or stopped)
+  bool joint_limit = false;    ///< a joint at its soft limit stopped the task part of the command
   bool invalid_input = false;  ///< a non-finite or out-of-domain input zeroed (part of) the command
 };
 
@@ -70,17 +73,18 @@ struct ControlOutput {
   Vector6 twist_body = Vector6::Zero();
   /// Space twist of eq. (6) in the base frame (v = velocity of the point at the base origin).
   Vector6 twist_space = Vector6::Zero();
-  /// Probe-tip velocity in the base frame [p_dot; omega] (libfranka O_dP_EE with EE = tip).
+  /// Probe-tip velocity in the base frame [p_dot; omega] (libfranka O_dP_EE with EE = tip),
+  /// bounded so that the robot's own undamped inverse keeps every joint inside its limits.
   Vector6 twist_tip_base = Vector6::Zero();
-  /// Joint velocities of eq. (5) [rad/s].
+  /// Joint velocities of eq. (5) [rad/s]: the undamped inverse of the same twist plus the
+  /// guard's null-space joint centering (the joint-velocity path).
   Vector7 qdot = Vector7::Zero();
   /// base_T_probe at the input q.
   Eigen::Transform<Scalar, 3, Eigen::Isometry> base_T_probe = Eigen::Transform<Scalar, 3, Eigen::Isometry>::Identity();
   /// Stage of the force law, eq. (4).
   ContactStage stage = ContactStage::kLanding;
   ControlFlags flags{};
-  /// Smallest singular value of the space Jacobian [-]: exact when close to the DLS threshold
-  /// or below it, else a lower bound that is >= the threshold (see damped_pseudoinverse).
+  /// Smallest singular value of the tip Jacobian [m/rad] (0 when not computed).
   Scalar sigma_min = 0;
 };
 
@@ -92,7 +96,10 @@ struct ProbeControllerSettings {
   ForceLawSettings force{};
   TeleopSettings teleop{};
   SafetySettings safety{};
-  PseudoinverseSettings pseudoinverse{};
+  /// The arm: its joint and Cartesian limits bound every command (Panda by default).
+  RobotModel robot = panda_model();
+  /// How the joint-space consequence of the twist is bounded (eq. (5) undamped, as the robot).
+  JointGuardSettings joint_guard{};
   /// Joystick slide/twist only in the scanning stage (paper Sec. II-E: "once contact is
   /// established, the operator gains control").
   bool teleop_only_when_scanning = true;
@@ -100,14 +107,53 @@ struct ProbeControllerSettings {
   Eigen::Transform<Scalar, 3, Eigen::Isometry> flange_T_probe = Eigen::Transform<Scalar, 3, Eigen::Isometry>::Identity();
 };
 
+/// Checks the settings' domains and the rules between fields. Returns nullptr when they hold,
+/// else a one-line message naming the first that does not.
+template <class Scalar>
+const char* validate(const ProbeControllerSettings<Scalar>& s) {
+  const auto pos = [](double x) { return std::isfinite(x) && x > 0.0; };
+  const SafetySettings& sf = s.safety;
+  const ForceLawSettings& f = s.force;
+  if (s.moving_average.window < 1 || s.moving_average.window > 64) return "moving_average.window must be in [1, 64]";
+  if (!pos(sf.force_cap)) return "safety.force_cap must be > 0 [N]";
+  if (!(std::isfinite(f.force_ref) && f.force_ref > 0.0)) return "force.force_ref must be > 0 [N]";
+  if (!(f.force_ref < sf.force_cap)) return "force.force_ref must be below safety.force_cap";
+  if (!(std::isfinite(f.contact_force) && f.contact_force >= 0.0 && f.contact_force < sf.force_cap))
+    return "force.contact_force must be in [0, safety.force_cap)";
+  if (!pos(f.d_threshold)) return "force.d_threshold must be > 0 [m]";
+  if (!(f.smoothing > 0.0 && f.smoothing < 1.0)) return "force.smoothing must be in (0, 1)";
+  if (!(std::isfinite(f.kp_landing) && f.kp_landing >= 0.0 && std::isfinite(f.kp_scanning) && f.kp_scanning >= 0.0))
+    return "force.kp_landing and force.kp_scanning must be >= 0";
+  if (!pos(f.max_speed)) return "force.max_speed must be > 0 [m/s]";
+  if (!(std::isfinite(f.stage_hysteresis) && f.stage_hysteresis >= 0.0)) return "force.stage_hysteresis must be >= 0 [m]";
+  if (!pos(sf.retract_speed)) return "safety.retract_speed must be > 0 [m/s]";
+  if (!(sf.retract_speed <= sf.max_linear_speed)) return "safety.retract_speed must not exceed safety.max_linear_speed";
+  if (!pos(sf.max_linear_speed) || !pos(sf.max_angular_speed)) return "safety speed limits must be > 0";
+  if (!(sf.max_linear_speed <= s.robot.cartesian.max_lin_vel && sf.max_angular_speed <= s.robot.cartesian.max_rot_vel))
+    return "safety speed limits must not exceed the robot's Cartesian velocity limits";
+  if (!pos(sf.normal_timeout) || !pos(sf.force_timeout)) return "safety timeouts must be > 0 [s]";
+  const JointGuardSettings& g = s.joint_guard;
+  if (!(pos(g.velocity_fraction) && g.velocity_fraction <= 1.0)) return "joint_guard.velocity_fraction must be in (0, 1]";
+  if (!(std::isfinite(g.limit_margin) && g.limit_margin >= 0.0)) return "joint_guard.limit_margin must be >= 0 [rad]";
+  if (!pos(g.brake_acc)) return "joint_guard.brake_acc must be > 0 [rad/s^2]";
+  if (!(std::isfinite(g.singular_stop) && g.singular_stop >= 0.0 && g.singular_stop < g.singular_threshold))
+    return "joint_guard.singular_stop must be in [0, singular_threshold)";
+  if (!(std::isfinite(g.nullspace_gain) && g.nullspace_gain >= 0.0 && std::isfinite(g.nullspace_max) &&
+        g.nullspace_max >= 0.0))
+    return "joint_guard null-space gain and bound must be >= 0";
+  if (!s.flange_T_probe.matrix().allFinite()) return "flange_T_probe must be finite";
+  return nullptr;
+}
+
 /// Per-cycle composition: call update() once per control cycle (the perception rate,
-/// 30-90 Hz), then feed twist_tip_base (or qdot) to a 1 kHz CommandShaper.
+/// 30-90 Hz), then feed twist_tip_base (or qdot) to a 1 kHz JointSpaceShaper.
 ///
-/// Every output is a safe command: components whose inputs were invalid are zero, and an
-/// invalid now/dt/q zeroes everything. The returned Status is the most severe condition:
+/// Every output is the command to send, whatever the status (see status.hpp): components
+/// whose inputs were invalid are zero, and an invalid now/dt/q zeroes everything. The
+/// returned Status is the most severe condition:
 /// kInvalidArgument / kNonFiniteInput (now, dt or q: all zero) > kForceCapExceeded >
-/// kForceStale > kNonFiniteInput (joystick, or min_dz while landing) > kWatchdogTimeout >
-/// kNearSingular > kOk; `flags` tell every condition of the cycle.
+/// kForceStale > kNonFiniteInput (joystick, or min_dz while landing) > kJointLimit >
+/// kWatchdogTimeout > kNearSingular > kOk; `flags` tell every condition of the cycle.
 template <class Scalar>
 class ProbeController {
  public:
@@ -121,8 +167,10 @@ class ProbeController {
 
   explicit ProbeController(const Settings& s = Settings()) { configure(s); }
 
-  /// Applies settings and resets the state. kInvalidArgument for a bad moving-average window.
+  /// Applies settings and resets the state. kInvalidArgument, with the settings unchanged,
+  /// when validate() rejects them (its message says why).
   Status configure(const Settings& s) {
+    if (validate(s) != nullptr) return Status::kInvalidArgument;
     settings_ = s;
     orientation_ = OrientationLaw<Scalar>(s.orientation);
     force_ = ForceLaw<Scalar>(s.force);
@@ -157,10 +205,14 @@ class ProbeController {
     // carried a bad stamp): forget it, else every later normal would be rejected as "older"
     // until the clock caught up again.
     if (last_normal_time_ > in.now) last_normal_time_ = std::numeric_limits<Scalar>::quiet_NaN();
-    if (in.normal_valid && isfinite(in.normal_time) && in.normal_time <= in.now &&
+    // Only a finite normal of non-zero length counts, whatever normal_valid says: a zero vector
+    // is not stored by the average and must not feed the watchdog either.
+    const bool normal_usable = in.normal_valid && in.normal_probe.allFinite() && in.normal_probe.norm() > Scalar(1e-6);
+    if (normal_usable && isfinite(in.normal_time) && in.normal_time <= in.now &&
         !(in.normal_time <= last_normal_time_)) {  // newer than the last one (or the first)
       Vector3 filtered;
       const Status s = average_.push(in.normal_probe, filtered);
+      // kDegenerate here means the sample was stored but the mean has no direction.
       if (s == Status::kOk || s == Status::kDegenerate) last_normal_time_ = in.normal_time;
     }
     Vector2 omega_xy = Vector2::Zero();
@@ -213,39 +265,37 @@ class ProbeController {
     Vector6 body = compose_body_twist<Scalar>(joy, v_z, omega_xy);
     out.flags.saturated |= limit_twist(body, sf);
 
-    // --- kinematics, eq. (6), eq. (5) --------------------------------------------------
+    // --- kinematics: eq. (6) to the tip twist, eq. (5) undamped, as the robot inverts it ----
     Eigen::Matrix<Scalar, 6, 7> J;
     kin_.jacobian(in.q, J, out.base_T_probe);
-    const Eigen::Matrix<Scalar, 6, 7> Js = PandaKinematics<Scalar>::space_jacobian(J, out.base_T_probe);
-    Eigen::Matrix<Scalar, 7, 6> Jp;
-    const Status sp = damped_pseudoinverse(Js, Jp, settings_.pseudoinverse, &out.sigma_min);
-    if (sp != Status::kOk && sp != Status::kNearSingular) return fail(out, Status::kDegenerate);
-    out.flags.near_singular = sp == Status::kNearSingular;
-    Vector6 space = body_to_space(out.base_T_probe, body);  // eq. (6)
-    Vector7 qdot = Jp * space;                               // eq. (5)
-
-    // --- joint speed limits: scale the whole command (direction kept) ------------------
-    Scalar scale = 1;
-    for (int i = 0; i < 7; ++i) {
-      using std::abs;
-      const Scalar lim = PandaParameters<Scalar>::qdot_max[i];
-      if (abs(qdot(i)) * scale > lim) scale = lim / abs(qdot(i));
-    }
-    if (scale < Scalar(1)) {
-      out.flags.saturated = true;
-      body *= scale;
-      space *= scale;
-      qdot *= scale;
-    }
-    if (!(body.allFinite() && space.allFinite() && qdot.allFinite())) return fail(out, Status::kDegenerate);
+    const Vector6 tip = body_to_tip_base(out.base_T_probe, body);
+    Vector7 qdot_cart, qdot_joint;
+    Vector6 tip_cart, tip_joint;
+    JointGuardReport rc, rj;
+    const RobotModel& rm = settings_.robot;
+    const Status gc = guard_tip_twist(rm, settings_.joint_guard, J, in.q, tip, false, qdot_cart, tip_cart, rc);
+    const Status gj = guard_tip_twist(rm, settings_.joint_guard, J, in.q, tip, true, qdot_joint, tip_joint, rj);
+    if (gc == Status::kNonFiniteInput || gj == Status::kNonFiniteInput) return fail(out, Status::kDegenerate);
+    out.sigma_min = Scalar(rc.sigma_min);
+    out.flags.near_singular = rc.near_singular;
+    out.flags.joint_limit = rc.joint_limit || rj.joint_limit;
+    out.flags.saturated |= rc.scale < 1.0;
+    // The twists carry the Cartesian path's factor (the robot's own inverse has no null space
+    // to lean on); qdot has the joint path's, whose null-space term may relax a joint bound.
+    const Scalar scale = Scalar(rc.scale);
+    body *= scale;
+    const Vector6 space = body_to_space(out.base_T_probe, body);  // eq. (6)
+    if (!(body.allFinite() && space.allFinite() && qdot_joint.allFinite() && tip_cart.allFinite()))
+      return fail(out, Status::kDegenerate);
     out.twist_body = body;
     out.twist_space = space;
-    out.twist_tip_base = body_to_tip_base(out.base_T_probe, body);
-    out.qdot = qdot;
+    out.twist_tip_base = tip_cart;
+    out.qdot = qdot_joint;
 
     if (out.flags.force_cap) return Status::kForceCapExceeded;
     if (out.flags.force_stale) return Status::kForceStale;
     if (st_input != Status::kOk) return st_input;
+    if (out.flags.joint_limit) return Status::kJointLimit;
     if (out.flags.watchdog) return Status::kWatchdogTimeout;
     if (out.flags.near_singular) return Status::kNearSingular;
     return Status::kOk;

@@ -1,6 +1,20 @@
 // SPDX-License-Identifier: MIT
 // Status codes returned by every per-frame and control call. No call in the loop throws;
-// each returns one of these, and an output that is not kOk is never to be acted upon.
+// each returns one of these.
+//
+// The contract, in the same words as the README's safety section:
+// - Perception (a normal estimate, a stage's output): use it only when the status is kOk.
+// - Control (ProbeController::update, Pipeline::step, JointSpaceShaper::step): the command
+//   that comes back is always the one to send, whatever the status. The status says why it
+//   is what it is:
+//     kOk               the full command of the laws;
+//     kForceCapExceeded a retraction along -z at the retract speed, orientation paused;
+//     kForceStale       v_z = 0, the rest live;
+//     kWatchdogTimeout  omega_x = omega_y = 0 (orientation held), force and teleop live;
+//     kNearSingular     the whole twist slowed in proportion to sigma_min (zero at the stop);
+//     kJointLimit       the task stopped where it would push a joint past its soft limit;
+//     kNonFiniteInput / kInvalidArgument / kDegenerate  zero (no motion);
+//   several conditions can hold at once: the flags of the output list every one.
 #pragma once
 
 #include <cstdint>
@@ -18,8 +32,8 @@ enum class Status : std::uint8_t {
   kCapacityExceeded,  ///< more points than the preallocated capacity; the input was truncated
   kWatchdogTimeout,   ///< no valid normal for longer than the watchdog timeout; orientation held
   kForceStale,        ///< the force reading is older than its timeout; z motion stopped
-  kForceCapExceeded,  ///< the measured force is above the cap; retracting along -z
-  kNearSingular,      ///< Jacobian close to singular; damped least squares was used
+  kForceCapExceeded,  ///< the measured force is above the cap; the command retracts along -z
+  kNearSingular,      ///< Jacobian close to singular; the command slowed (or stopped)
   kNotInitialized,    ///< a filter or law has no state yet (e.g. moving average with no sample)
   kTooFewSamples,     ///< fewer samples (poses, time samples, values) than the method's minimum
   kJointLimit,        ///< a joint at its soft position limit was asked to go further; stopped there

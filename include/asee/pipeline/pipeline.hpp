@@ -34,9 +34,6 @@ struct WorkflowSettings {
   double return_max_qdot = 0.3;       ///< joint speed cap while returning [rad/s]
   double home_tolerance = 0.01;       ///< |q - q_home|_inf that counts as home [rad]
   double fault_force_lost = 0.5;      ///< force reading missing this long in contact -> fault [s]
-  /// Set the landing threshold d~ (eq. 4) to the tip's depth in cam1 from the rig (the
-  /// paper's definition: camera lens to probe tip) instead of the fixed 0.150 m.
-  bool landing_threshold_from_rig = true;
 };
 
 struct FrameTimings {
@@ -67,14 +64,25 @@ class Pipeline {
 
   Pipeline() { set_rig(asee2::cam1_T_cam2<double>(), asee2::cam1_T_probe<double>(), asee2::flange_T_probe<double>()); }
 
-  /// Rig transforms [m]: a_T_b maps points from b into a.
-  void set_rig(const Eigen::Isometry3d& cam1_T_cam2, const Eigen::Isometry3d& cam1_T_probe,
-               const Eigen::Isometry3d& flange_T_probe) {
-    perception.set_rig(cam1_T_cam2.cast<float>(), cam1_T_probe.cast<float>());
+  /// Rig transforms [m]: a_T_b maps points from b into a. The rig is the one source of the
+  /// landing threshold d~ of eq. (4): the tip's depth in cam1 (camera lens to probe tip).
+  /// kInvalidArgument (nothing changed) when the controller rejects the result.
+  Status set_rig(const Eigen::Isometry3d& cam1_T_cam2, const Eigen::Isometry3d& cam1_T_probe,
+                 const Eigen::Isometry3d& flange_T_probe) {
     auto s = controller.settings();
     s.flange_T_probe = flange_T_probe;
-    if (workflow.landing_threshold_from_rig) s.force.d_threshold = cam1_T_probe.translation().z();
-    controller.configure(s);
+    s.force.d_threshold = cam1_T_probe.translation().z();
+    if (controller.configure(s) != Status::kOk) return Status::kInvalidArgument;
+    perception.set_rig(cam1_T_cam2.cast<float>(), cam1_T_probe.cast<float>());
+    return Status::kOk;
+  }
+
+  /// Replaces the controller's settings, keeping the rig's flange_T_probe and d~ (set_rig).
+  /// kInvalidArgument (nothing changed) when validate() rejects them.
+  Status set_controller_settings(ProbeControllerSettings<double> s) {
+    s.flange_T_probe = controller.settings().flange_T_probe;
+    s.force.d_threshold = controller.settings().force.d_threshold;
+    return controller.configure(s);
   }
 
   WorkflowState state() const { return state_; }
@@ -84,10 +92,23 @@ class Pipeline {
   template <class Cloud1, class Cloud2>
   const FrameOutput& step(const Cloud1& cam1, const Cloud2& cam2, const FrameInput& in) {
     using clock = std::chrono::steady_clock;
-    FrameOutput& out = out_;
-    out = FrameOutput{};
     const auto t0 = clock::now();
     const PerceptionResult& pr = perception.process(cam1, cam2);
+    const auto t1 = clock::now();
+    const FrameOutput& out = control_step(pr, cloud_size(cam1) > 0, cloud_size(cam2) > 0, in);
+    out_.timings.perception = std::chrono::duration<double>(t1 - t0).count();
+    return out;
+  }
+
+  /// The control half of step(): the workflow and the control laws on a perception result
+  /// computed elsewhere (e.g. on a perception thread; a copy of a PerceptionResult is fine).
+  /// has_cam1 / has_cam2: whether that camera's cloud held points (a dropped camera's stamp
+  /// is ignored). The returned reference, and its `perception` pointer (to `pr`), stay valid
+  /// until the next call.
+  const FrameOutput& control_step(const PerceptionResult& pr, bool has_cam1, bool has_cam2, const FrameInput& in) {
+    using clock = std::chrono::steady_clock;
+    FrameOutput& out = out_;
+    out = FrameOutput{};
     out.perception = &pr;
     const auto t1 = clock::now();
 
@@ -95,7 +116,7 @@ class Pipeline {
     ci.normal_valid = pr.estimate.valid();
     ci.normal_probe = pr.estimate.valid() ? Eigen::Vector3d(pr.estimate.normal_probe.cast<double>())
                                            : Eigen::Vector3d::UnitZ();
-    ci.normal_time = frame_time(in.cam1_stamp, in.cam2_stamp, cloud_size(cam1) > 0, cloud_size(cam2) > 0);
+    ci.normal_time = frame_time(in.cam1_stamp, in.cam2_stamp, has_cam1, has_cam2);
     ci.force_z = in.force_z;
     ci.force_time = in.force_stamp;
     ci.min_dz = pr.min_dz;
@@ -151,7 +172,6 @@ class Pipeline {
     out.state = state_;
     out.fault = fault_;
     const auto t2 = clock::now();
-    out.timings.perception = std::chrono::duration<double>(t1 - t0).count();
     out.timings.control = std::chrono::duration<double>(t2 - t1).count();
     return out;
   }

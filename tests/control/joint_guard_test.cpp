@@ -1,0 +1,415 @@
+// SPDX-License-Identifier: MIT
+// The joint guard and the 1 kHz joint-space shaper: the robot models' bounds against their
+// published formulas, the guard's scaling (direction kept, joint limits, singularities), the
+// shaper's finite differences against the limits, and the written status contract of
+// ProbeController, one status at a time. The robot's inverse is Eigen's complete orthogonal
+// decomposition here, not the library's.
+#include <cmath>
+#include <random>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "asee/control/joint_space_shaper.hpp"
+#include "asee/control/probe_controller.hpp"
+#include "asee/core/asee2_rig.hpp"
+#include "asee/core/constants.hpp"
+#include "control/test_util.hpp"
+
+namespace {
+
+using asee::Status;
+using asee_test::rng_for;
+using asee_test::seed_count;
+using V6 = Eigen::Matrix<double, 6, 1>;
+using V7 = Eigen::Matrix<double, 7, 1>;
+
+V7 ready() {
+  const double pi = asee::kPi<double>;
+  V7 q;
+  q << 0, -pi / 4, 0, -3 * pi / 4, 0, pi / 2, pi / 4;
+  return q;
+}
+
+Eigen::Matrix<double, 6, 7> tip_jacobian(const V7& q) {
+  asee::PandaKinematics<double> kin(asee::asee2::flange_T_probe<double>());
+  Eigen::Matrix<double, 6, 7> J;
+  Eigen::Isometry3d T;
+  kin.jacobian(q, J, T);
+  return J;
+}
+
+// The robot's own inverse of a Cartesian command: undamped minimum norm (not the library's).
+V7 robot_qdot(const V7& q, const V6& V) {
+  const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
+  return Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix<double, 6, 7>>(J).solve(V);
+}
+
+// ---- robot models: Franka's FR3 data-sheet formula, written out again -----------------------
+TEST(RobotModel, Fr3VelocityBoundsFollowTheDataSheet) {
+  const asee::RobotModel m = asee::fr3_model();
+  for (int i = 0; i < 7; ++i) {
+    for (double f : {0.0, 0.01, 0.3, 0.5, 0.7, 0.99, 1.0}) {
+      const double q = m.q_min[i] + f * (m.q_max[i] - m.q_min[i]);
+      const double up = std::min(m.qdot_max[i],
+                                 std::max(0.0, -m.qdot_offset[i] + std::sqrt(std::max(0.0, 2 * m.qddot_dec[i] * (m.q_max[i] - q)))));
+      const double lo = std::max(-m.qdot_max[i],
+                                 std::min(0.0, m.qdot_offset[i] - std::sqrt(std::max(0.0, 2 * m.qddot_dec[i] * (q - m.q_min[i])))));
+      EXPECT_DOUBLE_EQ(m.qdot_upper(i, q), up) << i << " " << f;
+      EXPECT_DOUBLE_EQ(m.qdot_lower(i, q), lo) << i << " " << f;
+    }
+    EXPECT_EQ(m.qdot_upper(i, m.q_max[i]), 0.0);  // at the limit nothing more in that direction
+    EXPECT_EQ(m.qdot_lower(i, m.q_min[i]), 0.0);
+  }
+  const asee::RobotModel p = asee::panda_model();
+  EXPECT_EQ(p.qdot_upper(0, 2.8), p.qdot_max[0]);  // Panda: constant bounds
+  asee::RobotKind k = asee::RobotKind::kPanda;
+  EXPECT_TRUE(asee::parse_robot_kind("fr3", k));
+  EXPECT_EQ(k, asee::RobotKind::kFr3);
+  EXPECT_FALSE(asee::parse_robot_kind("ur5", k));
+  EXPECT_EQ(k, asee::RobotKind::kFr3);
+}
+
+// ---- the guard ------------------------------------------------------------------------------
+TEST(JointGuard, ScalesTheWholeTwistIntoTheBounds) {
+  const int n = seed_count(200);
+  for (const asee::RobotModel& m : {asee::panda_model(), asee::fr3_model()}) {
+    asee::JointGuardSettings s;
+    for (int c = 0; c < n; ++c) {
+      auto rng = rng_for(71, c);
+      std::uniform_real_distribution<double> u(0.15, 0.85), big(-3.0, 3.0);
+      V7 q;
+      for (int i = 0; i < 7; ++i) q(i) = m.q_min[i] + u(rng) * (m.q_max[i] - m.q_min[i]);
+      V6 V;
+      for (int i = 0; i < 6; ++i) V(i) = big(rng);
+      const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
+      V7 qd;
+      V6 Vo;
+      asee::JointGuardReport r;
+      const Status st = asee::guard_tip_twist(m, s, J, q, V, false, qd, Vo, r);
+      ASSERT_NE(st, Status::kNonFiniteInput);
+      if (r.sigma_min <= s.singular_stop) continue;
+      // Direction kept: V_out = scale V, and the robot's own inverse gives back qdot.
+      EXPECT_LT((Vo - r.scale * V).norm(), 1e-12 * (1 + V.norm()));
+      const V7 qr = robot_qdot(q, Vo);
+      EXPECT_LT((qr - qd).norm(), 1e-7 * (1 + qd.norm())) << c;
+      V7 lo, hi;
+      asee::joint_velocity_bounds(m, s, q, lo, hi);
+      for (int i = 0; i < 7; ++i) {
+        EXPECT_LE(qr(i), hi(i) + 1e-9) << c << " joint " << i;
+        EXPECT_GE(qr(i), lo(i) - 1e-9) << c << " joint " << i;
+        EXPECT_LE(hi(i), s.velocity_fraction * m.qdot_upper(i, q(i)) + 1e-15);
+      }
+      // The scale is the largest that fits: some joint sits on its bound when it is < 1.
+      if (r.scale < 1.0 && r.scale > 0.0 && !r.near_singular) {
+        double tight = 1e9;
+        for (int i = 0; i < 7; ++i) tight = std::min({tight, std::fabs(qr(i) - hi(i)), std::fabs(qr(i) - lo(i))});
+        EXPECT_LT(tight, 1e-9) << c;
+      }
+    }
+  }
+}
+
+TEST(JointGuard, StopsAtTheSoftLimitAndSaysSo) {
+  const asee::RobotModel m = asee::fr3_model();
+  asee::JointGuardSettings s;
+  V7 q = ready();
+  q(3) = m.q_max[3] - 0.5 * s.limit_margin;  // joint 4 inside its soft band, near q_max
+  const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
+  // A twist whose minimum-norm inverse moves joint 4 up (toward q_max), and its opposite.
+  V7 e4 = V7::Zero();
+  e4(3) = 1.0;
+  const V6 up = J * e4;
+  V7 qd;
+  V6 Vo;
+  asee::JointGuardReport r;
+  EXPECT_EQ(asee::guard_tip_twist(m, s, J, q, V6(0.1 * up), false, qd, Vo, r), Status::kJointLimit);
+  EXPECT_TRUE(r.joint_limit);
+  EXPECT_EQ(Vo.norm(), 0.0);  // the Cartesian path has no null space: the task stops
+  // With the null space (joint-velocity path), the joint is pulled back in, never further out.
+  EXPECT_EQ(asee::guard_tip_twist(m, s, J, q, V6(0.1 * up), true, qd, Vo, r), Status::kJointLimit);
+  EXPECT_LE(qd(3), 0.0);
+  // Away from the limit the same joint is free.
+  EXPECT_NE(asee::guard_tip_twist(m, s, J, q, V6(-0.1 * up), false, qd, Vo, r), Status::kJointLimit);
+  EXPECT_LT(qd(3), 0.0);
+}
+
+TEST(JointGuard, SlowsNearTheElbowSingularityAndStopsAtIt) {
+  const asee::RobotModel m = asee::panda_model();
+  asee::JointGuardSettings s;
+  V6 V;
+  V << 0.02, 0.01, -0.03, 0.2, -0.1, 0.3;
+  double last_scale = 2.0;
+  for (double q4 : {-1.2, -0.9, -0.7, -0.6, -0.52, -0.48, -0.4675}) {
+  // From the ready pose, joint 4 toward the stretched elbow (q4 ~ -0.467 rad, where the two
+  // 0.0825 m offsets line up): sigma_min falls to ~0.
+    V7 q = ready();
+    q(3) = q4;
+    const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
+    const double smin = Eigen::JacobiSVD<Eigen::Matrix<double, 6, 7>>(J).singularValues()(5);
+    V7 qd;
+    V6 Vo;
+    asee::JointGuardReport r;
+    const Status st = asee::guard_tip_twist(m, s, J, q, V, false, qd, Vo, r);
+    EXPECT_NEAR(r.sigma_min, smin, 1e-6);
+    if (smin < s.singular_threshold) {
+      EXPECT_EQ(st, Status::kNearSingular);
+      EXPECT_LE(r.scale, smin / s.singular_threshold + 1e-12);
+    }
+    if (smin <= s.singular_stop) EXPECT_EQ(Vo.norm(), 0.0);
+    EXPECT_TRUE(qd.allFinite());
+    EXPECT_LE(r.scale, last_scale + 1e-12) << q4;
+    last_scale = r.scale;
+  }
+  EXPECT_EQ(last_scale, 0.0);
+}
+
+// ---- the 1 kHz shaper -----------------------------------------------------------------------
+// Random target steps at the control rate; the robot executes the Cartesian command with its
+// own inverse. Its joint velocity, acceleration and jerk (finite differences at 1 ms, as
+// libfranka computes them) and the command's Cartesian ones stay inside the model's limits.
+TEST(JointSpaceShaper, FiniteDifferencesStayInsideTheLimits) {
+  const int n = seed_count(6);
+  for (const asee::RobotModel& m : {asee::panda_model(), asee::fr3_model()}) {
+    for (auto path : {asee::CommandPath::kCartesianVelocity, asee::CommandPath::kJointVelocity}) {
+      for (int c = 0; c < n; ++c) {
+        auto rng = rng_for(91, c);
+        std::uniform_real_distribution<double> lin(-0.05, 0.05), ang(-1.0, 1.0);
+        asee::JointShaperSettings s;
+        s.path = path;
+        asee::JointSpaceShaper<double> sh(m, s, asee::asee2::flange_T_probe<double>());
+        V7 q = ready(), qd_prev = V7::Zero(), a_prev = V7::Zero();
+        V6 v_prev = V6::Zero(), va_prev = V6::Zero();
+        double worst_joint = 0, worst_cart = 0;
+        for (int k = 0; k < 5000; ++k) {
+          if (k % 33 == 0) {
+            V6 V;
+            V << lin(rng), lin(rng), lin(rng), ang(rng), ang(rng), ang(rng);
+            if (k > 2000) V.setZero();  // come to rest (the tip; the null space may still move)
+            sh.set_target_tip_twist(V);
+          }
+          asee::JointShaperOutput o;
+          sh.step(q, o);
+          ASSERT_TRUE(o.qdot.allFinite() && o.tip_twist_base.allFinite());
+          const V7 qd = path == asee::CommandPath::kCartesianVelocity ? robot_qdot(q, o.tip_twist_base) : o.qdot;
+          const V7 a = (qd - qd_prev) / 1e-3, j = (a - a_prev) / 1e-3;
+          for (int i = 0; i < 7; ++i) {
+            worst_joint = std::max({worst_joint, std::fabs(qd(i)) / std::max(m.qdot_upper(i, q(i)), -m.qdot_lower(i, q(i))),
+                                    std::fabs(a(i)) / m.qddot_max[i], std::fabs(j(i)) / m.qdddot_max[i]});
+          }
+          const V6 va = (o.tip_twist_base - v_prev) / 1e-3, vj = (va - va_prev) / 1e-3;
+          const asee::CartesianLimits& cl = m.cartesian;
+          worst_cart = std::max({worst_cart, o.tip_twist_base.head<3>().norm() / cl.max_lin_vel,
+                                 o.tip_twist_base.tail<3>().norm() / cl.max_rot_vel, va.head<3>().norm() / cl.max_lin_acc,
+                                 va.tail<3>().norm() / cl.max_rot_acc, vj.head<3>().norm() / cl.max_lin_jerk,
+                                 vj.tail<3>().norm() / cl.max_rot_jerk});
+          qd_prev = qd;
+          a_prev = a;
+          v_prev = o.tip_twist_base;
+          va_prev = va;
+          q += qd * 1e-3;
+        }
+        // The stream uses at most half of each limit by design; the products J_dot q_dot add a
+        // little. 0.75 leaves that room and still fails on any real excess.
+        EXPECT_LT(worst_joint, 0.75) << m.name << " " << asee::to_string(path) << " case " << c;
+        EXPECT_LT(worst_cart, 0.75) << m.name << " " << asee::to_string(path) << " case " << c;
+        EXPECT_LT(v_prev.norm(), 1e-9) << "the tip comes to rest";
+        if (path == asee::CommandPath::kCartesianVelocity) EXPECT_LT(qd_prev.norm(), 1e-9) << "so do the joints";
+      }
+    }
+  }
+}
+
+TEST(JointSpaceShaper, TracksAConstantTwistExactly) {
+  asee::JointSpaceShaper<double> sh(asee::fr3_model(), {}, asee::asee2::flange_T_probe<double>());
+  V6 V;
+  V << 0.01, -0.02, 0.015, 0.2, 0.1, -0.3;
+  sh.set_target_tip_twist(V);
+  V7 q = ready();
+  asee::JointShaperOutput o;
+  for (int k = 0; k < 2000; ++k) {
+    sh.step(q, o);
+    q += o.qdot * 1e-3;
+  }
+  EXPECT_EQ(o.status, Status::kOk);
+  EXPECT_LT((o.tip_twist_base - V).norm(), 1e-6 * V.norm());
+}
+
+TEST(JointSpaceShaper, NonFiniteInputsBrakeToRest) {
+  asee::JointSpaceShaper<double> sh(asee::panda_model(), {}, asee::asee2::flange_T_probe<double>());
+  V6 V;
+  V << 0.02, 0, 0, 0, 0, 0.5;
+  sh.set_target_tip_twist(V);
+  V7 q = ready();
+  asee::JointShaperOutput o;
+  for (int k = 0; k < 500; ++k) sh.step(q, o);
+  V7 bad = q;
+  bad(2) = std::nan("");
+  EXPECT_EQ(sh.step(bad, o), Status::kNonFiniteInput);
+  EXPECT_TRUE(o.qdot.allFinite());
+  for (int k = 0; k < 2000; ++k) sh.step(bad, o);
+  EXPECT_EQ(o.qdot.norm(), 0.0);
+  EXPECT_EQ(sh.set_target_tip_twist(V6::Constant(std::nan(""))), Status::kNonFiniteInput);
+}
+
+// ---- ProbeController: settings and the status contract --------------------------------------
+// The controller on the A-SEE 2.0 probe mount, the one tip_jacobian() and robot_qdot() use.
+struct Ctrl : asee::ProbeController<double> {
+  Ctrl() {
+    auto s = settings();
+    s.flange_T_probe = asee::asee2::flange_T_probe<double>();
+    configure(s);
+  }
+};
+using In = asee::ControlInput<double>;
+using Out = asee::ControlOutput<double>;
+
+In scanning(double now = 1.0) {
+  In in;
+  in.normal_probe = Eigen::Vector3d(0.1, -0.05, 1.0).normalized();
+  in.normal_valid = true;
+  in.normal_time = now;
+  in.force_z = 2.0;
+  in.force_time = now;
+  in.min_dz = 0.1;
+  in.now = now;
+  in.dt = 1.0 / 30.0;
+  in.q = ready();
+  return in;
+}
+
+TEST(ProbeControllerSettings, ValidateRejectsContradictions) {
+  asee::ProbeControllerSettings<double> s;
+  EXPECT_EQ(asee::validate(s), nullptr);
+  s.force.force_ref = s.safety.force_cap;
+  ASSERT_NE(asee::validate(s), nullptr);
+  EXPECT_NE(std::string(asee::validate(s)).find("force_cap"), std::string::npos);
+  Ctrl c;
+  EXPECT_EQ(c.configure(s), Status::kInvalidArgument);
+  EXPECT_EQ(c.settings().force.force_ref, asee::ForceLawSettings{}.force_ref);  // unchanged
+  s = {};
+  s.force.contact_force = 12.0;
+  EXPECT_NE(asee::validate(s), nullptr);
+  s = {};
+  s.safety.max_linear_speed = 5.0;  // above the Panda's 1.7 m/s
+  EXPECT_NE(asee::validate(s), nullptr);
+  s = {};
+  s.joint_guard.singular_stop = s.joint_guard.singular_threshold;
+  EXPECT_NE(asee::validate(s), nullptr);
+  s = {};
+  s.moving_average.window = 0;
+  EXPECT_NE(asee::validate(s), nullptr);
+}
+
+// A zero normal claimed valid must not keep the watchdog quiet (it is not stored by the
+// average, so the PD law would turn on a stale mean).
+TEST(ProbeControllerContract, ZeroNormalDoesNotFeedTheWatchdog) {
+  Ctrl c;
+  In in = scanning(0.0);
+  Out o;
+  ASSERT_EQ(c.update(in, o), Status::kOk);
+  const double timeout = c.settings().safety.normal_timeout;
+  Status st = Status::kOk;
+  for (int k = 1; k <= 30; ++k) {
+    in.now = k / 30.0;
+    in.force_time = in.now;
+    in.normal_time = in.now;
+    in.normal_probe = k % 2 ? Eigen::Vector3d::Zero() : Eigen::Vector3d::Constant(std::nan(""));
+    in.normal_valid = true;
+    st = c.update(in, o);
+    if (in.now > timeout + 1e-9) {
+      EXPECT_EQ(st, Status::kWatchdogTimeout) << k;
+      EXPECT_TRUE(o.flags.watchdog);
+      EXPECT_EQ(o.twist_body(3), 0.0);
+      EXPECT_EQ(o.twist_body(4), 0.0);
+    }
+  }
+}
+
+TEST(ProbeControllerContract, EveryStatusCarriesTheCommandItNames) {
+  const asee::SafetySettings sf;
+  Out o;
+  {  // kOk: the laws' command, orientation and force live
+    Ctrl c;
+    In in = scanning();
+    EXPECT_EQ(c.update(in, o), Status::kOk);
+    EXPECT_GT(o.twist_body.tail<3>().head<2>().norm(), 0.0);
+    EXPECT_GT(o.twist_body(2), 0.0);  // 2 N < 3.5 N: press
+  }
+  {  // kForceCapExceeded: the retraction, to be sent
+    Ctrl c;
+    In in = scanning();
+    in.force_z = sf.force_cap + 1.0;
+    EXPECT_EQ(c.update(in, o), Status::kForceCapExceeded);
+    EXPECT_DOUBLE_EQ(o.twist_body(2), -sf.retract_speed);
+    EXPECT_EQ(o.twist_body.tail<3>().norm(), 0.0);
+    EXPECT_LT(o.twist_tip_base.head<3>().dot(o.base_T_probe.linear().col(2)), 0.0);  // away from the body
+    EXPECT_LT(o.qdot.norm() > 0.0 ? 0.0 : 1.0, 0.5);                                  // it moves
+  }
+  {  // kForceStale: v_z = 0, orientation live
+    Ctrl c;
+    In in = scanning();
+    in.force_time = in.now - 1.0;
+    EXPECT_EQ(c.update(in, o), Status::kForceStale);
+    EXPECT_EQ(o.twist_body(2), 0.0);
+    EXPECT_GT(o.twist_body.tail<3>().head<2>().norm(), 0.0);
+  }
+  {  // kWatchdogTimeout: orientation held, force live
+    Ctrl c;
+    In in = scanning();
+    in.normal_valid = false;
+    EXPECT_EQ(c.update(in, o), Status::kWatchdogTimeout);
+    EXPECT_EQ(o.twist_body(3), 0.0);
+    EXPECT_EQ(o.twist_body(4), 0.0);
+    EXPECT_GT(o.twist_body(2), 0.0);
+  }
+  {  // kNearSingular: slowed in proportion, direction kept
+    Ctrl c, ref;
+    In in = scanning();
+    in.q(3) = -0.55;  // 5 deg from the stretched elbow: sigma_min ~ 0.012
+    Out r;
+    In in_ref = scanning();
+    ref.update(in_ref, r);
+    EXPECT_EQ(c.update(in, o), Status::kNearSingular);
+    EXPECT_TRUE(o.flags.near_singular);
+    EXPECT_LT(o.twist_body.norm(), r.twist_body.norm());
+    EXPECT_LT((o.twist_body.normalized() - r.twist_body.normalized()).norm(), 1e-9);
+    const V6 moved = tip_jacobian(in.q) * o.qdot;  // the joint path moves the tip the same way
+    EXPECT_GT(moved.normalized().dot(o.twist_tip_base.normalized()), 1.0 - 1e-9);
+  }
+  {  // kJointLimit: the task stops where it would push a joint further out; never further
+    asee::ProbeControllerSettings<double> s;
+    int stopped = 0;
+    for (int sx : {-1, 1})
+      for (int sy : {-1, 1})
+        for (int st : {-1, 1}) {
+          Ctrl c;
+          In in = scanning();
+          in.q(0) = s.robot.q_max[0] - 0.5 * s.joint_guard.limit_margin;
+          in.joystick = {double(sx), double(sy), double(st)};
+          in.normal_probe = Eigen::Vector3d(0.2 * sx, 0.2 * sy, 1.0).normalized();
+          const Status status = c.update(in, o);
+          EXPECT_LE(o.qdot(0), 0.0);
+          EXPECT_LE(robot_qdot(in.q, o.twist_tip_base)(0), 1e-12);
+          if (status == Status::kJointLimit) {
+            ++stopped;
+            EXPECT_TRUE(o.flags.joint_limit);
+            EXPECT_EQ(o.twist_tip_base.norm(), 0.0);
+          }
+        }
+    EXPECT_GT(stopped, 0);
+  }
+  {  // kNonFiniteInput (q) and kInvalidArgument (dt): no motion
+    Ctrl c;
+    In in = scanning();
+    in.q(1) = std::nan("");
+    EXPECT_EQ(c.update(in, o), Status::kNonFiniteInput);
+    EXPECT_EQ(o.twist_tip_base.norm() + o.qdot.norm() + o.twist_body.norm(), 0.0);
+    in = scanning();
+    in.dt = 0.0;
+    EXPECT_EQ(c.update(in, o), Status::kInvalidArgument);
+    EXPECT_EQ(o.twist_tip_base.norm() + o.qdot.norm() + o.twist_body.norm(), 0.0);
+  }
+}
+
+}  // namespace
