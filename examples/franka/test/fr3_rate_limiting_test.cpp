@@ -9,8 +9,9 @@
 // with two sets of FR3 position-dependent joint velocity bounds:
 //   "libfranka":  computeUpper/LowerLimitsJointVelocity(q) of 0.21.2 (deprecated there in
 //                 favour of Robot::get*JointVelocityLimits, which asks the robot), and
-//   "model":      RobotModel::qdot_upper/qdot_lower(q) of robot_model.hpp (asee's reading of
-//                 the FR3 data sheet), less the same kJointVelocityLimitsTolerance.
+//   "model":      RobotModel::qdot_upper/qdot_lower(q) of robot_model.hpp (the data sheet's
+//                 formula with fr3_model()'s constants), less the same kJointVelocityLimitsTolerance;
+// ModelBoundsAreLibfrankaBounds checks that the two agree.
 // q is the position the command is sent at (robot_state.q_d, the last commanded position).
 // The robot side integrates a Cartesian command with the undamped minimum-norm inverse
 // (arm_plant.hpp); its joint velocities must satisfy the conditions the robot derives from
@@ -242,7 +243,8 @@ Vector7 stream(const StreamRun& run, Tally& t) {
         const Array7 lim_l = franka::limitRate(libfranka_upper(q), libfranka_lower(q), franka::kMaxJointAcceleration,
                                                franka::kMaxJointJerk, cmd, last_v, last_a);
         const Array7 lim_m = franka::limitRate(model_upper(model, q), model_lower(model, q),
-                                               franka::kMaxJointAcceleration, franka::kMaxJointJerk, cmd, last_v, last_a);
+                                               franka::kMaxJointAcceleration, franka::kMaxJointJerk, cmd, last_v,
+                                               last_a);
         const double dl = max_abs_diff(lim_l, cmd), dm = max_abs_diff(lim_m, cmd);
         ++t.joint_commands;
         t.worst_joint_libfranka = std::max(t.worst_joint_libfranka, dl);
@@ -385,16 +387,17 @@ TEST(fr3_rate_limiting, JointsDrivenIntoTheirLimits) {
         s.kind = TargetKind::kJoint;
         s.qdot(j) = 0.3 * dir;
         s.ticks = 4000;
-        StreamRun r{std::string("joint ") + std::to_string(j + 1) + (dir > 0 ? " up" : " down") + "/" + asee::to_string(path),
-              q0, path, {s}};
+        const std::string name =
+            std::string("joint ") + std::to_string(j + 1) + (dir > 0 ? " up" : " down") + "/" + asee::to_string(path);
+        StreamRun r{name, q0, path, {s}};
         Tally one;
         const Vector7 q_end = stream(r, one);
         const Array7 q_end_a = to_array<7>(q_end);
-        const double zero_at_lf = dir > 0 ? libfranka_upper(q_end_a)[j] : libfranka_lower(q_end_a)[j];
-        std::printf("[ fr3 ] %-32s q%d %+.4f -> %+.4f (asee soft limit %+.4f); libfranka 0.21.2 bound there %+.4f rad/s;"
-                    " worst change %.3g (libfranka bounds) / %.3g (model bounds) / %.3g (Cartesian)\n",
+        const double bound_there = dir > 0 ? libfranka_upper(q_end_a)[j] : libfranka_lower(q_end_a)[j];
+        std::printf("[ fr3 ] %-32s q%d %+.4f -> %+.4f (asee soft limit %+.4f); libfranka 0.21.2 bound there "
+                    "%+.4f rad/s; worst change %.3g (libfranka bounds) / %.3g (model bounds) / %.3g (Cartesian)\n",
                     r.name.c_str(), j + 1, q0(j), q_end(j), lim - dir * asee::JointGuardSettings{}.limit_margin,
-                    zero_at_lf, one.worst_joint_libfranka, one.worst_joint_model, one.worst_cartesian);
+                    bound_there, one.worst_joint_libfranka, one.worst_joint_model, one.worst_cartesian);
         merge(t, one);
       }
     }
