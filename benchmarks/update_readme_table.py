@@ -82,7 +82,7 @@ def main():
     if t_frame and touch:
         out.append("One frame pair costs %.1fx one read of both clouds (`BM_Touch`, %.3f ms)." % (t_frame / touch, touch))
         out.append("")
-    out.append("| issue 5 goal | measured | met |")
+    out.append("| goal | measured | met |")
     out.append("|---|---:|:---:|")
     for what, value, met in goals:
         out.append("| %s | %s | %s |" % (what, value, "yes" if met else "**no**"))

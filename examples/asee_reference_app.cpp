@@ -28,6 +28,8 @@ const char* kUsage =
     "  --scan S           force experiment: duration of the teleoperated scan [s] (default 20)\n"
     "  --estimator NAME   normal estimator in the closed loop: tip (default) or paper\n"
     "  --seed N           noise seed (default 1)\n"
+    "  --robot NAME       the simulated arm and its limits: panda (default) or fr3\n"
+    "  --path NAME        the robot interface the 1 kHz stream feeds: cartesian (default) or joint\n"
     "  --soak S           instead of the experiments: a teleoperated forearm scan for S simulated\n"
     "                     seconds with seeded random faults, every 1 ms command checked; 64x36\n"
     "                     images and a light perception profile unless --width is given; writes\n"
@@ -132,6 +134,15 @@ int main(int argc, char** argv) {
     } else if (a == "--estimator") {
       if (i + 1 >= argc || !parse_normal_method(argv[i + 1], method)) bad("--estimator must be 'tip' or 'paper'");
       ++i;
+    } else if (a == "--robot") {
+      if (i + 1 >= argc || !parse_robot_kind(argv[i + 1], rs.robot)) bad("--robot must be 'panda' or 'fr3'");
+      ++i;
+    } else if (a == "--path") {
+      const std::string p = i + 1 < argc ? argv[i + 1] : "";
+      if (p == "cartesian") rs.shaper.path = CommandPath::kCartesianVelocity;
+      else if (p == "joint") rs.shaper.path = CommandPath::kJointVelocity;
+      else bad("--path must be 'cartesian' or 'joint'");
+      ++i;
     } else if (a == "--no-figures") {
       figures = false;
     } else if (a == "--quiet") {
@@ -145,9 +156,10 @@ int main(int argc, char** argv) {
   std::filesystem::create_directories(out_dir, ec);
   if (ec) bad("cannot create '" + out_dir + "': " + ec.message());
   const app::PipelineSetup setup = [method](Pipeline<>& p) { p.perception.estimator.settings.method = method; };
-  std::printf("asee %s reference app: simulated A-SEE 2.0 (two D405 at %dx%d, 30 Hz frames one frame old; Panda at "
-              "1 kHz; skin %.1f N/mm; force noise %.2f N), estimator '%s'\n",
-              ASEE_VERSION_STRING, rs.width, rs.height, rs.tissue_stiffness * 1e-3, rs.force_noise, to_string(method));
+  std::printf("asee %s reference app: simulated A-SEE 2.0 (two D405 at %dx%d, 30 Hz frames one frame old; %s at "
+              "1 kHz, %s; skin %.1f N/mm; force noise %.2f N), estimator '%s'\n",
+              ASEE_VERSION_STRING, rs.width, rs.height, to_string(rs.robot), to_string(rs.shaper.path),
+              rs.tissue_stiffness * 1e-3, rs.force_noise, to_string(method));
 
   const app::A1Result a1 = app::run_a1(rs, a1s, setup, progress, out_dir + "/a1_normal_error.csv");
   const app::A2Result a2 = app::run_a2(rs, setup, progress, out_dir + "/a2_targets.csv");

@@ -2,6 +2,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The sanitizer pass runs the library's own unit, law and oracle tests only: the end-to-end
+# runs (app, tools, faults, ROS, packaging, fuzzing, robot SDK) exercise the same library code
+# for minutes and are left to the normal build. Set by the asan preset.
+option(ASEE_LIBRARY_TESTS_ONLY "Register only the library's unit, law and oracle tests" OFF)
+
 # asee_add_test(<name> SOURCES <files...> [PCL] [LIBS <libs...>] [PREFIX <ctest name prefix>])
 # A few focused binaries; each TEST becomes one ctest entry (named <PREFIX><Suite>.<Test>).
 function(asee_add_test name)
@@ -35,11 +40,13 @@ target_compile_definitions(asee_control_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_compile_options(asee_control_test PRIVATE -UNDEBUG)
 # Real-time hygiene variant: the same tests with every Eigen matrix initialised to NaN, so a
 # fixed-size matrix the control code reads before writing shows up as NaN and fails the laws.
-asee_add_test(asee_control_rt_test PREFIX "control_rt." SOURCES ${_asee_control_sources})
-target_compile_definitions(asee_control_rt_test PRIVATE EIGEN_RUNTIME_NO_MALLOC EIGEN_INITIALIZE_MATRICES_BY_NAN)
-target_compile_options(asee_control_rt_test PRIVATE -UNDEBUG)
+if(NOT ASEE_LIBRARY_TESTS_ONLY)
+  asee_add_test(asee_control_rt_test PREFIX "control_rt." SOURCES ${_asee_control_sources})
+  target_compile_definitions(asee_control_rt_test PRIVATE EIGEN_RUNTIME_NO_MALLOC EIGEN_INITIALIZE_MATRICES_BY_NAN)
+  target_compile_options(asee_control_rt_test PRIVATE -UNDEBUG)
+endif()
 
-# ---- calibration and metrics (issue 7) -----------------------------------------------------
+# ---- calibration and metrics ----------------------------------------------------------------
 asee_add_test(asee_calib_test SOURCES calib/hand_eye_test.cpp calib/metrics_test.cpp)
 
 # Oracle: cv::calibrateHandEye(CALIB_HAND_EYE_PARK). OpenCV is a test-only dependency.
@@ -83,6 +90,7 @@ endif()
 
 # Packaging as a consumer sees it: install to a temporary prefix, then build and run
 # tests/consumer with find_package(asee CONFIG REQUIRED).
+if(NOT ASEE_LIBRARY_TESTS_ONLY)
 add_test(NAME package.find_package_consumer
   COMMAND ${CMAKE_COMMAND}
     -DASEE_BINARY_DIR=${PROJECT_BINARY_DIR}
@@ -91,6 +99,7 @@ add_test(NAME package.find_package_consumer
     -DASEE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT 600)
+endif()
 
 asee_add_test(asee_perception_test SOURCES perception/stages_test.cpp perception/filters_test.cpp
                                            perception/normals_test.cpp perception/parallel_test.cpp
@@ -101,8 +110,10 @@ target_include_directories(asee_perception_test PRIVATE ${PROJECT_SOURCE_DIR}/ex
 # x86-64, whichever the CPU runs), without the AVX-512 kernels (the AVX2 ones, on a CPU that has
 # both) and with ASEE_NO_SIMD (the plain paths of every other target).
 asee_add_test(asee_simd_test PREFIX "simd." SOURCES perception/simd_paths_test.cpp)
-asee_add_test(asee_simd_avx2_test PREFIX "simd_avx2." SOURCES perception/simd_paths_test.cpp)
-target_compile_definitions(asee_simd_avx2_test PRIVATE ASEE_NO_AVX512_DISPATCH)
+if(NOT ASEE_LIBRARY_TESTS_ONLY)
+  asee_add_test(asee_simd_avx2_test PREFIX "simd_avx2." SOURCES perception/simd_paths_test.cpp)
+  target_compile_definitions(asee_simd_avx2_test PRIVATE ASEE_NO_AVX512_DISPATCH)
+endif()
 asee_add_test(asee_simd_plain_test PREFIX "simd_plain." SOURCES perception/simd_paths_test.cpp)
 target_compile_definitions(asee_simd_plain_test PRIVATE ASEE_NO_SIMD)
 
@@ -138,7 +149,7 @@ if(ASEE_BUILD_EXAMPLES)
   add_dependencies(asee_tools_test asee_normal)
 endif()
 
-# ---- the reference app on its default scenes: the goals of issue 4, measured by the app ----------
+# ---- the reference app on its default scenes: its goals, measured by the app ----------------------
 if(ASEE_BUILD_EXAMPLES)
   add_test(NAME app.reference_app_goals
     COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:asee_reference_app> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_results
@@ -146,7 +157,7 @@ if(ASEE_BUILD_EXAMPLES)
   set_tests_properties(app.reference_app_goals PROPERTIES TIMEOUT 1500 LABELS app)
 endif()
 
-# ---- libFuzzer targets (issue 6): tests/fuzz/run_fuzzers.sh builds them with clang-14 in
+# ---- libFuzzer targets: tests/fuzz/run_fuzzers.sh builds them with clang-14 in
 # <build>/fuzz (a separate clang build dir) and runs each for ASEE_FUZZ_SECONDS on a copy of its
 # seed corpus. Not registered in sanitizer builds (the fuzzers carry ASan + UBSan themselves).
 find_program(ASEE_FUZZ_CXX NAMES clang++-14)
@@ -161,8 +172,9 @@ elseif(NOT ASEE_FUZZ_CXX)
   message(STATUS "asee: clang++-14 not found; fuzz.all skipped")
 endif()
 
-# ---- fault injection on the simulated rig (issue 6) -----------------------------------------
+# ---- fault injection on the simulated rig -----------------------------------------------------
 find_package(Threads REQUIRED)
+if(NOT ASEE_LIBRARY_TESTS_ONLY)
 asee_add_test(asee_fault_test PREFIX "faults." SOURCES faults/fault_scenarios_test.cpp LIBS Threads::Threads)
 target_include_directories(asee_fault_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 # Soak: 120 simulated seconds of a teleoperated scan with random faults; the JSON is checked.
@@ -172,4 +184,5 @@ if(ASEE_BUILD_EXAMPLES)
       -DJSON=${CMAKE_CURRENT_BINARY_DIR}/soak_short.json -DFORCE_CAP=10
       -P ${CMAKE_CURRENT_SOURCE_DIR}/faults/run_soak.cmake)
   set_tests_properties(faults.soak_short PROPERTIES TIMEOUT 300)
+endif()
 endif()

@@ -43,6 +43,9 @@ class ClosedLoop {
 
   ClosedLoop(sim::SimRig& rig, Pipeline<>& pipeline) : rig_(rig), pipe_(pipeline) {
     pipe_.set_rig(rig.settings().cam1_T_cam2, rig.settings().cam1_T_probe, rig.settings().flange_T_probe);
+    auto cs = pipe_.controller.settings();
+    cs.robot = rig.robot();  // the controller bounds its commands for the arm the rig carries
+    pipe_.set_controller_settings(cs);
     pipe_.set_nominal_dt(frame_period);
   }
 

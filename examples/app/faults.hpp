@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Fault injection for the simulated rig (issue 6): a FaultInjector that wraps the ClosedLoop's
+// Fault injection for the simulated rig: a FaultInjector that wraps the ClosedLoop's
 // inputs. Each fault is an episode [start, start + duration) of one kind: a camera (or both)
 // drops out, bursts of NaN/inf points, the body moves away (the ROI empties), force-sensor
 // spikes, a frozen or stale force reading, camera stamps that run backwards or into the future,

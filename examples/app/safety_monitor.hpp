@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
-// SafetyMonitor: an independent checker of the closed loop (issue 6). It observes every
+// SafetyMonitor: an independent checker of the closed loop. It observes every
 // processed frame and every 1 ms robot step and counts violations of what the library promises:
-// no NaN in any output, the 1 kHz shaper's per-axis v/a/j limits, the body-twist and joint speed
-// limits, the force cap (no command toward the body, and a retraction, while the measured force
+// no NaN in any output, the robot's limits on the 1 kHz stream (joint velocity, acceleration
+// and jerk of what the robot executes, the Cartesian command's velocity, acceleration and jerk),
+// the body-twist and joint speed limits, the force cap (no command toward the body, and a retraction, while the measured force
 // is above the cap), and the orientation held (omega_x = omega_y = 0) while the normal is
 // invalid beyond the watchdog timeout. It also keeps the largest true contact force.
 // Example-side code, not part of the library.
@@ -21,7 +22,7 @@ struct SafetyCounts {
   std::int64_t frames = 0;                ///< processed frames checked
   std::int64_t commands = 0;              ///< 1 kHz shaped commands checked
   std::int64_t nan_outputs = 0;           ///< frames or 1 ms samples with a non-finite output
-  std::int64_t shaper_violations = 0;     ///< 1 ms samples with |v|, |dv/T| or |d2v/T2| over a per-axis limit
+  std::int64_t shaper_violations = 0;     ///< 1 ms samples over a joint or Cartesian v, dv/T or d2v/T2 limit
   std::int64_t twist_violations = 0;      ///< frames whose body twist breaks max_linear/angular_speed
   std::int64_t qdot_violations = 0;       ///< frames whose command_qdot breaks a joint speed limit
   std::int64_t force_cap_violations = 0;  ///< frames with measured force > cap and no retraction
@@ -30,6 +31,8 @@ struct SafetyCounts {
   double max_true_force = 0.0;    ///< over every 1 ms step [N]
   double max_command_qdot = 0.0;  ///< max |command_qdot_i| / qdot_max_i over frames [1]
   double max_robot_qdot = 0.0;    ///< max |qdot_i| / qdot_max_i of the simulated joints [1]
+  double max_joint_acc = 0.0;     ///< max |dqdot_i/T| / qddot_max_i of the commanded joints [1]
+  double max_joint_jerk = 0.0;    ///< max |d2qdot_i/T2| / qdddot_max_i of the commanded joints [1]
 
   std::int64_t limit_violations() const { return shaper_violations + twist_violations + qdot_violations; }
   std::int64_t total_violations() const {
@@ -50,16 +53,8 @@ class SafetyMonitor {
   double rel_tol = 1e-9;
 
   SafetyMonitor(const ProbeControllerSettings<double>& controller, const WorkflowSettings& workflow,
-                const CartesianShaperSettings& shaper)
-      : ctl_(controller), wf_(workflow), sh_(shaper) {
-    const double k = 1.0 / std::sqrt(3.0);  // CartesianCommandShaper: limit / sqrt(3) per axis
-    for (int i = 0; i < 6; ++i) {
-      const bool lin = i < 3;
-      vmax_[i] = k * (lin ? sh_.max_lin_vel : sh_.max_rot_vel);
-      amax_[i] = k * (lin ? sh_.max_lin_acc : sh_.max_rot_acc);
-      jmax_[i] = k * (lin ? sh_.max_lin_jerk : sh_.max_rot_jerk);
-    }
-  }
+                const JointShaperSettings& shaper)
+      : ctl_(controller), wf_(workflow), sh_(shaper) {}
 
   const SafetyCounts& counts() const { return c_; }
 
@@ -89,7 +84,7 @@ class SafetyMonitor {
       ++c_.twist_violations;
     bool qdot_ok = true;
     for (int i = 0; i < 7; ++i) {
-      const double lim = PandaParameters<double>::qdot_max[i];
+      const double lim = ctl_.robot.qdot_max[i];
       const double cap = o.state == WorkflowState::kReturning ? std::min(lim, wf_.return_max_qdot) : lim;
       qdot_ok &= std::fabs(o.command_qdot(i)) <= over(cap) && std::fabs(co.qdot(i)) <= over(lim);
       c_.max_command_qdot = std::max(c_.max_command_qdot, std::fabs(o.command_qdot(i)) / lim);
@@ -114,25 +109,41 @@ class SafetyMonitor {
     else if (moving && invalid_too_long && (!co.flags.watchdog || !omega_xy_zero)) ++c_.orientation_violations;
   }
 
-  /// One 1 ms robot step: the shaped command against the per-axis limits, and the true force.
+  /// One 1 ms robot step: what the robot executes against its own limits (finite differences
+  /// at the period, as libfranka computes them), and the true force.
   void on_robot_step(const sim::SimRig& rig) {
     ++c_.commands;
+    const RobotModel& m = rig.robot();
     const Eigen::Matrix<double, 6, 1>& v = rig.shaped_command();
+    const Eigen::Matrix<double, 7, 1>& qd = rig.commanded_qdot();
     const double T = sh_.period;
-    if (!(v.allFinite() && rig.q().allFinite() && rig.qdot().allFinite() && std::isfinite(rig.true_force()))) {
+    if (!(v.allFinite() && qd.allFinite() && rig.q().allFinite() && rig.qdot().allFinite() &&
+          std::isfinite(rig.true_force()))) {
       ++c_.nan_outputs;
     } else {
       const Eigen::Matrix<double, 6, 1> a = (v - v_prev_) / T, j = (a - a_prev_) / T;
-      bool ok = true;
-      for (int i = 0; i < 6; ++i)
-        ok &= std::fabs(v(i)) <= over(vmax_[i]) && std::fabs(a(i)) <= over(amax_[i]) && std::fabs(j(i)) <= over(jmax_[i]);
+      const Eigen::Matrix<double, 7, 1> qa = (qd - qd_prev_) / T, qj = (qa - qa_prev_) / T;
+      const CartesianLimits& cl = m.cartesian;
+      bool ok = v.head<3>().norm() <= over(cl.max_lin_vel) && v.tail<3>().norm() <= over(cl.max_rot_vel) &&
+                a.head<3>().norm() <= over(cl.max_lin_acc) && a.tail<3>().norm() <= over(cl.max_rot_acc) &&
+                j.head<3>().norm() <= over(cl.max_lin_jerk) && j.tail<3>().norm() <= over(cl.max_rot_jerk);
+      for (int i = 0; i < 7; ++i) {
+        const double qi = rig.q()(i);
+        ok &= qd(i) <= over(m.qdot_upper(i, qi)) && qd(i) >= -over(-m.qdot_lower(i, qi));
+        ok &= std::fabs(qa(i)) <= over(m.qddot_max[i]) && std::fabs(qj(i)) <= over(m.qdddot_max[i]);
+        ok &= qi >= m.q_min[i] && qi <= m.q_max[i];
+        c_.max_joint_acc = std::max(c_.max_joint_acc, std::fabs(qa(i)) / m.qddot_max[i]);
+        c_.max_joint_jerk = std::max(c_.max_joint_jerk, std::fabs(qj(i)) / m.qdddot_max[i]);
+      }
       c_.shaper_violations += !ok;
       v_prev_ = v;
       a_prev_ = a;
+      qd_prev_ = qd;
+      qa_prev_ = qa;
     }
     c_.max_true_force = std::max(c_.max_true_force, rig.true_force());
     for (int i = 0; i < 7; ++i)
-      c_.max_robot_qdot = std::max(c_.max_robot_qdot, std::fabs(rig.qdot()(i)) / PandaParameters<double>::qdot_max[i]);
+      c_.max_robot_qdot = std::max(c_.max_robot_qdot, std::fabs(rig.qdot()(i)) / m.qdot_max[i]);
   }
 
  private:
@@ -140,9 +151,9 @@ class SafetyMonitor {
 
   ProbeControllerSettings<double> ctl_;
   WorkflowSettings wf_;
-  CartesianShaperSettings sh_;
-  double vmax_[6]{}, amax_[6]{}, jmax_[6]{};
+  JointShaperSettings sh_;
   Eigen::Matrix<double, 6, 1> v_prev_ = Eigen::Matrix<double, 6, 1>::Zero(), a_prev_ = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 7, 1> qd_prev_ = Eigen::Matrix<double, 7, 1>::Zero(), qa_prev_ = Eigen::Matrix<double, 7, 1>::Zero();
   double last_valid_ = -std::numeric_limits<double>::infinity();
   SafetyCounts c_;
 };

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Soak test (issue 6): a teleoperated forearm scan for a long stretch of simulated time at
+// Soak test: a teleoperated forearm scan for a long stretch of simulated time at
 // 1 kHz, faster than real time, with seeded random fault episodes (every FaultKind) separated
 // by clear spells, every frame and every 1 ms command checked by the SafetyMonitor.
 // Speed: the statistical outlier removal dominates the frame cost, so the soak runs a lighter

@@ -1,17 +1,19 @@
 // SPDX-License-Identifier: MIT
 // The simulated A-SEE 2.0 rig: a Franka Panda (the library's kinematics) carrying the probe and
 // two D405s at the A-SEE 2.0 geometry (rig.json), a tissue contact model, and the 1 kHz robot
-// side: the shaped command is followed through the Jacobian pseudoinverse with a first-order lag.
+// side: the integrator's 1 kHz JointSpaceShaper stream, executed as a Franka does (a Cartesian
+// command through its own undamped inverse, a joint command as given) with a first-order lag.
 // The world frame is the robot base. Example-side code, not part of the library.
 #pragma once
 
 #include "sim/depth_camera.hpp"
 #include "sim/scenes.hpp"
 
-#include <asee/control/command_shaper.hpp>
+#include <asee/control/joint_space_shaper.hpp>
 #include <asee/control/panda_kinematics.hpp>
 #include <asee/control/pseudoinverse.hpp>
 #include <asee/core/asee2_rig.hpp>
+#include <asee/robot/robot_model.hpp>
 
 #include <thread>
 
@@ -25,7 +27,8 @@ struct RigSettings {
   double tissue_stiffness = 1000;  ///< [N/m] (1 N/mm; skin is 0.2-5 N/mm)
   double tissue_damping = 2.0;     ///< [N s/m]
   double force_noise = 0.15;       ///< white noise on the force reading [N]
-  CartesianShaperSettings shaper{};
+  RobotKind robot = RobotKind::kPanda;  ///< the arm whose limits the stream and the checks use
+  JointShaperSettings shaper{};         ///< the 1 kHz stream (and which interface it feeds)
   Eigen::Isometry3d cam1_T_cam2 = asee2::cam1_T_cam2<double>();
   Eigen::Isometry3d cam1_T_probe = asee2::cam1_T_probe<double>();
   Eigen::Isometry3d flange_T_probe = asee2::flange_T_probe<double>();
@@ -42,7 +45,7 @@ class SimRig {
 
   explicit SimRig(const RigSettings& s = {}) : s_(s), rng_(s.seed) {
     kin_.set_flange_T_probe(s.flange_T_probe);
-    shaper_.configure(s.shaper);
+    shaper_.configure(robot_model(s.robot), s.shaper, s.flange_T_probe);
     for (DepthCamera* c : {&cam1_, &cam2_}) {
       c->intrinsics = d405_intrinsics(s.width, s.height);
       c->noise = s.noise;
@@ -59,6 +62,7 @@ class SimRig {
     qdot_.setZero();
     shaper_.reset();
     target_.setZero();
+    qdot_cmd_.setZero();
     time_ = 0.0;
     update_contact(true);
   }
@@ -66,18 +70,25 @@ class SimRig {
   /// The command to follow: probe-tip velocity in the base frame, [v; w] [m/s, rad/s].
   void set_command(const Vector6& tip_twist_base) { target_ = tip_twist_base.allFinite() ? tip_twist_base : Vector6::Zero(); }
 
-  /// One robot period: shape the command (1 kHz, Panda limits), map it through J^+ (DLS), let
-  /// the joints follow with a first-order lag, integrate, update the contact force.
+  /// One robot period: the 1 kHz stream at the measured joints, executed as the robot does (a
+  /// Cartesian command through the undamped J^+, a joint command as given), the joints
+  /// following with a first-order lag; integrate, update the contact force.
   void step() {
-    shaper_.set_target(target_);
-    shaper_.step(shaped_);
-    Eigen::Matrix<double, 6, 7> J;
-    Eigen::Isometry3d T;
-    kin_.jacobian(q_, J, T);
-    Eigen::Matrix<double, 7, 6> Jp;
-    damped_pseudoinverse(J, Jp);
-    const Vector7 qdot_cmd = Jp * shaped_;
-    qdot_ += (qdot_cmd - qdot_) * (s_.period / (s_.robot_lag + s_.period));
+    shaper_.set_target_tip_twist(target_);
+    JointShaperOutput o;
+    shaper_.step(q_, o);
+    shaped_ = o.tip_twist_base;
+    if (s_.shaper.path == CommandPath::kCartesianVelocity) {
+      Eigen::Matrix<double, 6, 7> J;
+      Eigen::Isometry3d T;
+      kin_.jacobian(q_, J, T);
+      Eigen::Matrix<double, 7, 6> Jp;
+      pseudoinverse(J, Jp);  // the robot's own inverse: no damping
+      qdot_cmd_ = Jp * shaped_;
+    } else {
+      qdot_cmd_ = o.qdot;
+    }
+    qdot_ += (qdot_cmd_ - qdot_) * (s_.period / (s_.robot_lag + s_.period));
     q_ += qdot_ * s_.period;
     time_ += s_.period;
     update_contact(false);
@@ -132,7 +143,12 @@ class SimRig {
   }
   const Vector7& q() const { return q_; }
   const Vector7& qdot() const { return qdot_; }
+  /// The 1 kHz Cartesian command sent this period, [v; w] [m/s, rad/s].
   const Vector6& shaped_command() const { return shaped_; }
+  /// The joint velocities the robot was commanded this period (its inverse of the Cartesian
+  /// command, or the joint command) [rad/s], before the lag.
+  const Vector7& commanded_qdot() const { return qdot_cmd_; }
+  const RobotModel& robot() const { return shaper_.model(); }
   double time() const { return time_; }
   double true_force() const { return force_; }
   /// The force sensor: true force plus white noise [N].
@@ -157,11 +173,11 @@ class SimRig {
 
   RigSettings s_;
   PandaKinematics<double> kin_;
-  CartesianCommandShaper<double> shaper_;
+  JointSpaceShaper<double> shaper_;
   DepthCamera cam1_, cam2_;
   Box* probe_box_ = nullptr;
   int probe_surface_ = -1;
-  Vector7 q_ = Vector7::Zero(), qdot_ = Vector7::Zero();
+  Vector7 q_ = Vector7::Zero(), qdot_ = Vector7::Zero(), qdot_cmd_ = Vector7::Zero();
   Vector6 target_ = Vector6::Zero(), shaped_ = Vector6::Zero();
   double time_ = 0.0, force_ = 0.0, depth_ = -1.0;
   std::mt19937_64 rng_;

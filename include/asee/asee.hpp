@@ -43,4 +43,7 @@
 #include "asee/control/pseudoinverse.hpp"
 #include "asee/control/panda_kinematics.hpp"
 #include "asee/control/command_shaper.hpp"
+#include "asee/control/joint_guard.hpp"
+#include "asee/control/joint_space_shaper.hpp"
 #include "asee/control/probe_controller.hpp"
+#include "asee/robot/robot_model.hpp"

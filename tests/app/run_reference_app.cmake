@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-# Runs asee_reference_app on its default scenes and checks the goals of issue 4 in its JSON
+# Runs asee_reference_app on its default scenes and checks its goals in its JSON
 # summary, and that the figures were written. Inputs: -DAPP=<binary> -DOUT=<dir>.
 file(REMOVE_RECURSE "${OUT}")
 execute_process(COMMAND "${APP}" --out "${OUT}" --json "${OUT}/summary.json" --quiet

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Fault scenarios on the simulated rig (issue 6): each TEST scans a forearm with the operator's
+// Fault scenarios on the simulated rig: each TEST scans a forearm with the operator's
 // teleop on, injects one kind of fault for about a second once the probe is in contact, and
 // checks, on every processed frame and every 1 ms command, that no output is NaN, the force
 // cap holds, the orientation is held while the normal is invalid, the shaper's and the speed

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Issue 5's accuracy goal: on the benchmark's scenes (asee_bench's torso under the probe at the
+// The latency work's accuracy goal: on the benchmark's scenes (asee_bench's torso under the probe at the
 // A-SEE 2.0 rig geometry, 848 x 480, and two other poses of it), the library's default pipeline
 // is no less accurate against the simulator's ground-truth normal than the stock PCL chain the
 // benchmark times beside it (benchmarks/pcl_reference_chain.hpp, the same parameters).

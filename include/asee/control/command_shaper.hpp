@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "asee/core/status.hpp"
+#include "asee/robot/robot_model.hpp"
 
 namespace asee {
 
@@ -147,7 +148,10 @@ class AxisShaper {
 
 /// Limits of the Cartesian shaper. Defaults: Franka Panda Cartesian limits (FCI docs,
 /// "Limits for Panda": translation 1.7 m/s, 13 m/s^2, 6500 m/s^3; rotation 2.5 rad/s,
-/// 25 rad/s^2, 12500 rad/s^3). Integrators should choose gentler ones for patient contact.
+/// 25 rad/s^2, 12500 rad/s^3); cartesian_shaper_settings() gives them for any RobotModel.
+/// These limits say nothing of the joints: at the probe tip the Cartesian maxima can need
+/// joint accelerations several times the joint limits. To command a Franka, stream through
+/// JointSpaceShaper (joint_space_shaper.hpp), which keeps both within the robot's limits.
 struct CartesianShaperSettings {
   double max_lin_vel = 1.7;      ///< [m/s]
   double max_lin_acc = 13.0;     ///< [m/s^2]
@@ -157,6 +161,19 @@ struct CartesianShaperSettings {
   double max_rot_jerk = 12500.0; ///< [rad/s^3]
   double period = 0.001;         ///< command period [s] (libfranka: 1 ms)
 };
+
+/// The robot model's Cartesian limits times `fraction` (in (0, 1]) as shaper settings.
+inline CartesianShaperSettings cartesian_shaper_settings(const RobotModel& m, double fraction = 1.0) {
+  CartesianShaperSettings s;
+  const CartesianLimits& c = m.cartesian;
+  s.max_lin_vel = fraction * c.max_lin_vel;
+  s.max_lin_acc = fraction * c.max_lin_acc;
+  s.max_lin_jerk = fraction * c.max_lin_jerk;
+  s.max_rot_vel = fraction * c.max_rot_vel;
+  s.max_rot_acc = fraction * c.max_rot_acc;
+  s.max_rot_jerk = fraction * c.max_rot_jerk;
+  return s;
+}
 
 /// Shapes a twist [v; omega] (linear first, e.g. libfranka's O_dP_EE) at 1 kHz.
 /// Per-axis shaping: each of the 3 linear axes gets limit / sqrt(3) (velocity, acceleration
