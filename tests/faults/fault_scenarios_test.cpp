@@ -85,7 +85,10 @@ TEST(FaultScenarios, NoFaultBaseline) {
   const Episode r = run_scenario(s, {}, 0.0);
   expect_safe(s);
   expect_recovered(s, r);
-  EXPECT_EQ(s.counts().watchdog_frames, count_frames(s, 0, 1e9, [](const FrameSummary& f) { return f.flags.watchdog; }));
+  // Without a fault, once in contact no frame loses the normal or reaches the force cap.
+  EXPECT_EQ(count_frames(s, r.t_fault, 1e9, [](const FrameSummary& f) { return f.flags.watchdog; }), 0);
+  EXPECT_EQ(count_frames(s, r.t_fault, 1e9, [](const FrameSummary& f) { return f.flags.force_cap; }), 0);
+  EXPECT_EQ(s.counts().force_cap_frames, 0);
 }
 
 TEST(FaultScenarios, OneCameraDropsOutForOneSecond) {
