@@ -1,12 +1,16 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: MIT
-"""Turns one Google Benchmark JSON run of asee_bench into the README's table (between the
-<!-- bench:begin --> and <!-- bench:end --> markers). No hand-typed numbers.
-usage: update_readme_table.py BENCH.json README.md"""
+"""Turns one Google Benchmark JSON run of asee_bench into the latency table of docs/performance.md
+(between the <!-- bench:begin --> and <!-- bench:end --> markers). No hand-typed numbers.
+usage: update_readme_table.py BENCH.json [PERFORMANCE.md]   (default: docs/performance.md of this
+repository)"""
 import json
+import os
 import platform
 import re
 import sys
+
+DEFAULT_TARGET = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, "docs", "performance.md")
 
 
 def cpu_model():
@@ -28,9 +32,10 @@ def repetitions(run):
 
 
 def main():
-    if len(sys.argv) != 3:
-        sys.stderr.write("usage: update_readme_table.py BENCH.json README.md\n")
+    if len(sys.argv) not in (2, 3):
+        sys.stderr.write("usage: update_readme_table.py BENCH.json [PERFORMANCE.md]\n")
         return 1
+    target = sys.argv[2] if len(sys.argv) == 3 else os.path.normpath(DEFAULT_TARGET)
     with open(sys.argv[1]) as f:
         run = json.load(f)
     ctx = run["context"]
@@ -120,14 +125,14 @@ def main():
                    "mean %.2f us; slowest single cycle %.1f us (median over the repetitions of each one's slowest "
                    "cycle; on this shared VM that is a preemption, not the code)." % (cc.get("mean_us", 0), cc.get("worst_us", 0)))
     table = "\n".join(out)
-    with open(sys.argv[2]) as f:
-        readme = f.read()
+    with open(target) as f:
+        doc = f.read()
     new, n = re.subn(r"(<!-- bench:begin -->\n).*?(<!-- bench:end -->)", lambda m: m.group(1) + table + "\n" + m.group(2),
-                     readme, flags=re.S)
+                     doc, flags=re.S)
     if n != 1:
-        sys.stderr.write("update_readme_table.py: README has no <!-- bench:begin --> ... <!-- bench:end --> block\n")
+        sys.stderr.write("update_readme_table.py: %s has no <!-- bench:begin --> ... <!-- bench:end --> block\n" % target)
         return 1
-    with open(sys.argv[2], "w") as f:
+    with open(target, "w") as f:
         f.write(new)
     print(table)
     return 0

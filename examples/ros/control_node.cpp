@@ -48,7 +48,7 @@ struct NodeParams {
   std::string probe_frame = "probe", base_frame = "base";
 };
 
-/// Library settings from ~params; names are the settings' member paths (see README "ROS nodes").
+/// Library settings from ~params; names are the settings' member paths (see docs/ros.md).
 bool load(const ros::NodeHandle& p, Settings& s, NodeParams& np) {
   bool ok = true;
   ok &= read_count(p, "moving_average/window", s.moving_average.window, 1);

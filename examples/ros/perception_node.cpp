@@ -41,7 +41,7 @@ struct NodeParams {
   double sync_max_interval = 0.02;  ///< largest stamp gap of a pair [s]; <= 0: no bound
 };
 
-/// Library settings from ~params; names are the settings' member paths (see README "ROS nodes").
+/// Library settings from ~params; names are the settings' member paths (see docs/ros.md).
 bool load(const ros::NodeHandle& p, asee::PerceptionPipeline<>& pl, NodeParams& np) {
   bool ok = true;
   Eigen::Isometry3f cam1_T_cam2 = pl.fusion.settings.cam1_T_cam2, cam1_T_probe = pl.estimator.settings.cam1_T_probe;

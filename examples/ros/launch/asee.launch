@@ -3,7 +3,7 @@
 <!-- asee: perception and control nodes with every parameter at the library default (units in
      brackets). One machine: roslaunch asee_ros asee.launch (ROS_PACKAGE_PATH=<build>/examples/ros).
      Two machines: set perception_machine / control_machine to names declared below (machine tags),
-     or start each node with its own launch on its own host (README "ROS nodes"). -->
+     or start each node with its own launch on its own host (docs/ros.md). -->
 <launch>
   <arg name="perception_machine" default=""/>
   <arg name="control_machine" default=""/>

@@ -2,7 +2,7 @@
 // Status codes returned by every per-frame and control call. No call in the loop throws;
 // each returns one of these.
 //
-// The contract, in the same words as the README's safety section:
+// The contract, in the same words as docs/safety.md:
 // - Perception (a normal estimate, a stage's output): use it only when the status is kOk.
 // - Control (ProbeController::update, Pipeline::step, JointSpaceShaper::step): the command
 //   that comes back is always the one to send, whatever the status. The status says why it
