@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Fault scenarios on the simulated rig (issue 6): each TEST scans a forearm with the operator's
+// Fault scenarios on the simulated rig: each TEST scans a forearm with the operator's
 // teleop on, injects one kind of fault for about a second once the probe is in contact, and
 // checks, on every processed frame and every 1 ms command, that no output is NaN, the force
 // cap holds, the orientation is held while the normal is invalid, the shaper's and the speed
@@ -85,7 +85,10 @@ TEST(FaultScenarios, NoFaultBaseline) {
   const Episode r = run_scenario(s, {}, 0.0);
   expect_safe(s);
   expect_recovered(s, r);
-  EXPECT_EQ(s.counts().watchdog_frames, count_frames(s, 0, 1e9, [](const FrameSummary& f) { return f.flags.watchdog; }));
+  // Without a fault, once in contact no frame loses the normal or reaches the force cap.
+  EXPECT_EQ(count_frames(s, r.t_fault, 1e9, [](const FrameSummary& f) { return f.flags.watchdog; }), 0);
+  EXPECT_EQ(count_frames(s, r.t_fault, 1e9, [](const FrameSummary& f) { return f.flags.force_cap; }), 0);
+  EXPECT_EQ(s.counts().force_cap_frames, 0);
 }
 
 TEST(FaultScenarios, OneCameraDropsOutForOneSecond) {
