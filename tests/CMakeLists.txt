@@ -173,3 +173,71 @@ if(ASEE_BUILD_EXAMPLES)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/faults/run_soak.cmake)
   set_tests_properties(faults.soak_short PROPERTIES TIMEOUT 300)
 endif()
+
+# ---- robot-limit sweep (tests/safety): the control stack on a test-side Franka ------------------
+# The arm is an Orocos KDL chain; libfranka's own limitRate is the oracle for the Cartesian and
+# joint commands, compiled from the vendored sources in ASEE_VENDOR_DIR (never copied into the
+# project): 0.9.2 (Panda) from its tarball, 0.21.2 (FR3) from its folder. Both define the same
+# franka::limitRate symbols, so each robot has its own binary.
+if(DEFINED ENV{ASEE_VENDOR_DIR})
+  set(ASEE_VENDOR_DIR "$ENV{ASEE_VENDOR_DIR}" CACHE PATH "Third-party SDK sources read by the tests" FORCE)
+else()
+  set(ASEE_VENDOR_DIR "${PROJECT_SOURCE_DIR}/../shared/vendor" CACHE PATH "Third-party SDK sources read by the tests")
+endif()
+find_package(orocos_kdl QUIET)
+set(_asee_franka_092_tar "${ASEE_VENDOR_DIR}/libfranka-0.9.2.tar.gz")
+set(_asee_franka_0212_dir "${ASEE_VENDOR_DIR}/libfranka-0.21.2-rate-limiting")
+set(ASEE_SAFETY_TARGETS)
+if(NOT orocos_kdl_FOUND)
+  message(STATUS "asee: Orocos KDL (liborocos-kdl-dev) not found; safety sweep skipped")
+else()
+  # asee_add_safety(<robot> <fr3 0|1> <rate_limiting.cpp> <include dir> <oracle source>)
+  function(asee_add_safety robot fr3 rl_source rl_include oracle)
+    set(name asee_safety_${robot})
+    add_executable(${name} safety/sweep.cpp safety/arm_model_test.cpp safety/${oracle} ${rl_source})
+    target_link_libraries(${name} PRIVATE asee::asee asee_project_flags GTest::gtest ${orocos_kdl_LIBRARIES})
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_include_directories(${name} SYSTEM PRIVATE ${rl_include} ${orocos_kdl_INCLUDE_DIRS})
+    target_compile_definitions(${name} PRIVATE ASEE_SWEEP_FR3=${fr3})
+    # libfranka's source as released: its warnings are not ours.
+    set_source_files_properties(${rl_source} TARGET_DIRECTORY ${name} PROPERTIES COMPILE_OPTIONS "-w")
+    add_test(NAME safety.${robot}_arm_model COMMAND ${name} --gtest_filter=ArmModel.*)
+    add_test(NAME safety.sweep_${robot}_cartesian COMMAND ${name} --gtest_filter=Sweep.Cartesian)
+    add_test(NAME safety.sweep_${robot}_joint COMMAND ${name} --gtest_filter=Sweep.Joint)
+    set_tests_properties(safety.sweep_${robot}_cartesian safety.sweep_${robot}_joint PROPERTIES TIMEOUT 600 LABELS safety)
+    set(ASEE_SAFETY_TARGETS ${ASEE_SAFETY_TARGETS} ${name} PARENT_SCOPE)
+  endfunction()
+
+  if(EXISTS "${_asee_franka_092_tar}")
+    # Only the three files limitRate needs, into the build folder.
+    set(_asee_franka_092 "${CMAKE_CURRENT_BINARY_DIR}/vendor/libfranka-0.9.2")
+    file(ARCHIVE_EXTRACT INPUT "${_asee_franka_092_tar}" DESTINATION "${CMAKE_CURRENT_BINARY_DIR}/vendor"
+         PATTERNS libfranka-0.9.2/src/rate_limiting.cpp libfranka-0.9.2/include/franka/rate_limiting.h
+                  libfranka-0.9.2/include/franka/control_tools.h)
+    asee_add_safety(panda 0 "${_asee_franka_092}/src/rate_limiting.cpp" "${_asee_franka_092}/include"
+                    franka_oracle_0_9_2.cpp)
+  else()
+    message(STATUS "asee: ${_asee_franka_092_tar} not found; Panda safety sweep skipped")
+  endif()
+  if(EXISTS "${_asee_franka_0212_dir}/src/rate_limiting.cpp")
+    asee_add_safety(fr3 1 "${_asee_franka_0212_dir}/src/rate_limiting.cpp" "${_asee_franka_0212_dir}/include"
+                    franka_oracle_0_21_2.cpp)
+  else()
+    message(STATUS "asee: ${_asee_franka_0212_dir} not found; FR3 safety sweep skipped")
+  endif()
+
+  # docs/safety_table.md from one run of each binary (cmake --build build --target safety_table).
+  if(ASEE_SAFETY_TARGETS)
+    set(_asee_safety_bins)
+    foreach(_t IN LISTS ASEE_SAFETY_TARGETS)
+      list(APPEND _asee_safety_bins "$<TARGET_FILE:${_t}>")
+    endforeach()
+    string(JOIN "|" _asee_safety_bins ${_asee_safety_bins})  # one argument through VERBATIM
+    add_custom_target(safety_table
+      COMMAND ${CMAKE_COMMAND} "-DBINARIES=${_asee_safety_bins}" -DOUT=${PROJECT_SOURCE_DIR}/docs/safety_table.md
+              -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/safety_table -P ${CMAKE_CURRENT_SOURCE_DIR}/safety/write_table.cmake
+      DEPENDS ${ASEE_SAFETY_TARGETS}
+      COMMENT "Sweeping both robots and both command paths into docs/safety_table.md"
+      VERBATIM)
+  endif()
+endif()

@@ -1,0 +1,291 @@
+// SPDX-License-Identifier: MIT
+// The robot-limit sweep for one arm (ASEE_SWEEP_FR3 = 0: Panda with libfranka 0.9.2's
+// limitRate, 1: FR3 with 0.21.2's): >= 200 seeded start poses per command path, each run the
+// scenario of safety/sweep_scenario.hpp. Asserted over the sweep: no reflex of any kind, the
+// true force never above the controller's cap, every output finite, and every run that never
+// met a joint-limit status settles within 1 deg of the normal. Runs that met kJointLimit or
+// kNearSingular are counted and printed, not hidden.
+//
+//   asee_safety_<robot> [gtest flags] [--runs N] [--run I] [--table FILE]
+//     --runs N      poses per path (default 200; env ASEE_SWEEP_RUNS)
+//     --run I       only run I (the index a failure printed), with its details; with
+//                   ASEE_SWEEP_TRACE=PREFIX, a CSV per path (PREFIX_<path>.csv), one line per 1 ms
+//     --table FILE  run both paths and write this robot's rows of docs/safety_table.md
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "safety/sweep_scenario.hpp"
+
+#ifndef ASEE_SWEEP_FR3
+#error "define ASEE_SWEEP_FR3 (0: Panda, 1: FR3)"
+#endif
+
+namespace {
+
+using namespace asee_test::safety;
+
+struct Options {
+  int runs = 200;
+  int only = -1;
+  std::string table;
+} g_opt;
+
+asee::RobotModel robot() { return ASEE_SWEEP_FR3 ? asee::fr3_model() : asee::panda_model(); }
+
+const char* path_name(CommandKind p) { return p == CommandKind::kCartesian ? "cartesian" : "joint"; }
+
+struct Worst {
+  double value = 0;
+  int run = -1;
+  int joint = -1;
+  const char* what = "";
+};
+
+struct Summary {
+  std::string robot, path;
+  int runs = 0;
+  std::array<long, kReflexKinds> reflex_samples{};
+  std::array<int, kReflexKinds> reflex_runs{};
+  Worst vel, acc, jerk, cart, force, settle, table;
+  int joint_limit_runs = 0, near_singular_runs = 0, nonfinite_runs = 0, unsettled = 0, no_contact = 0;
+  int table_runs = 0;
+  long table_samples = 0;
+  std::array<int, static_cast<int>(Family::kFamilies)> family_runs{}, family_limit{}, family_singular{};
+  std::vector<std::string> failures;
+  std::vector<std::string> excused;  // joint-limit runs that did not settle: listed, not hidden
+  double wall = 0;  // [s]
+
+  long reflexes() const {
+    long n = 0;
+    for (long c : reflex_samples) n += c;
+    return n;
+  }
+};
+
+void take(Worst& w, double v, int run, int joint = -1, const char* what = "") {
+  if (v > w.value || w.run < 0) {
+    w.value = v;
+    w.run = run;
+    w.joint = joint;
+    w.what = what;
+  }
+}
+
+std::string describe(const RunResult& r, const SweepSettings& s) {
+  char b[1024];
+  std::string why;
+  for (int k = 0; k < kReflexKinds; ++k) {
+    if (r.arm.count[k] == 0) continue;
+    const Event& e = r.arm.first[k];
+    const double t = e.step * ArmModel::kT;
+    char w[256];
+    std::snprintf(w, sizeof w, " %s x%ld (first at t=%.3f s, %s, index %d: %.6g vs %.6g)", reflex_name(k),
+                  r.arm.count[k], t,
+                  r.scanning_time >= 0 && t >= r.scanning_time ? "scanning" : (e.step < 34 ? "first frame" : "landing"),
+                  e.index, e.value, e.limit);
+    why += w;
+  }
+  if (r.max_force > 0 && r.max_force > controller_settings(robot()).safety.force_cap)
+    why += " force above the cap";
+  if (r.output_nonfinite) why += " non-finite output";
+  if (!r.settled(s)) why += r.hit_joint_limit ? " not settled (joint limit)" : " not settled";
+  std::snprintf(b, sizeof b,
+                "run %d seed 0x%016llx family %s q0 %s: max force %.3f N at t=%.3f s, settle %.3f s, final angle "
+                "%.3f deg, final force %.3f N, sigma_min0 %.4f, joint_limit %s%s, near_singular %s;%s",
+                r.index, static_cast<unsigned long long>(r.seed), family_name(r.start.family), format_q(r.start.q).c_str(),
+                r.max_force, r.max_force_step * ArmModel::kT, r.settle_time, r.final_angle / kDeg, r.final_force,
+                r.sigma_min0, r.hit_joint_limit ? "yes at t=" : "no",
+                r.hit_joint_limit ? std::to_string(r.joint_limit_time).c_str() : "", r.hit_near_singular ? "yes" : "no",
+                why.c_str());
+  return b;
+}
+
+Summary sweep(CommandKind path) {
+  const asee::RobotModel m = robot();
+  const double cap = controller_settings(m).safety.force_cap;
+  SweepSettings s;
+  s.runs = g_opt.runs;
+  Summary sum;
+  sum.robot = m.name;
+  sum.path = path_name(path);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < s.runs; ++i) {
+    if (g_opt.only >= 0 && i != g_opt.only) continue;
+    std::FILE* trace = nullptr;
+    if (g_opt.only >= 0 && std::getenv("ASEE_SWEEP_TRACE")) {
+      const std::string file = std::string(std::getenv("ASEE_SWEEP_TRACE")) + "_" + path_name(path) + ".csv";
+      trace = std::fopen(file.c_str(), "w");
+    }
+    const RunResult r = run_one(m, path, i, s, trace);
+    if (trace) std::fclose(trace);
+    ++sum.runs;
+    const int fam = static_cast<int>(r.start.family);
+    ++sum.family_runs[fam];
+    for (int k = 0; k < kReflexKinds; ++k) {
+      sum.reflex_samples[k] += r.arm.count[k];
+      if (r.arm.count[k] > 0) ++sum.reflex_runs[k];
+    }
+    take(sum.vel, r.arm.worst_vel_ratio, i, r.arm.worst_vel_joint);
+    take(sum.acc, r.arm.worst_acc_ratio, i, r.arm.worst_acc_joint);
+    take(sum.jerk, r.arm.worst_jerk_ratio, i, r.arm.worst_jerk_joint);
+    take(sum.cart, r.arm.worst_cart_ratio, i, -1, r.arm.worst_cart_what);
+    take(sum.force, r.max_force, i);
+    take(sum.settle, r.settle_time, i);
+    if (r.arm.table_count > 0) {
+      ++sum.table_runs;
+      sum.table_samples += r.arm.table_count;
+      take(sum.table, r.arm.worst_table_ratio, i, r.arm.table_first.index);
+    }
+    if (r.hit_joint_limit) {
+      ++sum.joint_limit_runs;
+      ++sum.family_limit[fam];
+    }
+    if (r.hit_near_singular) {
+      ++sum.near_singular_runs;
+      ++sum.family_singular[fam];
+    }
+    if (r.output_nonfinite) ++sum.nonfinite_runs;
+    if (r.contact_time < 0) ++sum.no_contact;
+    const bool unsettled = !r.settled(s) && !r.hit_joint_limit;
+    if (unsettled) ++sum.unsettled;
+    const bool failed = r.arm.reflexes() > 0 || r.max_force > cap || r.output_nonfinite || unsettled;
+    if (failed) sum.failures.push_back(describe(r, s));
+    if (!failed && !r.settled(s)) sum.excused.push_back(describe(r, s));
+    if (g_opt.only >= 0) std::printf("%s\n", describe(r, s).c_str());
+  }
+  sum.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return sum;
+}
+
+std::string ratio_text(const Worst& w, bool joint) {
+  char b[96];
+  if (w.run < 0) return "-";
+  if (joint && w.joint >= 0)
+    std::snprintf(b, sizeof b, "%.3f (j%d)", w.value, w.joint + 1);
+  else if (*w.what)
+    std::snprintf(b, sizeof b, "%.3f (%s)", w.value, w.what);
+  else
+    std::snprintf(b, sizeof b, "%.3f", w.value);
+  return b;
+}
+
+void print(const Summary& s) {
+  std::printf("sweep %s / %s (libfranka %s oracle): %d runs in %.1f s\n", s.robot.c_str(), s.path.c_str(),
+              asee_test::franka_oracle::version(), s.runs, s.wall);
+  std::printf("  reflexes: %ld samples", s.reflexes());
+  for (int k = 0; k < kReflexKinds; ++k)
+    std::printf(", %s %ld (%d runs)", reflex_name(k), s.reflex_samples[k], s.reflex_runs[k]);
+  std::printf("\n  worst ratio to the limit: joint velocity %s (run %d), acceleration %s (run %d), jerk %s (run %d); "
+              "Cartesian %s (run %d)\n",
+              ratio_text(s.vel, true).c_str(), s.vel.run, ratio_text(s.acc, true).c_str(), s.acc.run,
+              ratio_text(s.jerk, true).c_str(), s.jerk.run, ratio_text(s.cart, false).c_str(), s.cart.run);
+  std::printf("  worst true force %.3f N (run %d), slowest settle %.3f s (run %d), runs without contact %d\n",
+              s.force.value, s.force.run, s.settle.value, s.settle.run, s.no_contact);
+  std::printf("  runs with kJointLimit %d, with kNearSingular %d, with a non-finite output %d, unsettled (no joint "
+              "limit) %d\n",
+              s.joint_limit_runs, s.near_singular_runs, s.nonfinite_runs, s.unsettled);
+  for (int f = 0; f < static_cast<int>(Family::kFamilies); ++f)
+    std::printf("  family %-11s %3d runs, %3d kJointLimit, %3d kNearSingular\n", family_name(static_cast<Family>(f)),
+                s.family_runs[f], s.family_limit[f], s.family_singular[f]);
+  if (asee_test::franka_oracle::has_velocity_table())
+    std::printf("  outside libfranka %s's FR3 velocity table (not asserted: RobotModel's data sheet differs): %ld "
+                "samples in %d runs, worst ratio %s (run %d)\n",
+                asee_test::franka_oracle::version(), s.table_samples, s.table_runs, ratio_text(s.table, true).c_str(),
+                s.table.run);
+  for (const std::string& e : s.excused) std::printf("  excused (joint limit): %s\n", e.c_str());
+  for (const std::string& f : s.failures) std::printf("  FAILED %s\n", f.c_str());
+  std::fflush(stdout);
+}
+
+void expect_clean(const Summary& s) {
+  const double cap = controller_settings(robot()).safety.force_cap;
+  EXPECT_GT(s.runs, 0);
+  EXPECT_EQ(s.reflexes(), 0) << "reflexes in the sweep (see FAILED lines)";
+  EXPECT_LE(s.force.value, cap) << "true force above the controller's cap, run " << s.force.run;
+  EXPECT_EQ(s.nonfinite_runs, 0);
+  EXPECT_EQ(s.unsettled, 0) << "runs without a joint-limit status that did not settle within 1 deg";
+  for (const std::string& f : s.failures) ADD_FAILURE() << f;
+}
+
+TEST(Sweep, Cartesian) {
+  const Summary s = sweep(CommandKind::kCartesian);
+  print(s);
+  expect_clean(s);
+}
+
+TEST(Sweep, Joint) {
+  const Summary s = sweep(CommandKind::kJoint);
+  print(s);
+  expect_clean(s);
+}
+
+std::string table_row(const Summary& s) {
+  char b[512];
+  const std::string table = asee_test::franka_oracle::has_velocity_table()
+                                ? std::to_string(s.table_runs) + " (" + ratio_text(s.table, true) + ")"
+                                : std::string("-");
+  std::snprintf(b, sizeof b, "| %s | %s | %d | %ld | %s | %s | %s | %s | %.2f | %.2f | %d | %d | %s |", s.robot.c_str(),
+                s.path.c_str(), s.runs, s.reflexes(), ratio_text(s.vel, true).c_str(), ratio_text(s.acc, true).c_str(),
+                ratio_text(s.jerk, true).c_str(), ratio_text(s.cart, false).c_str(), s.force.value, s.settle.value,
+                s.joint_limit_runs, s.near_singular_runs, table.c_str());
+  return b;
+}
+
+int write_table(const std::string& file) {
+  FILE* f = std::fopen(file.c_str(), "w");
+  if (!f) {
+    std::fprintf(stderr, "asee_safety: cannot write '%s'\n", file.c_str());
+    return 1;
+  }
+  int bad = 0;
+  for (CommandKind p : {CommandKind::kCartesian, CommandKind::kJoint}) {
+    const Summary s = sweep(p);
+    print(s);
+    std::fprintf(f, "%s\n", table_row(s).c_str());
+    bad += !s.failures.empty();
+  }
+  std::fclose(f);
+  return bad ? 2 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  if (const char* e = std::getenv("ASEE_SWEEP_RUNS")) {
+    if (std::atoi(e) > 0) g_opt.runs = std::atoi(e);
+  }
+  for (int i = 1; i < argc; ++i) {
+    const auto value = [&](const char* flag) -> const char* {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "asee_safety: %s needs a value\n", flag);
+        std::exit(1);
+      }
+      return argv[++i];
+    };
+    if (std::strcmp(argv[i], "--runs") == 0) {
+      g_opt.runs = std::atoi(value("--runs"));
+    } else if (std::strcmp(argv[i], "--run") == 0) {
+      g_opt.only = std::atoi(value("--run"));
+      g_opt.runs = std::max(g_opt.runs, g_opt.only + 1);
+    } else if (std::strcmp(argv[i], "--table") == 0) {
+      g_opt.table = value("--table");
+    } else {
+      std::fprintf(stderr, "asee_safety: unknown argument '%s'\n", argv[i]);
+      return 1;
+    }
+  }
+  if (g_opt.runs <= 0) {
+    std::fprintf(stderr, "asee_safety: --runs must be > 0\n");
+    return 1;
+  }
+  if (!g_opt.table.empty()) return write_table(g_opt.table);
+  return RUN_ALL_TESTS();
+}
