@@ -10,6 +10,7 @@
 //     --runs N      poses per path (default 200; env ASEE_SWEEP_RUNS)
 //     --run I       only run I (the index a failure printed), with its details; with
 //                   ASEE_SWEEP_TRACE=PREFIX, a CSV per path (PREFIX_<path>.csv), one line per 1 ms
+//     --list        print every run's summary line
 //     --table FILE  run both paths and write this robot's rows of docs/safety_table.md
 #include <algorithm>
 #include <chrono>
@@ -34,6 +35,7 @@ using namespace asee_test::safety;
 struct Options {
   int runs = 200;
   int only = -1;
+  bool list = false;
   std::string table;
 } g_opt;
 
@@ -97,10 +99,11 @@ std::string describe(const RunResult& r, const SweepSettings& s) {
   if (r.output_nonfinite) why += " non-finite output";
   if (!r.settled(s)) why += r.hit_joint_limit ? " not settled (joint limit)" : " not settled";
   std::snprintf(b, sizeof b,
-                "run %d seed 0x%016llx family %s q0 %s: max force %.3f N at t=%.3f s, settle %.3f s, final angle "
-                "%.3f deg, final force %.3f N, sigma_min0 %.4f, joint_limit %s%s, near_singular %s;%s",
+                "run %d seed 0x%016llx family %s q0 %s: scanning from %.3f s, contact at %.3f s, max force %.3f N at "
+                "t=%.3f s, settle %.3f s, final angle %.3f deg, final force %.3f N, sigma_min0 %.4f, joint_limit %s%s, "
+                "near_singular %s;%s",
                 r.index, static_cast<unsigned long long>(r.seed), family_name(r.start.family), format_q(r.start.q).c_str(),
-                r.max_force, r.max_force_step * ArmModel::kT, r.settle_time, r.final_angle / kDeg, r.final_force,
+                r.scanning_time, r.contact_time, r.max_force, r.max_force_step * ArmModel::kT, r.settle_time, r.final_angle / kDeg, r.final_force,
                 r.sigma_min0, r.hit_joint_limit ? "yes at t=" : "no",
                 r.hit_joint_limit ? std::to_string(r.joint_limit_time).c_str() : "", r.hit_near_singular ? "yes" : "no",
                 why.c_str());
@@ -158,7 +161,7 @@ Summary sweep(CommandKind path) {
     const bool failed = r.arm.reflexes() > 0 || r.max_force > cap || r.output_nonfinite || unsettled;
     if (failed) sum.failures.push_back(describe(r, s));
     if (!failed && !r.settled(s)) sum.excused.push_back(describe(r, s));
-    if (g_opt.only >= 0) std::printf("%s\n", describe(r, s).c_str());
+    if (g_opt.only >= 0 || g_opt.list) std::printf("%s\n", describe(r, s).c_str());
   }
   sum.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return sum;
@@ -275,6 +278,8 @@ int main(int argc, char** argv) {
     } else if (std::strcmp(argv[i], "--run") == 0) {
       g_opt.only = std::atoi(value("--run"));
       g_opt.runs = std::max(g_opt.runs, g_opt.only + 1);
+    } else if (std::strcmp(argv[i], "--list") == 0) {
+      g_opt.list = true;
     } else if (std::strcmp(argv[i], "--table") == 0) {
       g_opt.table = value("--table");
     } else {
