@@ -97,6 +97,7 @@ std::string describe(const RunResult& r, const SweepSettings& s) {
   if (r.max_force > 0 && r.max_force > controller_settings(robot()).safety.force_cap)
     why += " force above the cap";
   if (r.output_nonfinite) why += " non-finite output";
+  if (!r.configured) why += " controller settings rejected";
   if (!r.settled(s)) why += r.hit_joint_limit ? " not settled (joint limit)" : " not settled";
   std::snprintf(b, sizeof b,
                 "run %d seed 0x%016llx family %s q0 %s: scanning from %.3f s, contact at %.3f s, max force %.3f N at "
@@ -158,7 +159,7 @@ Summary sweep(CommandKind path) {
     if (r.contact_time < 0) ++sum.no_contact;
     const bool unsettled = !r.settled(s) && !r.hit_joint_limit;
     if (unsettled) ++sum.unsettled;
-    const bool failed = r.arm.reflexes() > 0 || r.max_force > cap || r.output_nonfinite || unsettled;
+    const bool failed = r.arm.reflexes() > 0 || r.max_force > cap || r.output_nonfinite || unsettled || !r.configured;
     if (failed) sum.failures.push_back(describe(r, s));
     if (!failed && !r.settled(s)) sum.excused.push_back(describe(r, s));
     if (g_opt.only >= 0 || g_opt.list) std::printf("%s\n", describe(r, s).c_str());
@@ -209,6 +210,8 @@ void print(const Summary& s) {
 
 void expect_clean(const Summary& s) {
   const double cap = controller_settings(robot()).safety.force_cap;
+  const char* why = asee::validate(controller_settings(robot()));
+  EXPECT_EQ(why, nullptr) << why;
   EXPECT_GT(s.runs, 0);
   EXPECT_EQ(s.reflexes(), 0) << "reflexes in the sweep (see FAILED lines)";
   EXPECT_LE(s.force.value, cap) << "true force above the controller's cap, run " << s.force.run;

@@ -142,6 +142,7 @@ struct RunResult {
   bool hit_near_singular = false;   ///< a kNearSingular status (shaper or controller)
   double joint_limit_time = -1;     ///< first kJointLimit [s]
   bool output_nonfinite = false;    ///< a controller or shaper output was not finite
+  bool configured = true;           ///< ProbeController::configure accepted the settings
   long control_frames = 0;
   int first_reflex_kind = -1;       ///< earliest reflex of the run
   long first_reflex_step = -1;
@@ -149,11 +150,13 @@ struct RunResult {
   bool settled(const SweepSettings& s) const { return settle_time <= s.duration - s.settle_hold; }
 };
 
-/// The controller's settings for the rig: the A-SEE 2.0 probe mount, and the landing threshold
-/// at the tip's depth in camera 1 (pipeline.hpp's landing_threshold_from_rig).
+/// The controller's settings for the rig: the arm's model (its guard bounds the command with the
+/// shaper's default guard settings), the A-SEE 2.0 probe mount, and the landing threshold at the
+/// tip's depth in camera 1 (as pipeline.hpp takes it from the rig).
 inline asee::ProbeControllerSettings<double> controller_settings(const asee::RobotModel& m) {
-  (void)m;
   asee::ProbeControllerSettings<double> c;
+  c.robot = m;
+  c.joint_guard = asee::JointShaperSettings{}.guard;
   c.flange_T_probe = asee::asee2::flange_T_probe<double>();
   c.force.d_threshold = asee::asee2::cam1_T_probe<double>().translation().z();
   return c;
@@ -186,7 +189,8 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
   std::mt19937_64 noise(r.seed ^ 0xA5A5A5A5ULL);
   std::normal_distribution<double> nn(0.0, s.normal_noise), fn(0.0, s.force_noise);
 
-  asee::ProbeController<double> ctrl(controller_settings(m));
+  asee::ProbeController<double> ctrl;
+  r.configured = ctrl.configure(controller_settings(m)) == asee::Status::kOk;
   asee::JointShaperSettings shs;
   shs.path = path == CommandKind::kCartesian ? asee::CommandPath::kCartesianVelocity : asee::CommandPath::kJointVelocity;
   asee::JointSpaceShaper<double> shaper(m, shs, flange_T_probe);
