@@ -30,8 +30,9 @@ struct JointGuardSettings {
   /// Braking toward the soft limit [rad/s^2]: |q_dot| <= sqrt(2 brake_acc d), d the distance
   /// left to the soft limit. Below the 1 kHz shaper's joint acceleration, so it can follow.
   double brake_acc = 0.3;
-  /// Smallest singular value of the tip Jacobian [m/rad] below which the twist slows in
-  /// proportion (sigma_min / singular_threshold) and kNearSingular is reported.
+  /// Smallest singular value of the tip Jacobian [m/rad] below which the twist slows
+  /// (singular_slowdown: the joint speeds fall to zero at singular_stop) and kNearSingular is
+  /// reported.
   double singular_threshold = 0.03;
   /// sigma_min [m/rad] at or below which the command stops (the inverse is not trusted).
   double singular_stop = 0.002;
@@ -66,6 +67,19 @@ void joint_velocity_bounds(const RobotModel& m, const JointGuardSettings& s, con
     hi(i) = Scalar(std::fmin(s.velocity_fraction * m.qdot_upper(i, qi), brake_up));
     lo(i) = Scalar(-std::fmin(-s.velocity_fraction * m.qdot_lower(i, qi), brake_down));
   }
+}
+
+/// Factor on the twist near a singularity, in [0, 1]: 1 at sigma_min >= singular_threshold,
+/// 0 at sigma_min <= singular_stop, and between them
+///   (sigma_min / singular_threshold) (sigma_min - singular_stop) / (singular_threshold - singular_stop).
+/// J^+ grows as 1 / sigma_min, so the first factor alone left the joints at |V| /
+/// singular_threshold all the way in, and the stop at singular_stop then came from full speed
+/// (the shaper braking through the singularity); the second takes the joint speeds to zero at
+/// singular_stop, so the arm creeps up to it instead.
+inline double singular_slowdown(const JointGuardSettings& s, double sigma_min) {
+  if (!(sigma_min < s.singular_threshold)) return 1.0;
+  if (!(sigma_min > s.singular_stop)) return 0.0;
+  return sigma_min / s.singular_threshold * (sigma_min - s.singular_stop) / (s.singular_threshold - s.singular_stop);
 }
 
 /// Largest s in [0, 1] with lo <= s x + n <= hi (n already inside the bounds).
@@ -138,7 +152,7 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
   }
   if (rep.sigma_min < s.singular_threshold) {
     rep.near_singular = true;
-    const Scalar r = Scalar(rep.sigma_min / s.singular_threshold);
+    const Scalar r = Scalar(singular_slowdown(s, rep.sigma_min));
     if (r < scale) scale = r;
   }
   rep.scale = double(scale);
