@@ -1,18 +1,22 @@
 // SPDX-License-Identifier: MIT
 // 1 kHz command stream for a Franka, shaped in joint space so that the robot's own joint
 // limits hold whichever interface carries it. Each 1 ms period it takes the measured joints,
-// recomputes the undamped inverse of eq. (5) (as the robot does for a Cartesian command),
-// bounds the target through the joint guard, and moves every joint's velocity toward it with
-// a jerk-limited AxisShaper. The Cartesian command is then J(q) q_dot: the robot's own inverse
-// gives back q_dot (J J^+ = I away from singularities), so its joint velocity, acceleration
-// and jerk are the shaped ones. The joint limits are set low enough that the Cartesian
-// velocity, acceleration and jerk of J(q) q_dot stay inside the robot's Cartesian limits too.
+// recomputes the undamped inverse of eq. (5) (as the robot does for a Cartesian command) and
+// bounds the target through the joint guard. A twist line then moves toward the guard's twist
+// along a straight line in twist space, no faster than every joint can follow and than the
+// tip's acceleration limits allow; its joint image J^+(q) V_line (plus the guard's null-space
+// term) is what each joint's jerk-limited AxisShaper tracks. The tip twist J(q) q_dot thus
+// passes from one command to the next along a line instead of each joint finishing on its own
+// (which bends the twist: the tip translates while the probe turns about it). The Cartesian
+// command is J(q) q_dot: the robot's own inverse gives back q_dot (J J^+ = I away from
+// singularities), so its joint velocity, acceleration and jerk are the shaped ones.
 // Fixed-size Eigen only: step() makes no heap allocation.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -40,13 +44,24 @@ struct JointShaperSettings {
   CommandPath path = CommandPath::kCartesianVelocity;
   /// Share of the robot's joint acceleration and jerk limits the stream may use [-].
   double joint_fraction = 0.5;
-  /// Share of the robot's Cartesian acceleration and jerk limits that the joint limits are
-  /// derived to respect [-]: sum_i r_i |q_ddot_i| <= fraction * a_lin and sum_i |q_ddot_i|
-  /// <= fraction * a_rot, with r_i a bound on the tip's distance from joint axis i. The rest
-  /// is left to the velocity-product terms (J_dot q_dot), small at probe speeds.
+  /// Share of the robot's Cartesian acceleration and jerk limits the stream may use [-]. The
+  /// twist line's step is bounded by it directly (|dV_lin| <= fraction * a_lin T, |dV_rot| <=
+  /// fraction * a_rot T). The joint jerk limits, and the joint-space line's accelerations, are
+  /// derived from it: sum_i r_i |x_i| <= fraction * limit_lin and sum_i |x_i| <= fraction *
+  /// limit_rot, with r_i a bound on the tip's distance from joint axis i. The rest is left to
+  /// the velocity-product terms (J_dot q_dot), small at probe speeds.
   double cartesian_fraction = 0.5;
   /// Share of the Cartesian velocity limits a command may use [-].
   double cartesian_velocity_fraction = 0.5;
+  /// Share of each joint's acceleration limit at which the twist line (or, for a joint target
+  /// or without a usable inverse, the straight line in joint-velocity space) moves [-], in
+  /// (0, 1]: the rest is the AxisShapers' room to follow J^+(q) changing under the line.
+  /// Without the line every joint chased the guard's target on its own, the small changes
+  /// finished first, and while the probe turned about its tip the tip translated at up to 10x
+  /// the commanded speed, into the skin (tests/safety sweep: 50-59 N against a 10 N cap).
+  /// The line is kept inside the guard's bounds at the measured q, so a joint braking toward
+  /// its soft limit is never held back by the others.
+  double sync_fraction = 0.9;
   double period = 0.001;  ///< [s] (libfranka: 1 ms)
   JointGuardSettings guard{};
 };
@@ -81,7 +96,7 @@ class JointSpaceShaper {
   Status configure(const RobotModel& m, const JointShaperSettings& s, const Iso& flange_T_probe) {
     const auto in01 = [](double f) { return std::isfinite(f) && f > 0.0 && f <= 1.0; };
     if (!(in01(s.joint_fraction) && in01(s.cartesian_fraction) && in01(s.cartesian_velocity_fraction) &&
-          in01(s.guard.velocity_fraction)) ||
+          in01(s.guard.velocity_fraction) && in01(s.sync_fraction)) ||
         !(std::isfinite(s.period) && s.period > 0.0))
       return Status::kInvalidArgument;
     // Reach bound r_i: every DH offset beyond joint i, the flange and the probe.
@@ -99,10 +114,15 @@ class JointSpaceShaper {
     const double jerk_cart = s.cartesian_fraction * std::fmin(c.max_lin_jerk / sum_r, c.max_rot_jerk / 7.0);
     for (int i = 0; i < 7; ++i) {
       lim_[i].max_vel = s.guard.velocity_fraction * m.qdot_max[i];
-      lim_[i].max_acc = std::fmin(s.joint_fraction * m.qddot_max[i], acc_cart);
+      // The twist line bounds the tip's acceleration itself (twist_line_step), so the joints may
+      // use joint_fraction of their own limit to follow it; the joint-space line keeps acc_cart.
+      lim_[i].max_acc = s.joint_fraction * m.qddot_max[i];
+      line_acc_[i] = std::fmin(lim_[i].max_acc, acc_cart);
       lim_[i].max_jerk = std::fmin(s.joint_fraction * m.qdddot_max[i], jerk_cart);
       axes_[i].configure(lim_[i], Scalar(s.period));
     }
+    lin_acc_ = s.cartesian_fraction * c.max_lin_acc;
+    rot_acc_ = s.cartesian_fraction * c.max_rot_acc;
     model_ = m;
     settings_ = s;
     kin_.set_flange_T_probe(flange_T_probe);
@@ -115,6 +135,9 @@ class JointSpaceShaper {
     for (auto& a : axes_) a.reset();
     target_twist_.setZero();
     target_qdot_.setZero();
+    line_.setZero();
+    V_line_.setZero();
+    twist_line_valid_ = false;
     joint_target_ = false;
   }
 
@@ -147,31 +170,40 @@ class JointSpaceShaper {
   Status step(const Vector7& q, JointShaperOutput& out) {
     out.guard = JointGuardReport{};
     Status st = Status::kOk;
+    bool on_line = false;  // line_ already set from the twist line below
     Vector7 qd_target = Vector7::Zero();
     if (q.allFinite()) {
       Iso T;
       kin_.jacobian(q, J_, T);
+      Vector7 lo, hi;
+      joint_velocity_bounds(model_, settings_.guard, q, lo, hi);
       if (joint_target_) {
-        Vector7 lo, hi;
-        joint_velocity_bounds(model_, settings_.guard, q, lo, hi);
         const Scalar s = scale_into_bounds<Scalar>(target_qdot_, Vector7::Zero(), lo, hi);
         qd_target = s * target_qdot_;
         out.guard.scale = double(s);
         out.guard.velocity_bound = s < Scalar(1);
+        twist_line_valid_ = false;
       } else {
         Vector6 V = target_twist_;
         limit_cartesian_velocity(V);
         Vector6 V_out;
         st = guard_tip_twist(model_, settings_.guard, J_, q, V, settings_.path == CommandPath::kJointVelocity,
                              qd_target, V_out, out.guard);
+        on_line = out.guard.sigma_min > settings_.guard.singular_stop && V_out.allFinite();
+        if (on_line) on_line = twist_line_step(V_out, qd_target, out.guard, lo, hi);
+        if (!on_line) twist_line_valid_ = false;
       }
+      if (!on_line) joint_line_step(qd_target);
+      line_ = line_.cwiseMax(lo).cwiseMin(hi);
     } else {
       st = Status::kNonFiniteInput;
+      twist_line_valid_ = false;
+      joint_line_step(qd_target);
     }
     Vector7 v;
     for (int i = 0; i < 7; ++i) {
       Scalar vi;
-      axes_[i].step(qd_target(i), vi);
+      axes_[i].step(line_(i), vi);
       v(i) = vi;
     }
     out.qdot = v.template cast<double>();
@@ -192,6 +224,66 @@ class JointSpaceShaper {
   const JointShaperSettings& settings() const { return settings_; }
 
  private:
+  /// The synchronised joint target line_ one period closer to qd_target along a straight line
+  /// in joint-velocity space, no joint faster than sync_fraction of its acceleration limit.
+  void joint_line_step(const Vector7& qd_target) {
+    using std::abs;
+    const Vector7 e = qd_target - line_;
+    Scalar f = 1;
+    for (int i = 0; i < 7; ++i) {
+      const Scalar room = Scalar(settings_.sync_fraction * line_acc_[i] * settings_.period);
+      if (abs(e(i)) * f > room) f = room / abs(e(i));
+    }
+    line_ += f * e;
+  }
+
+  /// The twist line: V_line moves toward the guard's twist along a straight line in twist space,
+  /// as fast as every joint can follow at sync_fraction of its acceleration limit; the joint
+  /// target is r J^+(q) V_line plus the guard's null-space term at the measured q, so the tip
+  /// twist J q_dot stays on the line even while J changes under a lagging target. r is the
+  /// guard's slowdown near a singularity (singular_slowdown, <= 1), applied to the
+  /// output each period and not stored, so the joints near a singularity are as slow as the
+  /// guard makes them. False (nothing changed) when J J^T cannot be inverted.
+  bool twist_line_step(const Vector6& V_out, const Vector7& qd_guard, const JointGuardReport& rep, const Vector7& lo,
+                       const Vector7& hi) {
+    using std::abs;
+    const Eigen::Matrix<Scalar, 6, 6> A = J_.lazyProduct(J_.transpose());
+    const Eigen::LDLT<Eigen::Matrix<Scalar, 6, 6>> ldlt(A);
+    if (ldlt.info() != Eigen::Success) return false;
+    const auto pinv = [&](const Vector6& x) -> Vector7 { return J_.transpose() * ldlt.solve(x); };
+    const Scalar r = Scalar(singular_slowdown(settings_.guard, rep.sigma_min));
+    if (!(r > Scalar(0))) return false;
+    if (!twist_line_valid_) {  // start from the stream's current tip twist
+      V_line_ = (J_ * line_) / r;
+      twist_line_valid_ = true;
+    }
+    const Vector7 n = qd_guard - pinv(V_out);  // the guard's null-space term (0 on the Cartesian path)
+    const Vector6 dV = V_out / r - V_line_;    // the guard's twist before its slowdown
+    const Vector7 dq = r * pinv(dV);
+    Scalar f = 1;
+    for (int i = 0; i < 7; ++i) {
+      const Scalar room = Scalar(settings_.sync_fraction * lim_[i].max_acc * settings_.period);
+      if (abs(dq(i)) * f > room) f = room / abs(dq(i));
+    }
+    // The tip's own acceleration limits, on the line's step.
+    const Scalar T = Scalar(settings_.period);
+    const Scalar dl = dV.template head<3>().norm(), da = dV.template tail<3>().norm();
+    if (dl * f > Scalar(lin_acc_) * T) f = Scalar(lin_acc_) * T / dl;
+    if (da * f > Scalar(rot_acc_) * T) f = Scalar(rot_acc_) * T / da;
+    V_line_ += f * dV;
+    Vector7 task = r * pinv(V_line_);
+    // Bounds tightened under the line (a joint braking toward its soft limit): scale the twist.
+    const Scalar s = scale_into_bounds<Scalar>(task, n.cwiseMax(lo).cwiseMin(hi), lo, hi);
+    if (s < Scalar(1)) {
+      V_line_ *= s;
+      task *= s;
+    }
+    const Vector7 next = task + n;
+    if (!(next.allFinite() && V_line_.allFinite())) return false;
+    line_ = next;
+    return true;
+  }
+
   void limit_cartesian_velocity(Vector6& V) const {
     const Scalar f = Scalar(settings_.cartesian_velocity_fraction);
     auto lin = V.template head<3>();
@@ -204,10 +296,15 @@ class JointSpaceShaper {
   JointShaperSettings settings_{};
   PandaKinematics<Scalar> kin_{};
   AxisLimits lim_[7];
+  double line_acc_[7] = {};        // joint-space line: acc_cart-bounded [rad/s^2]
+  double lin_acc_ = 0, rot_acc_ = 0;  // twist line: the tip's [m/s^2], [rad/s^2]
   AxisShaper<Scalar> axes_[7];
   Eigen::Matrix<Scalar, 6, 7> J_ = Eigen::Matrix<Scalar, 6, 7>::Zero();
   Vector6 target_twist_ = Vector6::Zero();
   Vector7 target_qdot_ = Vector7::Zero();
+  Vector7 line_ = Vector7::Zero();    // the synchronised joint target [rad/s]
+  Vector6 V_line_ = Vector6::Zero();  // the twist line [m/s; rad/s]
+  bool twist_line_valid_ = false;
   bool joint_target_ = false;
 };
 
