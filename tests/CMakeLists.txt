@@ -205,6 +205,10 @@ else()
     add_test(NAME safety.sweep_${robot}_cartesian COMMAND ${name} --gtest_filter=Sweep.Cartesian)
     add_test(NAME safety.sweep_${robot}_joint COMMAND ${name} --gtest_filter=Sweep.Joint)
     set_tests_properties(safety.sweep_${robot}_cartesian safety.sweep_${robot}_joint PROPERTIES TIMEOUT 600 LABELS safety)
+    if(ASEE_ENABLE_SANITIZERS)  # memory errors, not coverage: the Release build sweeps 200 poses
+      set_tests_properties(safety.sweep_${robot}_cartesian safety.sweep_${robot}_joint PROPERTIES
+                           ENVIRONMENT ASEE_SWEEP_RUNS=24)
+    endif()
     set(ASEE_SAFETY_TARGETS ${ASEE_SAFETY_TARGETS} ${name} PARENT_SCOPE)
   endfunction()
 
@@ -235,7 +239,8 @@ else()
     string(JOIN "|" _asee_safety_bins ${_asee_safety_bins})  # one argument through VERBATIM
     add_custom_target(safety_table
       COMMAND ${CMAKE_COMMAND} "-DBINARIES=${_asee_safety_bins}" -DOUT=${PROJECT_SOURCE_DIR}/docs/safety_table.md
-              -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/safety_table -P ${CMAKE_CURRENT_SOURCE_DIR}/safety/write_table.cmake
+              -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/safety_table -DREADME=${PROJECT_SOURCE_DIR}/README.md
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/safety/write_table.cmake
       DEPENDS ${ASEE_SAFETY_TARGETS}
       COMMENT "Sweeping both robots and both command paths into docs/safety_table.md"
       VERBATIM)

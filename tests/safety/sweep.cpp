@@ -57,6 +57,8 @@ struct Summary {
   std::array<int, kReflexKinds> reflex_runs{};
   Worst vel, acc, jerk, cart, force, settle, table;
   int joint_limit_runs = 0, near_singular_runs = 0, nonfinite_runs = 0, unsettled = 0, no_contact = 0;
+  int over_cap_runs = 0, reflex_run_count = 0;
+  int unsettled_singular = 0;  // of `unsettled`: runs that met kNearSingular
   int table_runs = 0;
   long table_samples = 0;
   std::array<int, static_cast<int>(Family::kFamilies)> family_runs{}, family_limit{}, family_singular{};
@@ -141,7 +143,9 @@ Summary sweep(CommandKind path) {
     take(sum.jerk, r.arm.worst_jerk_ratio, i, r.arm.worst_jerk_joint);
     take(sum.cart, r.arm.worst_cart_ratio, i, -1, r.arm.worst_cart_what);
     take(sum.force, r.max_force, i);
-    take(sum.settle, r.settle_time, i);
+    if (r.settled(s)) take(sum.settle, r.settle_time, i);  // the slowest of the runs that settled
+    if (r.max_force > cap) ++sum.over_cap_runs;
+    if (r.arm.reflexes() > 0) ++sum.reflex_run_count;
     if (r.arm.table_count > 0) {
       ++sum.table_runs;
       sum.table_samples += r.arm.table_count;
@@ -159,6 +163,7 @@ Summary sweep(CommandKind path) {
     if (r.contact_time < 0) ++sum.no_contact;
     const bool unsettled = !r.settled(s) && !r.hit_joint_limit;
     if (unsettled) ++sum.unsettled;
+    if (unsettled && r.hit_near_singular) ++sum.unsettled_singular;
     const bool failed = r.arm.reflexes() > 0 || r.max_force > cap || r.output_nonfinite || unsettled || !r.configured;
     if (failed) sum.failures.push_back(describe(r, s));
     if (!failed && !r.settled(s)) sum.excused.push_back(describe(r, s));
@@ -190,11 +195,12 @@ void print(const Summary& s) {
               "Cartesian %s (run %d)\n",
               ratio_text(s.vel, true).c_str(), s.vel.run, ratio_text(s.acc, true).c_str(), s.acc.run,
               ratio_text(s.jerk, true).c_str(), s.jerk.run, ratio_text(s.cart, false).c_str(), s.cart.run);
-  std::printf("  worst true force %.3f N (run %d), slowest settle %.3f s (run %d), runs without contact %d\n",
-              s.force.value, s.force.run, s.settle.value, s.settle.run, s.no_contact);
-  std::printf("  runs with kJointLimit %d, with kNearSingular %d, with a non-finite output %d, unsettled (no joint "
-              "limit) %d\n",
-              s.joint_limit_runs, s.near_singular_runs, s.nonfinite_runs, s.unsettled);
+  std::printf("  worst true force %.3f N (run %d), %d runs over the cap; slowest settle of the settled runs %.3f s "
+              "(run %d); runs without contact %d\n",
+              s.force.value, s.force.run, s.over_cap_runs, s.settle.value, s.settle.run, s.no_contact);
+  std::printf("  runs with kJointLimit %d, with kNearSingular %d, with a non-finite output %d; unsettled without "
+              "kJointLimit %d (%d of them with kNearSingular)\n",
+              s.joint_limit_runs, s.near_singular_runs, s.nonfinite_runs, s.unsettled, s.unsettled_singular);
   for (int f = 0; f < static_cast<int>(Family::kFamilies); ++f)
     std::printf("  family %-11s %3d runs, %3d kJointLimit, %3d kNearSingular\n", family_name(static_cast<Family>(f)),
                 s.family_runs[f], s.family_limit[f], s.family_singular[f]);
@@ -233,14 +239,15 @@ TEST(Sweep, Joint) {
 }
 
 std::string table_row(const Summary& s) {
-  char b[512];
+  char b[640];
   const std::string table = asee_test::franka_oracle::has_velocity_table()
                                 ? std::to_string(s.table_runs) + " (" + ratio_text(s.table, true) + ")"
                                 : std::string("-");
-  std::snprintf(b, sizeof b, "| %s | %s | %d | %ld | %s | %s | %s | %s | %.2f | %.2f | %d | %d | %s |", s.robot.c_str(),
-                s.path.c_str(), s.runs, s.reflexes(), ratio_text(s.vel, true).c_str(), ratio_text(s.acc, true).c_str(),
-                ratio_text(s.jerk, true).c_str(), ratio_text(s.cart, false).c_str(), s.force.value, s.settle.value,
-                s.joint_limit_runs, s.near_singular_runs, table.c_str());
+  std::snprintf(b, sizeof b, "| %s | %s | %d | %ld in %d runs | %s | %s | %s | %s | %.2f | %d | %.2f | %d (%d) | %d | %d | %s |",
+                s.robot.c_str(), s.path.c_str(), s.runs, s.reflexes(), s.reflex_run_count, ratio_text(s.vel, true).c_str(),
+                ratio_text(s.acc, true).c_str(), ratio_text(s.jerk, true).c_str(), ratio_text(s.cart, false).c_str(),
+                s.force.value, s.over_cap_runs, s.settle.value, s.unsettled, s.unsettled_singular, s.joint_limit_runs,
+                s.near_singular_runs, table.c_str());
   return b;
 }
 

@@ -1,7 +1,9 @@
 # SPDX-License-Identifier: MIT
 # Writes docs/safety_table.md: runs each safety binary with --table (both command paths, the
 # default 200 poses each, or ASEE_SWEEP_RUNS) and puts its rows under one header.
-#   cmake -DBINARIES="<bin>|<bin>" -DOUT=<file.md> -DWORK_DIR=<dir> -P write_table.cmake
+# With README set, the table (header and rows) also replaces the block between the markers
+# <!-- safety_table:begin --> and <!-- safety_table:end --> in that file.
+#   cmake -DBINARIES="<bin>|<bin>" -DOUT=<file.md> -DWORK_DIR=<dir> [-DREADME=<README.md>] -P write_table.cmake
 string(REPLACE "|" ";" _bins "${BINARIES}")
 file(MAKE_DIRECTORY "${WORK_DIR}")
 set(_rows "")
@@ -36,28 +38,49 @@ per robot and command path: anywhere in the workspace, within 5 deg of the elbow
 wrist singularities, and within 5 deg of joint limits. Each run: the probe 30 deg off the skin
 normal and 1 cm above a 1 N/mm skin plane, landing, holding 3.5 N, a joystick slide and twist, 7 s.
 
-| robot | path | poses | reflexes | worst joint velocity / limit | worst joint acceleration / limit | worst joint jerk / limit | worst Cartesian / limit | worst true force [N] | slowest settle [s] | runs at kJointLimit | runs at kNearSingular | runs outside libfranka 0.21.2's FR3 velocity table |
-|---|---|---|---|---|---|---|---|---|---|---|---|---|
+| robot | path | poses | reflexes (samples) | worst joint velocity / limit | worst joint acceleration / limit | worst joint jerk / limit | worst Cartesian / limit | worst true force [N] | runs over the 10 N cap | slowest settle [s] | unsettled without kJointLimit (with kNearSingular) | runs at kJointLimit | runs at kNearSingular | runs outside libfranka 0.21.2's FR3 velocity table |
+|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|
 ${_rows}
 - **reflexes**: samples, over all runs, at which the arm model saw a joint position, velocity
   (FR3: position-dependent), acceleration or jerk outside RobotModel's limits (finite differences
   of the 1 ms commands, as libfranka forms them), a command that libfranka's own `limitRate`
   (Panda 0.9.2, FR3 0.21.2) would change by more than 1e-9, or a non-finite command.
+- **worst ratios**: over all runs and samples; `inf` is a joint moving against a zero bound
+  (the FR3's velocity bound is 0 in a band at each joint limit).
 - **Cartesian**: the largest of |v|, |a|, |j| (translational and rotational norms) of the tip's
   command over RobotModel's Cartesian limits; on the joint path the tip's resulting motion
   (the robot checks no Cartesian limit there).
-- **settle**: the last time the probe axis was more than 1 deg off the skin normal; every run
-  that never met kJointLimit must settle by 6 s (held for the last second of the run).
+- **settle**: the last time the probe axis was more than 1 deg off the skin normal; a run
+  settles when that is by 6 s (held for the last second of the run). The slowest of the runs
+  that settled; every run that never met kJointLimit must settle, and the next column counts
+  those that did not.
 - **kJointLimit / kNearSingular**: runs in which the shaper or the controller returned that
   status at least once (the task stopped at a soft joint limit / slowed near a singularity).
 - **libfranka 0.21.2's FR3 table**: `computeUpper/LowerLimitsJointVelocity` of that release
   (its effective joint ranges are narrower than RobotModel's FR3 data sheet, e.g. joint 1
   +-2.7425 rad against +-2.9007); reported, not counted as a reflex.
 ")
+if(README)
+  file(READ "${README}" _readme)
+  string(FIND "${_readme}" "<!-- safety_table:begin -->" _b)
+  string(FIND "${_readme}" "<!-- safety_table:end -->" _e)
+  if(_b LESS 0 OR _e LESS _b)
+    message(FATAL_ERROR "write_table: ${README} has no safety_table markers")
+  endif()
+  string(SUBSTRING "${_readme}" 0 ${_b} _head)
+  string(SUBSTRING "${_readme}" ${_e} -1 _tail)
+  string(FIND "${_md}" "| robot |" _t)
+  string(SUBSTRING "${_md}" ${_t} -1 _table)
+  string(FIND "${_table}" "\n\n" _t_end)
+  string(SUBSTRING "${_table}" 0 ${_t_end} _table)
+  file(WRITE "${README}" "${_head}<!-- safety_table:begin -->\n${_table}\n${_tail}")
+  message(STATUS "write_table: updated the table in ${README}")
+endif()
 get_filename_component(_dir "${OUT}" DIRECTORY)
 file(MAKE_DIRECTORY "${_dir}")
 file(WRITE "${OUT}" "${_md}")
 message(STATUS "write_table: wrote ${OUT}")
 if(_failed)
-  message(FATAL_ERROR "write_table: the sweep failed in ${_failed} (table written anyway; see FAILED lines)")
+  # The ctests are where the sweep passes or fails; the table shows the figures either way.
+  message(WARNING "write_table: the sweep's checks failed in ${_failed} (see the FAILED lines above)")
 endif()
