@@ -42,6 +42,19 @@ add_library(asee::parallel ALIAS asee_parallel)
 set_target_properties(asee_parallel PROPERTIES EXPORT_NAME parallel)
 target_link_libraries(asee_parallel INTERFACE asee Threads::Threads)
 
+# Opt-in file readers (include/asee/io: PCD, PLY, .npy, the rig JSON): the library plus
+# nlohmann_json, which parses the rig file. Without nlohmann_json there is no asee::io, and
+# asee::asee is unchanged (Eigen only).
+find_package(nlohmann_json 3.10 CONFIG QUIET)
+if(nlohmann_json_FOUND)
+  add_library(asee_io INTERFACE)
+  add_library(asee::io ALIAS asee_io)
+  set_target_properties(asee_io PROPERTIES EXPORT_NAME io)
+  target_link_libraries(asee_io INTERFACE asee nlohmann_json::nlohmann_json)
+else()
+  message(STATUS "asee: nlohmann_json (>= 3.10) not found; no asee::io, its tests skipped")
+endif()
+
 # ---- project-wide flags for our own binaries (never pushed on consumers) --------------------
 # No -march=native and nothing that changes Eigen's alignment: Debian's PCL is built without it.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -91,6 +104,11 @@ install(TARGETS asee asee_parallel EXPORT aseeTargets)
 install(DIRECTORY include/asee DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set(ASEE_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/asee)
 install(EXPORT aseeTargets NAMESPACE asee:: DESTINATION ${ASEE_CMAKE_DIR})
+# asee::io in its own export set: aseeConfig.cmake loads it only when it finds nlohmann_json.
+if(TARGET asee_io)
+  install(TARGETS asee_io EXPORT aseeIoTargets)
+  install(EXPORT aseeIoTargets NAMESPACE asee:: DESTINATION ${ASEE_CMAKE_DIR})
+endif()
 configure_package_config_file(cmake/aseeConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/aseeConfig.cmake
   INSTALL_DESTINATION ${ASEE_CMAKE_DIR})
 # Header-only: the version file must not check the consumer's pointer size.

@@ -1,5 +1,13 @@
 # SPDX-License-Identifier: MIT
 # Example apps. sim/ holds the simulated A-SEE 2.0 rig (example-side code, not the library).
+# The command-line tools parse their options with CLI11 (Debian: libcli11-dev, header-only) and
+# write their JSON with nlohmann_json (nlohmann-json3-dev); the library itself needs neither.
+find_package(CLI11 2.1 CONFIG REQUIRED)
+if(NOT TARGET asee::io)
+  message(FATAL_ERROR "asee: the example tools need nlohmann_json (Debian: nlohmann-json3-dev); "
+                      "install it or configure with -DASEE_BUILD_EXAMPLES=OFF")
+endif()
+
 function(asee_add_example name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE asee::asee asee_project_flags)
@@ -10,11 +18,13 @@ asee_add_example(asee_demo asee_demo.cpp)
 asee_add_example(asee_reference_app asee_reference_app.cpp)
 target_compile_definitions(asee_reference_app PRIVATE ASEE_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/plot_figures.py")
 find_package(Threads REQUIRED)
-target_link_libraries(asee_reference_app PRIVATE Threads::Threads)
+target_link_libraries(asee_reference_app PRIVATE Threads::Threads CLI11::CLI11 nlohmann_json::nlohmann_json)
 # asee_handeye FILE: Park–Martin eye-in-hand calibration from a text file of pose pairs.
 asee_add_example(asee_handeye asee_handeye.cpp)
+target_link_libraries(asee_handeye PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
 # asee_normal --cam1 FILE [--cam2 FILE] --rig RIG.json: the perception pipeline on recorded captures.
 asee_add_example(asee_normal asee_normal.cpp)
+target_link_libraries(asee_normal PRIVATE asee::io CLI11::CLI11)
 
 # ROS 1 nodes; built only when Debian's ROS packages are found (see examples/ros/CMakeLists.txt).
 add_subdirectory(ros)

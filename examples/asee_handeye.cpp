@@ -5,7 +5,11 @@
 // skipped. The last output line is a JSON object:
 //   {"flange_T_cam": [16 numbers, row-major], "rotation_residual_rad": x, "translation_residual_m": y, "pairs": n}
 // Bad input prints one line "asee_handeye: <what> (line N)" on stderr and exits 1.
+#include "tool_cli.hpp"
+
 #include <asee/calib/hand_eye.hpp>
+
+#include <nlohmann/json.hpp>
 
 #include <cerrno>
 #include <cmath>
@@ -18,23 +22,10 @@
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: asee_handeye FILE\n"
-    "  Park-Martin eye-in-hand calibration AX = XB (all pose pairs i < j).\n"
-    "  FILE: one pose pair per line: 16 numbers of base_T_flange (row-major) then 16 numbers of\n"
-    "  cam_T_target (row-major), separated by whitespace; translations in metres. Lines starting\n"
-    "  with # are comments. At least 3 pairs, rotating about at least two non-parallel axes.\n"
-    "  Output (last line): {\"flange_T_cam\": [16 numbers, row-major], \"rotation_residual_rad\": x,\n"
-    "  \"translation_residual_m\": y, \"pairs\": n}\n"
-    "  Exit status 1 with one line on stderr on bad input.\n";
+constexpr const char* kTool = "asee_handeye";
 
 [[noreturn]] void die(const std::string& what, std::size_t line = 0) {
-  if (line > 0) {
-    std::fprintf(stderr, "asee_handeye: %s (line %zu)\n", what.c_str(), line);
-  } else {
-    std::fprintf(stderr, "asee_handeye: %s\n", what.c_str());
-  }
-  std::exit(1);
+  asee::tool::fail(kTool, line > 0 ? what + " (line " + std::to_string(line) + ")" : what);
 }
 
 bool parse_double(const std::string& tok, double& out) {
@@ -59,16 +50,21 @@ Eigen::Isometry3d to_isometry(const double* v, const char* name, std::size_t lin
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
-    std::fputs(kUsage, stdout);
-    return 0;
-  }
-  if (argc != 2) {
-    std::fputs(kUsage, stderr);
-    die(argc < 2 ? "missing FILE argument" : "expected exactly one FILE argument");
-  }
-  std::ifstream in(argv[1]);
-  if (!in) die(std::string("cannot open '") + argv[1] + "'");
+  std::string path;
+  CLI::App app{"asee_handeye: Park-Martin eye-in-hand calibration AX = XB (all pose pairs i < j)", kTool};
+  asee::tool::configure(app);
+  app.add_option("FILE", path, "the pose pairs, one per line (see below)")->required();
+  app.footer(
+      "FILE: one pose pair per line: 16 numbers of base_T_flange (row-major) then 16 numbers of\n"
+      "  cam_T_target (row-major), separated by whitespace; translations [m]. Lines starting with #\n"
+      "  are comments. At least 3 pairs, rotating about at least two non-parallel axes.\n"
+      "Output (last line): {\"flange_T_cam\": [16 numbers, row-major], \"rotation_residual_rad\": x,\n"
+      "  \"translation_residual_m\": y, \"pairs\": n}\n"
+      "Exit status 1 with one line on stderr on bad input.");
+  asee::tool::parse(app, argc, argv);
+
+  std::ifstream in(path);
+  if (!in) die("cannot open '" + path + "'");
 
   std::vector<Eigen::Isometry3d> base_T_flange, cam_T_target;
   std::vector<std::size_t> line_of_pair;
@@ -91,7 +87,7 @@ int main(int argc, char** argv) {
     cam_T_target.push_back(to_isometry(v.data() + 16, "cam_T_target", line));
     line_of_pair.push_back(line);
   }
-  if (in.bad()) die(std::string("read error on '") + argv[1] + "'");
+  if (in.bad()) die("read error on '" + path + "'");
   if (base_T_flange.size() < 3) {
     die("fewer than 3 pose pairs (" + std::to_string(base_T_flange.size()) + " read)");
   }
@@ -101,9 +97,12 @@ int main(int argc, char** argv) {
 
   std::printf("asee_handeye: %zu pose pairs, %zu relative motions, axis spread %.2f deg\n", r.poses, r.motions,
               r.axis_spread_rad * asee::kDegPerRad<double>);
-  std::printf("{\"flange_T_cam\": [");
-  for (int i = 0; i < 16; ++i) std::printf("%s%.17g", i == 0 ? "" : ", ", r.flange_T_cam.matrix()(i / 4, i % 4));
-  std::printf("], \"rotation_residual_rad\": %.17g, \"translation_residual_m\": %.17g, \"pairs\": %zu}\n",
-              r.rotation_residual_rad, r.translation_residual_m, r.poses);
+  nlohmann::ordered_json out;
+  out["flange_T_cam"] = nlohmann::ordered_json::array();
+  for (int i = 0; i < 16; ++i) out["flange_T_cam"].push_back(r.flange_T_cam.matrix()(i / 4, i % 4));
+  out["rotation_residual_rad"] = r.rotation_residual_rad;
+  out["translation_residual_m"] = r.translation_residual_m;
+  out["pairs"] = r.poses;
+  std::printf("%s\n", out.dump().c_str());  // doubles round-trip exactly
   return 0;
 }

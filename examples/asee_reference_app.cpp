@@ -9,49 +9,44 @@
 #include "app/experiment_static.hpp"
 #include "app/report.hpp"
 #include "app/soak.hpp"
+#include "tool_cli.hpp"
 
 #include <asee/version.hpp>
 
+#include <nlohmann/json.hpp>
+
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 
 namespace {
 
-const char* kUsage =
-    "usage: asee_reference_app [options]\n"
-    "  --out DIR          where CSV logs and PNG figures go (default: asee_results)\n"
-    "  --json FILE        also write the summary as JSON to FILE\n"
-    "  --width PX         depth image width [px] (default 848; height follows 848x480)\n"
-    "  --repeats N        A1: repetitions of the 4 tilt phases (default 4 = 16 planes)\n"
-    "  --phase S          A1: duration of one phase [s] (default 4)\n"
-    "  --scan S           force experiment: duration of the teleoperated scan [s] (default 20)\n"
-    "  --estimator NAME   normal estimator in the closed loop: tip (default) or paper\n"
-    "  --seed N           noise seed (default 1)\n"
-    "  --robot NAME       the simulated arm and its limits: panda (default) or fr3\n"
-    "  --path NAME        the robot interface the 1 kHz stream feeds: cartesian (default) or joint\n"
-    "  --soak S           instead of the experiments: a teleoperated forearm scan for S simulated\n"
-    "                     seconds with seeded random faults, every 1 ms command checked; 64x36\n"
-    "                     images and a light perception profile unless --width is given; writes\n"
-    "                     {\"soak\": {...}} to --json; exit 0 only if no violation and force <= cap\n"
-    "  --no-figures       do not run the plotting script\n"
-    "  --quiet            no progress lines\n"
-    "  --help             this text\n";
+constexpr const char* kTool = "asee_reference_app";
 
-[[noreturn]] void bad(const std::string& what) {
-  std::fprintf(stderr, "asee_reference_app: %s (see --help)\n", what.c_str());
-  std::exit(1);
+[[noreturn]] void bad(const std::string& what) { asee::tool::fail(kTool, what); }
+
+/// "cartesian" or "joint" to the robot interface the 1 kHz stream feeds; false for anything else.
+bool parse_command_path(const char* s, asee::CommandPath& p) {
+  if (std::strcmp(s, "cartesian") == 0) p = asee::CommandPath::kCartesianVelocity;
+  else if (std::strcmp(s, "joint") == 0) p = asee::CommandPath::kJointVelocity;
+  else return false;
+  return true;
 }
 
-double number_arg(int& i, int argc, char** argv, double lo, double hi) {
-  if (i + 1 >= argc) bad(std::string(argv[i]) + " needs a value");
-  const char* s = argv[++i];
-  char* end = nullptr;
-  const double v = std::strtod(s, &end);
-  if (end == s || *end != '\0' || !(v >= lo && v <= hi))
-    bad(std::string(argv[i - 1]) + " must be a number in [" + asee::app::fmt(lo, 0) + ", " + asee::app::fmt(hi, 0) +
-        "], got '" + s + "'");
-  return v;
+/// Sets obj[key] = v when v is finite; false (nothing written) otherwise.
+bool put(nlohmann::ordered_json& obj, const char* key, double v) {
+  if (!std::isfinite(v)) return false;
+  obj[key] = v;
+  return true;
+}
+
+/// Writes `j` and a newline to `path`; a failure to write is bad().
+void write_json(const nlohmann::ordered_json& j, const std::string& path) {
+  std::ofstream f(path);
+  f << j.dump() << '\n';
+  if (!f) bad("cannot write '" + path + "'");
 }
 
 // --soak: run, print, write {"soak": {...}}; 0 only if the goals are met.
@@ -70,22 +65,18 @@ int run_soak_cli(double seconds, const asee::sim::RigSettings& rs, bool width_gi
   std::printf("soak: %.0f s simulated in %.1f s wall (%.1fx real time), %d fault episodes, %s\n", r.sim_s, r.wall_s,
               r.sim_s / r.wall_s, r.faults, c.summary().c_str());
   if (!json_path.empty()) {
-    app::JsonWriter j;
-    j.begin("soak");
-    j.integer("commands", c.commands);
-    j.integer("faults", r.faults);
-    j.integer("limit_violations", c.limit_violations());
-    j.integer("nan_outputs", c.nan_outputs);
-    j.number("max_force_n", c.max_true_force);
-    j.integer("force_cap_violations", c.force_cap_violations);
-    j.integer("orientation_violations", c.orientation_violations);
-    j.integer("frames", c.frames);
-    j.number("sim_s", r.sim_s);
-    j.number("wall_s", r.wall_s);
-    j.end();
-    std::ofstream f(json_path);
-    f << j.str() << '\n';
-    if (!f) bad("cannot write '" + json_path + "'");
+    nlohmann::ordered_json soak;
+    soak["commands"] = c.commands;
+    soak["faults"] = r.faults;
+    soak["limit_violations"] = c.limit_violations();
+    soak["nan_outputs"] = c.nan_outputs;
+    put(soak, "max_force_n", c.max_true_force);
+    soak["force_cap_violations"] = c.force_cap_violations;
+    soak["orientation_violations"] = c.orientation_violations;
+    soak["frames"] = c.frames;
+    put(soak, "sim_s", r.sim_s);
+    put(soak, "wall_s", r.wall_s);
+    write_json({{"soak", soak}}, json_path);
   }
   if (!r.goals_met()) {
     std::fprintf(stderr, "asee_reference_app: soak goals not met: %s (cap %.1f N)\n", c.summary().c_str(), r.force_cap);
@@ -103,54 +94,64 @@ int main(int argc, char** argv) {
   app::A1Settings a1s;
   app::ForceSettings fs;
   NormalMethod method = NormalMethod::kTipSurface;
-  bool figures = true, width_given = false;
+  bool figures = true, width_given = false;  // --width sets width_given
   double soak_s = 0.0;
   app::Progress progress;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help") {
-      std::fputs(kUsage, stdout);
-      return 0;
-    } else if (a == "--out") {
-      if (i + 1 >= argc) bad("--out needs a directory");
-      out_dir = argv[++i];
-    } else if (a == "--json") {
-      if (i + 1 >= argc) bad("--json needs a file");
-      json_path = argv[++i];
-    } else if (a == "--width") {
-      rs.width = static_cast<int>(number_arg(i, argc, argv, 64, 1920));
-      rs.height = rs.width * 480 / 848;
-      width_given = true;
-    } else if (a == "--soak") {
-      soak_s = number_arg(i, argc, argv, 1, 1e6);
-    } else if (a == "--repeats") {
-      a1s.repeats = static_cast<int>(number_arg(i, argc, argv, 1, 20));
-    } else if (a == "--phase") {
-      a1s.phase_s = number_arg(i, argc, argv, 2, 30);
-    } else if (a == "--scan") {
-      fs.scan_s = number_arg(i, argc, argv, 5, 600);
-    } else if (a == "--seed") {
-      rs.seed = static_cast<std::uint64_t>(number_arg(i, argc, argv, 0, 1e9));
-    } else if (a == "--estimator") {
-      if (i + 1 >= argc || !parse_normal_method(argv[i + 1], method)) bad("--estimator must be 'tip' or 'paper'");
-      ++i;
-    } else if (a == "--robot") {
-      if (i + 1 >= argc || !parse_robot_kind(argv[i + 1], rs.robot)) bad("--robot must be 'panda' or 'fr3'");
-      ++i;
-    } else if (a == "--path") {
-      const std::string p = i + 1 < argc ? argv[i + 1] : "";
-      if (p == "cartesian") rs.shaper.path = CommandPath::kCartesianVelocity;
-      else if (p == "joint") rs.shaper.path = CommandPath::kJointVelocity;
-      else bad("--path must be 'cartesian' or 'joint'");
-      ++i;
-    } else if (a == "--no-figures") {
-      figures = false;
-    } else if (a == "--quiet") {
-      progress.quiet = true;
-    } else {
-      bad("unknown option '" + a + "'");
-    }
-  }
+  namespace cli = asee::tool;
+  CLI::App cl{"asee_reference_app: the A-SEE 2.0 workflow on the simulated rig, next to the paper's experiments",
+              kTool};
+  cli::configure(cl);
+  cl.add_option("--out", out_dir, "where CSV logs and PNG figures go")->type_name("DIR")->capture_default_str();
+  cl.add_option("--json", json_path, "also write the summary as JSON to FILE")->type_name("FILE");
+  cl.add_option_function<int>(
+        "--width",
+        [&](int w) {
+          rs.width = w;
+          rs.height = w * 480 / 848;
+          width_given = true;
+        },
+        "depth image width [px]; height follows 848x480")
+      ->check(cli::number_in(64, 1920, true))
+      ->default_str(std::to_string(rs.width))
+      ->type_name("PX");
+  cl.add_option("--repeats", a1s.repeats, "A1: repetitions of the 4 tilt phases (4 = 16 planes)")
+      ->check(cli::number_in(1, 20, true))
+      ->capture_default_str();
+  cl.add_option("--phase", a1s.phase_s, "A1: duration of one phase [s]")->check(cli::number_in(2, 30))->capture_default_str();
+  cl.add_option("--scan", fs.scan_s, "force experiment: duration of the teleoperated scan [s]")
+      ->check(cli::number_in(5, 600))
+      ->capture_default_str();
+  cl.add_option_function<std::string>(
+        "--estimator", [&](const std::string& s) { parse_normal_method(s.c_str(), method); },
+        "normal estimator in the closed loop: tip or paper")
+      ->check(cli::one_of(&parse_normal_method, "'tip' or 'paper'"))
+      ->default_str(to_string(method))
+      ->type_name("tip|paper");
+  cl.add_option("--seed", rs.seed, "noise seed")->check(cli::number_in(0, 1e9, true))->capture_default_str();
+  cl.add_option_function<std::string>(
+        "--robot", [&](const std::string& s) { parse_robot_kind(s.c_str(), rs.robot); },
+        "the simulated arm and its limits: panda or fr3")
+      ->check(cli::one_of(&parse_robot_kind, "'panda' or 'fr3'"))
+      ->default_str(to_string(rs.robot))
+      ->type_name("panda|fr3");
+  cl.add_option_function<std::string>(
+        "--path", [&](const std::string& s) { parse_command_path(s.c_str(), rs.shaper.path); },
+        "the robot interface the 1 kHz stream feeds: cartesian or joint")
+      ->check(cli::one_of(&parse_command_path, "'cartesian' or 'joint'"))
+      ->default_str(rs.shaper.path == CommandPath::kJointVelocity ? "joint" : "cartesian")
+      ->type_name("cartesian|joint");
+  cl.add_option("--soak", soak_s, "instead of the experiments: a fault soak of S simulated seconds (see below)")
+      ->check(cli::number_in(1, 1e6))
+      ->type_name("S");
+  cl.footer(
+      "--soak S: a teleoperated forearm scan for S simulated seconds with seeded random faults, every\n"
+      "  1 ms command checked; 64x36 images and a light perception profile unless --width is given;\n"
+      "  writes {\"soak\": {...}} to --json; exit 0 only if no violation and force <= cap.");
+  bool no_figures = false;
+  cl.add_flag("--no-figures", no_figures, "do not run the plotting script");
+  cl.add_flag("--quiet", progress.quiet, "no progress lines");
+  cli::parse(cl, argc, argv);
+  figures = !no_figures;
   if (soak_s > 0.0) return run_soak_cli(soak_s, rs, width_given, json_path, progress);
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
@@ -215,39 +216,37 @@ int main(int argc, char** argv) {
   bool all_numbers = a1.ok && a2_used.status == Status::kOk && a3.chamfer.status == Status::kOk &&
                      force.error_true_n.status == Status::kOk;
   if (!json_path.empty()) {
-    app::JsonWriter j;
-    j.begin("a1");
-    all_numbers &= j.number("residual_deg_mean", a1.residual_deg.mean);
-    all_numbers &= j.number("residual_deg_std", a1.residual_deg.std);
-    all_numbers &= j.number("response_s_mean", a1.response_s.mean);
-    j.number("response_s_std", a1.response_s.std);
-    j.end();
-    j.begin("a2");
-    all_numbers &= j.number("error_deg_mean", a2_used.mean);
-    all_numbers &= j.number("error_deg_std", a2_used.std);
-    j.end();
-    j.begin("a3");
-    all_numbers &= j.number("chamfer_mm", a3.chamfer.distance * 1e3);
-    j.end();
-    j.begin("force");
-    all_numbers &= j.number("error_n_mean", force.error_true_n.mean);
-    all_numbers &= j.number("error_n_std", force.error_true_n.std);
-    j.number("measured_error_n_mean", force.error_measured_n.mean);
-    j.number("measured_error_n_std", force.error_measured_n.std);
-    j.end();
-    j.begin("estimators");
-    j.number("forearm_tip_deg_mean", est.tip_all.mean);
-    j.number("forearm_paper_deg_at_1_5cm", est.paper_deg.back());
-    j.number("torso_paper_deg_mean", a2.paper_deg.mean);
-    j.number("torso_tip_deg_mean", a2.tip_deg.mean);
-    j.end();
+    // Every value a number: a metric the goals need that could not be measured fails the run.
+    nlohmann::ordered_json j, o;
+    all_numbers &= put(o, "residual_deg_mean", a1.residual_deg.mean);
+    all_numbers &= put(o, "residual_deg_std", a1.residual_deg.std);
+    all_numbers &= put(o, "response_s_mean", a1.response_s.mean);
+    put(o, "response_s_std", a1.response_s.std);
+    j["a1"] = std::move(o);
+    o = {};
+    all_numbers &= put(o, "error_deg_mean", a2_used.mean);
+    all_numbers &= put(o, "error_deg_std", a2_used.std);
+    j["a2"] = std::move(o);
+    o = {};
+    all_numbers &= put(o, "chamfer_mm", a3.chamfer.distance * 1e3);
+    j["a3"] = std::move(o);
+    o = {};
+    all_numbers &= put(o, "error_n_mean", force.error_true_n.mean);
+    all_numbers &= put(o, "error_n_std", force.error_true_n.std);
+    put(o, "measured_error_n_mean", force.error_measured_n.mean);
+    put(o, "measured_error_n_std", force.error_measured_n.std);
+    j["force"] = std::move(o);
+    o = {};
+    put(o, "forearm_tip_deg_mean", est.tip_all.mean);
+    put(o, "forearm_paper_deg_at_1_5cm", est.paper_deg.back());
+    put(o, "torso_paper_deg_mean", a2.paper_deg.mean);
+    put(o, "torso_tip_deg_mean", a2.tip_deg.mean);
+    j["estimators"] = std::move(o);
     if (!all_numbers) {
       std::fprintf(stderr, "asee_reference_app: an experiment produced no result; %s not written\n", json_path.c_str());
       return 1;
     }
-    std::ofstream f(json_path);
-    f << j.str() << '\n';
-    if (!f) bad("cannot write '" + json_path + "'");
+    write_json(j, json_path);
     std::printf("summary written to %s\n", json_path.c_str());
   }
 

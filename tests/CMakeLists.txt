@@ -63,12 +63,15 @@ endif()
 # "asee_handeye: ..." line. Fixtures come from tests/calib/hand_eye_fixture.hpp, not by hand.
 if(ASEE_BUILD_EXAMPLES)
   add_executable(asee_handeye_fixtures calib/handeye_fixtures.cpp)
-  target_link_libraries(asee_handeye_fixtures PRIVATE asee::asee asee_project_flags)
+  target_link_libraries(asee_handeye_fixtures PRIVATE asee::asee asee_project_flags nlohmann_json::nlohmann_json)
   target_include_directories(asee_handeye_fixtures PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   set(_asee_handeye_cases
     "good|"
     "help|"
     "missing|cannot open '.*missing.txt'"
+    "no_file|FILE is required \\(see --help\\)"
+    "two_files|unexpected argument '.*two_files.txt' \\(see --help\\)"
+    "bad_option|unknown option '--bogus' \\(see --help\\)"
     "non_numeric|non-numeric token '1.0abc' \\(line 4\\)"
     "wrong_count|expected 32 numbers, got 31 \\(line 6\\)"
     "nonrigid_rotation|base_T_flange: R not orthonormal within 1e-06 \\(line 6\\)"
@@ -89,7 +92,8 @@ if(ASEE_BUILD_EXAMPLES)
 endif()
 
 # Packaging as a consumer sees it: install to a temporary prefix, then build and run
-# tests/consumer with find_package(asee CONFIG REQUIRED).
+# tests/consumer with find_package(asee CONFIG REQUIRED): asee::asee, asee::parallel, asee::io;
+# then again without nlohmann_json (asee::asee still there, COMPONENTS io refused).
 if(NOT ASEE_LIBRARY_TESTS_ONLY)
 add_test(NAME package.find_package_consumer
   COMMAND ${CMAKE_COMMAND}
@@ -121,13 +125,22 @@ target_compile_definitions(asee_simd_plain_test PRIVATE ASEE_NO_SIMD)
 asee_add_test(asee_alloc_test PREFIX "alloc." SOURCES perception/alloc_test.cpp LIBS asee::parallel)
 target_include_directories(asee_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 
-asee_add_test(asee_pcl_oracle_test PCL SOURCES pcl/oracle_test.cpp pcl/real_data_test.cpp pcl/benchmark_scene_test.cpp)
+# pcl/real_data_test.cpp reads the recorded captures through asee::io.
+set(_asee_pcl_sources pcl/oracle_test.cpp pcl/benchmark_scene_test.cpp)
+set(_asee_pcl_libs)
+if(TARGET asee::io)
+  list(APPEND _asee_pcl_sources pcl/real_data_test.cpp)
+  set(_asee_pcl_libs asee::io)
+endif()
+asee_add_test(asee_pcl_oracle_test PCL SOURCES ${_asee_pcl_sources} LIBS ${_asee_pcl_libs})
 if(TARGET asee_pcl_oracle_test)
   target_include_directories(asee_pcl_oracle_test PRIVATE ${PROJECT_SOURCE_DIR}/examples ${PROJECT_SOURCE_DIR}/benchmarks)
 endif()
 
+if(TARGET asee::io)
 asee_add_test(asee_io_test SOURCES io/npy_test.cpp io/pcd_test.cpp io/ply_test.cpp io/rig_json_test.cpp
-                                   io/cloud_file_test.cpp io/robustness_test.cpp io/real_data_test.cpp)
+                                   io/cloud_file_test.cpp io/robustness_test.cpp io/real_data_test.cpp
+                           LIBS asee::io)
 # Oracle tests against PCL's own PCD reader/writer when PCL and its io library are installed.
 # (The top-level find_package(PCL) does not ask for the io component; link it directly.)
 if(PCL_FOUND)
@@ -140,10 +153,13 @@ if(PCL_FOUND AND ASEE_PCL_IO_LIBRARY)
 else()
   message(STATUS "asee: PCL io not found; asee_io_test runs without the PCL oracle tests")
 endif()
+else()
+  message(STATUS "asee: no asee::io (nlohmann_json missing); asee_io_test skipped")
+endif()
 
 # ---- tools as users run them (asee_normal) -----------------------------------------------------
 if(ASEE_BUILD_EXAMPLES)
-  asee_add_test(asee_tools_test PREFIX "tools." SOURCES tools/asee_normal_test.cpp)
+  asee_add_test(asee_tools_test PREFIX "tools." SOURCES tools/asee_normal_test.cpp LIBS asee::io)
   target_include_directories(asee_tools_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(asee_tools_test PRIVATE ASEE_NORMAL_BIN="$<TARGET_FILE:asee_normal>")
   add_dependencies(asee_tools_test asee_normal)
@@ -155,6 +171,8 @@ if(ASEE_BUILD_EXAMPLES)
     COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:asee_reference_app> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_results
             -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_reference_app.cmake)
   set_tests_properties(app.reference_app_goals PROPERTIES TIMEOUT 1500 LABELS app)
+  add_test(NAME app.reference_app_cli
+    COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:asee_reference_app> -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_reference_app_cli.cmake)
 endif()
 
 # ---- libFuzzer targets: tests/fuzz/run_fuzzers.sh builds them with clang-14 in

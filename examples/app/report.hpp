@@ -1,14 +1,12 @@
 // SPDX-License-Identifier: MIT
-// The reference app's outputs: the side-by-side table (paper vs this run vs goal) and the JSON
-// summary. Every JSON value is a number; a metric that could not be measured fails the run
-// instead of being written.
+// The reference app's side-by-side table (paper vs this run vs goal), printed and as Markdown.
+// (Its JSON summary is written with nlohmann_json in asee_reference_app.cpp.)
 #pragma once
 
 #include "app/progress.hpp"
 
 #include <asee/metrics/stats.hpp>
 
-#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -46,40 +44,5 @@ inline void write_markdown(const std::vector<Row>& rows, const std::string& path
     f << "| " << r.what << " | " << r.paper << " | " << r.ours << " | " << r.goal << " | "
       << (r.goal.empty() ? "" : (r.met ? "met" : "NOT MET")) << " |\n";
 }
-
-/// Minimal JSON object writer for nested objects of numbers.
-class JsonWriter {
- public:
-  void begin(const std::string& key) {
-    sep();
-    s_ += "\"" + key + "\": {";
-    first_ = true;
-  }
-  void end() {
-    s_ += "}";
-    first_ = false;
-  }
-  bool number(const std::string& key, double v) {
-    if (!std::isfinite(v)) return false;
-    sep();
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.6g", v);
-    s_ += "\"" + key + "\": " + buf;
-    return true;
-  }
-  void integer(const std::string& key, long long v) {
-    sep();
-    s_ += "\"" + key + "\": " + std::to_string(v);
-  }
-  std::string str() const { return "{" + s_ + "}"; }
-
- private:
-  void sep() {
-    if (!first_) s_ += ", ";
-    first_ = false;
-  }
-  std::string s_;
-  bool first_ = true;
-};
 
 }  // namespace asee::app

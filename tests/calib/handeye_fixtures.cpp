@@ -2,9 +2,12 @@
 // asee_handeye_fixtures: test helper for the asee_handeye tool tests.
 //   asee_handeye_fixtures gen DIR            writes good.txt (20 noise-free pairs from the known X),
 //                                            good_expected.txt (X, 16 numbers) and the bad files
-//   asee_handeye_fixtures check EXPECTED OUT checks OUT's last line: flange_T_cam within 1e-9 of
-//                                            EXPECTED, "pairs": 20, residuals below 1e-9
+//   asee_handeye_fixtures check EXPECTED OUT checks OUT's last line (JSON, read with nlohmann_json):
+//                                            flange_T_cam within 1e-9 of EXPECTED, "pairs": 20,
+//                                            residuals below 1e-9
 #include "calib/hand_eye_fixture.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -80,29 +83,25 @@ int check(const std::string& expected_path, const std::string& out_path) {
     if (!l.empty()) last = l;
   }
   const std::vector<double> X = numbers_in(exp_line);
-  const std::size_t a = last.find("\"flange_T_cam\""), b = last.find("\"rotation_residual_rad\"");
-  const std::size_t c = last.find("\"translation_residual_m\""), d = last.find("\"pairs\"");
-  if (X.size() != 16 || last.front() != '{' || last.back() != '}' || a == std::string::npos ||
-      b == std::string::npos || c == std::string::npos || d == std::string::npos) {
+  const nlohmann::json j = nlohmann::json::parse(last, nullptr, /*allow_exceptions=*/false);
+  auto number = [&j](const char* key) { return j.contains(key) && j[key].is_number(); };
+  if (X.size() != 16 || !j.is_object() || !number("rotation_residual_rad") || !number("translation_residual_m") ||
+      !number("pairs") || !j.contains("flange_T_cam") || !j["flange_T_cam"].is_array() ||
+      j["flange_T_cam"].size() != 16) {
     std::fprintf(stderr, "check: last line is not the expected JSON: %s\n", last.c_str());
     return 1;
   }
-  const std::vector<double> M = numbers_in(last.substr(a + 14, b - a - 14));
-  const std::vector<double> rr = numbers_in(last.substr(b + 23, c - b - 23));
-  const std::vector<double> tr = numbers_in(last.substr(c + 24, d - c - 24));
-  const std::vector<double> n = numbers_in(last.substr(d + 7));
-  if (M.size() != 16 || rr.size() != 1 || tr.size() != 1 || n.size() != 1) {
-    std::fprintf(stderr, "check: bad JSON fields: %s\n", last.c_str());
-    return 1;
-  }
   for (int i = 0; i < 16; ++i) {
-    if (!(std::abs(M[i] - X[i]) <= 1e-9)) {
-      std::fprintf(stderr, "check: flange_T_cam[%d] = %.17g, expected %.17g\n", i, M[i], X[i]);
+    const nlohmann::json& m = j["flange_T_cam"][static_cast<std::size_t>(i)];
+    const double M = m.is_number() ? m.get<double>() : std::nan("");
+    if (!(std::abs(M - X[i]) <= 1e-9)) {
+      std::fprintf(stderr, "check: flange_T_cam[%d] = %.17g, expected %.17g\n", i, M, X[i]);
       return 1;
     }
   }
-  if (!(rr[0] < 1e-9 && tr[0] < 1e-9 && n[0] == 20.0)) {
-    std::fprintf(stderr, "check: residuals %g %g or pairs %g wrong\n", rr[0], tr[0], n[0]);
+  const double rr = j["rotation_residual_rad"], tr = j["translation_residual_m"];
+  if (!(rr < 1e-9 && tr < 1e-9 && j["pairs"] == 20)) {
+    std::fprintf(stderr, "check: residuals %g %g or pairs %s wrong\n", rr, tr, j["pairs"].dump().c_str());
     return 1;
   }
   return 0;

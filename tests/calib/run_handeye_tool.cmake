@@ -3,8 +3,10 @@
 #   [-DEXPECT_STDERR=<regex>] -P run_handeye_tool.cmake
 # CASE good: exit 0 and the JSON recovers the known X (checked by asee_handeye_fixtures check).
 # CASE help: --help exits 0 and prints the usage.
-# Any other CASE: running on WORK_DIR/CASE.txt exits 1 with exactly one stderr line
-# "asee_handeye: ..." matching EXPECT_STDERR.
+# CASE no_file, two_files, bad_option: the command line is wrong (no FILE; good.txt and a second
+# file; an unknown option before good.txt).
+# Any other CASE: running on WORK_DIR/CASE.txt. Every case but good and help exits 1 with
+# exactly one stderr line "asee_handeye: ..." matching EXPECT_STDERR.
 foreach(v TOOL FIXTURES WORK_DIR CASE)
   if(NOT DEFINED ${v})
     message(FATAL_ERROR "run_handeye_tool.cmake: ${v} not set")
@@ -20,13 +22,23 @@ endif()
 
 if(CASE STREQUAL "help")
   execute_process(COMMAND "${TOOL}" --help RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0 OR NOT out MATCHES "^usage: asee_handeye FILE")
-    message(FATAL_ERROR "--help: exit ${rc}, stdout:\n${out}")
+  if(NOT rc EQUAL 0 OR NOT out MATCHES "Usage: asee_handeye \\[OPTIONS\\] FILE" OR NOT out MATCHES "base_T_flange"
+     OR NOT err STREQUAL "")
+    message(FATAL_ERROR "--help: exit ${rc}, stdout:\n${out}\nstderr:\n${err}")
   endif()
   return()
 endif()
 
-execute_process(COMMAND "${TOOL}" "${dir}/${CASE}.txt" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(CASE STREQUAL "no_file")
+  set(args)
+elseif(CASE STREQUAL "two_files")
+  set(args "${dir}/good.txt" "${dir}/two_files.txt")
+elseif(CASE STREQUAL "bad_option")
+  set(args --bogus "${dir}/good.txt")
+else()
+  set(args "${dir}/${CASE}.txt")
+endif()
+execute_process(COMMAND "${TOOL}" ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(CASE STREQUAL "good")
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "good file: exit ${rc}\nstderr: ${err}")

@@ -1,10 +1,24 @@
 # SPDX-License-Identifier: MIT
 # A downstream project: it only knows the installed package.
+#   -DASEE_CONSUMER_EXPECT_IO=ON   asee::io must be there (nlohmann_json installed)
+#   -DASEE_CONSUMER_EXPECT_IO=OFF  asee::io must not be (configure with
+#                                  -DCMAKE_DISABLE_FIND_PACKAGE_nlohmann_json=ON): asee::asee alone
 cmake_minimum_required(VERSION 3.16)
 project(asee_consumer LANGUAGES CXX)
+option(ASEE_CONSUMER_EXPECT_IO "asee::io must be provided" ON)
 find_package(asee 0.1 CONFIG REQUIRED)
 add_executable(consumer_app main.cpp)
 target_link_libraries(consumer_app PRIVATE asee::asee)
 # The opt-in two-thread stages through their own target.
 add_executable(consumer_parallel parallel.cpp)
 target_link_libraries(consumer_parallel PRIVATE asee::parallel)
+# The opt-in file readers: asee::io exactly when nlohmann_json is found.
+if(ASEE_CONSUMER_EXPECT_IO)
+  if(NOT TARGET asee::io OR NOT asee_io_FOUND)
+    message(FATAL_ERROR "consumer: asee::io missing although nlohmann_json is installed")
+  endif()
+  add_executable(consumer_io io.cpp)
+  target_link_libraries(consumer_io PRIVATE asee::io)
+elseif(TARGET asee::io)
+  message(FATAL_ERROR "consumer: asee::io defined without nlohmann_json")
+endif()

@@ -2,6 +2,11 @@
 // Downstream smoke test: includes the umbrella header with Eigen only (no PCL) and runs a stage.
 #include <asee/asee.hpp>
 
+// The umbrella header needs Eigen only: the file readers (asee::io, nlohmann_json) stay out.
+#if defined(NLOHMANN_JSON_VERSION_MAJOR)
+#error "asee/asee.hpp pulled in nlohmann_json; it must need Eigen only"
+#endif
+
 #include <cstdio>
 #include <vector>
 

@@ -17,8 +17,37 @@ run_step("install" ${CMAKE_COMMAND} --install "${ASEE_BINARY_DIR}" --prefix "${p
 if(NOT EXISTS "${prefix}/share/cmake/asee/aseeConfig.cmake")
   message(FATAL_ERROR "consumer test: aseeConfig.cmake was not installed")
 endif()
+# asee::io is installed when asee was built with nlohmann_json.
+if(EXISTS "${prefix}/share/cmake/asee/aseeIoTargets.cmake")
+  set(expect_io ON)
+else()
+  set(expect_io OFF)
+endif()
 run_step("configure" ${CMAKE_COMMAND} -S "${ASEE_CONSUMER_SOURCE}" -B "${build}"
-  -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_COMPILER=${ASEE_CXX_COMPILER} -DCMAKE_BUILD_TYPE=Release)
+  -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_COMPILER=${ASEE_CXX_COMPILER} -DCMAKE_BUILD_TYPE=Release
+  -DASEE_CONSUMER_EXPECT_IO=${expect_io})
 run_step("build" ${CMAKE_COMMAND} --build "${build}")
 run_step("run" "${build}/consumer_app")
 run_step("run parallel" "${build}/consumer_parallel")
+if(expect_io)
+  run_step("run io" "${build}/consumer_io")
+  # A consumer without nlohmann_json still gets asee::asee (and no asee::io) ...
+  set(build_no_json "${ASEE_WORK_DIR}/build-no-json")
+  run_step("configure without nlohmann_json" ${CMAKE_COMMAND} -S "${ASEE_CONSUMER_SOURCE}" -B "${build_no_json}"
+    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_COMPILER=${ASEE_CXX_COMPILER} -DCMAKE_BUILD_TYPE=Release
+    -DCMAKE_DISABLE_FIND_PACKAGE_nlohmann_json=ON -DASEE_CONSUMER_EXPECT_IO=OFF)
+  run_step("build without nlohmann_json" ${CMAKE_COMMAND} --build "${build_no_json}" --target consumer_app)
+  run_step("run without nlohmann_json" "${build_no_json}/consumer_app")
+  # ... and asking for the io component then fails at find_package, naming the dependency.
+  file(MAKE_DIRECTORY "${ASEE_WORK_DIR}/needs-io")
+  file(WRITE "${ASEE_WORK_DIR}/needs-io/CMakeLists.txt"
+    "cmake_minimum_required(VERSION 3.16)\nproject(needs_io LANGUAGES CXX)\n"
+    "find_package(asee CONFIG REQUIRED COMPONENTS io)\n")
+  execute_process(COMMAND ${CMAKE_COMMAND} -S "${ASEE_WORK_DIR}/needs-io" -B "${ASEE_WORK_DIR}/needs-io/build"
+    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_DISABLE_FIND_PACKAGE_nlohmann_json=ON
+    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(rc EQUAL 0 OR NOT "${out}${err}" MATCHES "nlohmann_json")
+    message(FATAL_ERROR "consumer test: COMPONENTS io without nlohmann_json: exit ${rc}, expected a failure "
+                        "naming nlohmann_json:\n${out}${err}")
+  endif()
+endif()

@@ -13,3 +13,8 @@ foreach(_t fuzz_perception fuzz_control fuzz_readers)
   target_compile_options(${_t} PRIVATE ${_asee_fuzz_flags} -gline-tables-only -UNDEBUG)
   target_link_options(${_t} PRIVATE ${_asee_fuzz_flags})
 endforeach()
+# The readers are the optional asee::io component (its rig reader parses with nlohmann_json).
+if(NOT TARGET asee::io)
+  message(FATAL_ERROR "asee: fuzz_readers needs asee::io (nlohmann_json, Debian: nlohmann-json3-dev)")
+endif()
+target_link_libraries(fuzz_readers PRIVATE asee::io)

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// The strict JSON parser and read_rig_json: valid documents, escapes, every rejection, deep nesting.
+// read_rig_json: valid documents, every rejection (malformed JSON, duplicate keys, deep nesting,
+// wrong shapes, non-rigid transforms), and that a refused file leaves the config untouched.
 #include <asee/core/asee2_rig.hpp>
-#include <asee/io/json.hpp>
 #include <asee/io/rig_json.hpp>
 
 #include "io/io_test_util.hpp"
@@ -9,65 +9,73 @@
 namespace asee::io::test {
 namespace {
 
-TEST(Json, ParsesAllValueKinds) {
-  JsonValue v;
-  const ReadResult r = parse_json(
-      " {\"a\": [1, -2.5e-3, 0, 1E+2], \"b\": {\"c\": true, \"d\": false, \"e\": null}, "
-      "\"s\": \"q\\\"\\\\\\/\\b\\f\\n\\r\\t\\u00e9\\ud83d\\ude00\"} \n",
-      v);
-  ASSERT_TRUE(r.ok) << r.error;
-  ASSERT_EQ(v.type, JsonValue::Type::kObject);
-  const JsonValue* a = v.find("a");
-  ASSERT_NE(a, nullptr);
-  ASSERT_EQ(a->items.size(), 4u);
-  EXPECT_DOUBLE_EQ(a->items[1].number, -2.5e-3);
-  EXPECT_DOUBLE_EQ(a->items[3].number, 100.0);
-  EXPECT_TRUE(v.find("b")->find("c")->boolean);
-  EXPECT_EQ(v.find("b")->find("e")->type, JsonValue::Type::kNull);
-  EXPECT_EQ(v.find("s")->string, "q\"\\/\b\f\n\r\t\xc3\xa9\xf0\x9f\x98\x80");
-  EXPECT_EQ(v.find("zz"), nullptr);
+/// A valid rig around `extra` (members put after the two required transforms).
+std::string rig_with(const std::string& extra) {
+  const std::string I = "[[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]";
+  return "{\"cam1_T_cam2\": " + I + ", \"cam1_T_probe\": " + I + extra + "}";
 }
 
-TEST(Json, RejectsMalformed) {
+TEST(RigJson, IgnoredMembersMayHoldAnyJson) {
+  RigConfig cfg;
+  const ReadResult r = read_rig_json(
+      rig_with(", \"other\": {\"a\": [1, -2.5e-3, 0, 1E+2], \"b\": {\"c\": true, \"d\": false, \"e\": null}, "
+               "\"s\": \"q\\\"\\\\\\/\\b\\f\\n\\r\\t\\u00e9\\ud83d\\ude00\"}, \"x\": {\"a\": 1}, \"y\": {\"a\": 2}"),
+      cfg);
+  ASSERT_TRUE(r.ok) << r.error;  // the same key in two different objects is fine
+}
+
+TEST(RigJson, RejectsMalformedJson) {
   const std::vector<std::string> bad = {
       "", "   ", "{", "[", "{\"a\": 1", "[1, 2", "{\"a\" 1}", "{\"a\": 1,}", "[1, 2,]", "{a: 1}", "'x'", "\"abc",
-      "\"a\nb\"", "\"\\x\"", "\"\\u12\"", "\"\\ud800\"", "\"\\udc00\"", "01", "1.", ".5", "-", "+1", "1e", "1e400",
-      "NaN", "Infinity", "tru", "nul", "[1] [2]", "{\"a\": 1, \"a\": 2}", "// c\n1", "[1 2]", "\x01",
+      "\"a\nb\"", "\"\\x\"", "\"\\u12\"", "\"\\ud800\"", "\"\\udc00\"", "01", "1.", ".5", "-", "+1", "1e",
+      "NaN", "Infinity", "tru", "nul", "[1] [2]", "// c\n1", "[1 2]", "\x01", "\"\xff\"",
+      rig_with(", \"x\": NaN"), rig_with(", \"x\": 1e400"), rig_with(" /* comment */"), rig_with(","),
   };
   for (const std::string& s : bad) {
-    JsonValue v;
-    expect_one_line_error(parse_json(s, v), s);
+    RigConfig cfg;
+    const ReadResult r = read_rig_json(s, cfg);
+    expect_one_line_error(r, s);
+    EXPECT_EQ(r.error.rfind("rig_json: ", 0), 0u) << s << ": " << r.error;
   }
-  JsonValue v;
-  const ReadResult r = parse_json("{\n  \"a\" 1}", v);
-  EXPECT_EQ(r.error, "json: expected ':' at line 2 column 7");
+  // Errors say where.
+  RigConfig cfg;
+  const ReadResult r = read_rig_json("{\n  \"a\" 1}", cfg);
+  EXPECT_NE(r.error.find("line 2, column 7"), std::string::npos) << r.error;
+  EXPECT_EQ(r.error.find("[json.exception"), std::string::npos) << r.error;
+  // A number beyond double's range is refused, not read as infinity.
+  const ReadResult big = read_rig_json(rig_with(", \"x\": -1e400"), cfg);
+  EXPECT_NE(big.error.find("1e400"), std::string::npos) << big.error;
 }
 
-TEST(Json, DepthLimit) {
-  JsonValue v;
-  std::string ok = std::string(kJsonMaxDepth, '[') + std::string(kJsonMaxDepth, ']');
-  EXPECT_TRUE(parse_json(ok, v).ok);
-  const std::string deep = std::string(kJsonMaxDepth + 1, '[') + std::string(kJsonMaxDepth + 1, ']');
-  expect_one_line_error(parse_json(deep, v), "65 deep");
-  const std::string very_deep(1000000, '[');  // must not recurse a million times
-  const ReadResult r = parse_json(very_deep, v);
-  expect_one_line_error(r, "1e6 deep");
-  EXPECT_NE(r.error.find("nesting"), std::string::npos) << r.error;
+TEST(RigJson, DuplicateKeysAreRefused) {
+  // Which cam1_T_probe would count? Neither: the file is refused, at any depth.
+  RigConfig cfg;
+  ReadResult r = read_rig_json(rig_with(", \"cam1_T_probe\": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.2], [0, 0, 0, 1]]"), cfg);
+  expect_one_line_error(r, "duplicate cam1_T_probe");
+  EXPECT_EQ(r.error, "rig_json: duplicate key 'cam1_T_probe'");
+  r = read_rig_json(rig_with(", \"other\": [{\"a\": 1, \"b\": {\"c\": 1, \"c\": 2}}]"), cfg);
+  EXPECT_EQ(r.error, "rig_json: duplicate key 'c'");
+  // Many keys: found quickly (one hash set per object).
+  std::string many;
+  for (int i = 0; i < 200000; ++i) many += ", \"k" + std::to_string(i) + "\": 0";
+  r = read_rig_json(rig_with(many + ", \"end\": 1"), cfg);
+  ASSERT_TRUE(r.ok) << r.error;
+  r = read_rig_json(rig_with(many + ", \"k123\": 1"), cfg);
+  EXPECT_EQ(r.error, "rig_json: duplicate key 'k123'");
+}
+
+TEST(RigJson, DepthLimit) {
+  // The top-level object is level 1: kRigJsonMaxDepth - 1 levels of arrays below it are accepted.
+  auto nested = [](int levels) { return std::string(levels, '[') + std::string(levels, ']'); };
+  RigConfig cfg;
+  EXPECT_TRUE(read_rig_json(rig_with(", \"x\": " + nested(kRigJsonMaxDepth - 1)), cfg).ok);
+  ReadResult r = read_rig_json(rig_with(", \"x\": " + nested(kRigJsonMaxDepth)), cfg);
+  EXPECT_EQ(r.error, "rig_json: nesting deeper than 64");
+  r = read_rig_json(std::string(1000000, '['), cfg);  // stops at level 65, never builds a million
+  EXPECT_EQ(r.error, "rig_json: nesting deeper than 64");
   std::string objs;
   for (int i = 0; i < 100; ++i) objs += "{\"k\":";
-  expect_one_line_error(parse_json(objs, v), "objects");
-}
-
-TEST(Json, ManyKeysStayFastAndDuplicatesAreFound) {
-  std::string s = "{";
-  for (int i = 0; i < 200000; ++i) s += "\"k" + std::to_string(i) + "\": 0, ";
-  JsonValue v;
-  ReadResult r = parse_json(s + "\"end\": 1}", v);
-  ASSERT_TRUE(r.ok) << r.error;
-  EXPECT_EQ(v.keys.size(), 200001u);
-  r = parse_json(s + "\"k123\": 1}", v);
-  expect_one_line_error(r, "duplicate");
-  EXPECT_NE(r.error.find("duplicate key 'k123'"), std::string::npos) << r.error;
+  EXPECT_EQ(read_rig_json(objs, cfg).error, "rig_json: nesting deeper than 64");
 }
 
 const char* kRig = R"({

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // asee_normal as a user runs it: captures written in every supported format from the simulated
 // rig (a plane of known tilt), real captures of the A-SEE 2.0 device, and bad input.
-#include <asee/io/json.hpp>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "io/io_test_util.hpp"
 #include "support/data_dir.hpp"
@@ -22,7 +22,7 @@ namespace {
 struct ToolRun {
   int rc = -1;
   std::string out, err_first_line;
-  io::JsonValue json;
+  nlohmann::json json;  ///< the last stdout line, parsed
   bool json_ok = false;
 };
 
@@ -48,12 +48,13 @@ ToolRun run(const std::string& args) {
   EXPECT_FALSE(std::getline(e, more)) << "stderr has more than one line: " << more;
   const auto last_nl = r.out.find_last_of('\n', r.out.size() >= 2 ? r.out.size() - 2 : 0);
   const std::string last = r.out.substr(last_nl == std::string::npos ? 0 : last_nl + 1);
-  r.json_ok = io::parse_json(last, r.json).ok;
+  r.json = nlohmann::json::parse(last, nullptr, /*allow_exceptions=*/false);
+  r.json_ok = r.json.is_object();
   return r;
 }
 
-Eigen::Vector3d vec3(const io::JsonValue& v) {
-  return Eigen::Vector3d(v.items.at(0).number, v.items.at(1).number, v.items.at(2).number);
+Eigen::Vector3d vec3(const nlohmann::json& v) {
+  return Eigen::Vector3d(v.at(0).get<double>(), v.at(1).get<double>(), v.at(2).get<double>());
 }
 
 void write(const fs::path& p, const iot::Bytes& b) {
@@ -117,13 +118,12 @@ TEST(AseeNormal, EveryFormatGivesTheTrueNormal) {
         const ToolRun r = run("--cam1 " + (d / c1).string() + " --cam2 " + (d / c2).string() + rig + " --estimator " + est);
         ASSERT_EQ(r.rc, 0) << c1 << " " << c2 << " " << r.err_first_line << "\n" << r.out;
         ASSERT_TRUE(r.json_ok) << r.out;
-        EXPECT_EQ(r.json.find("status")->string, "ok");
-        const Eigen::Vector3d n = vec3(*r.json.find("normal_probe"));
+        EXPECT_EQ(r.json.at("status"), "ok");
+        const Eigen::Vector3d n = vec3(r.json.at("normal_probe"));
         EXPECT_LT(test::angle_deg(n, cap.truth), 0.5) << c1 << " " << c2 << " " << est;
-        EXPECT_GT(r.json.find("points_in_roi")->number, 300);
-        EXPECT_EQ(r.json.find("stage_counts")->find("cam1_in")->number, std::string(c1).find("org") != std::string::npos
-                                                                                ? double(cap.c1.points.size())
-                                                                                : double(f1.size()));
+        EXPECT_GT(r.json.at("points_in_roi").get<double>(), 300);
+        EXPECT_EQ(r.json.at("stage_counts").at("cam1_in").get<std::size_t>(),
+                  std::string(c1).find("org") != std::string::npos ? cap.c1.points.size() : f1.size());
       }
     }
   }
@@ -142,8 +142,9 @@ TEST(AseeNormal, InvalidEstimateExitsTwoWithTheReason) {
   const ToolRun r = run("--cam1 " + (d / "far.ply").string() + " --rig " + (d / "rig.json").string());
   EXPECT_EQ(r.rc, 2) << r.out;
   ASSERT_TRUE(r.json_ok);
-  EXPECT_EQ(r.json.find("status")->string, "empty_roi");
-  EXPECT_EQ(r.json.find("normal_probe")->type, io::JsonValue::Type::kNull);  // never an invented normal
+  EXPECT_EQ(r.json.at("status"), "empty_roi");
+  EXPECT_TRUE(r.json.at("normal_probe").is_null());  // never an invented normal
+  EXPECT_TRUE(r.json.at("normal_cam1").is_null());
 }
 
 TEST(AseeNormal, BadInputIsOneLineAndExitOne) {
@@ -163,10 +164,17 @@ TEST(AseeNormal, BadInputIsOneLineAndExitOne) {
       {"--cam1 " + (d / "garbled.pcd").string() + " --rig " + (d / "bad_rig.json").string(), "bad_rig.json"},
       {"--cam1 x.pcd", "--rig"},
       {rig, "--cam1"},
-      {"--cam1 a.pcd" + rig + " --leaf -1", "--leaf"},
-      {"--cam1 a.pcd" + rig + " --estimator magic", "--estimator"},
-      {"--cam1 a.pcd" + rig + " --bogus 1", "unknown flag"},
-      {"--cam1", "missing value"},
+      {"--cam1 a.pcd" + rig + " --leaf -1", "--leaf: expects a number in [1e-05, 1], got '-1'"},
+      {"--cam1 a.pcd" + rig + " --leaf nan", "--leaf: expects a number in [1e-05, 1], got 'nan'"},
+      {"--cam1 a.pcd" + rig + " --leaf 0.01m", "got '0.01m'"},
+      {"--cam1 a.pcd" + rig + " --sor-k -3", "--sor-k: expects an integer in [1, 1000], got '-3'"},
+      {"--cam1 a.pcd" + rig + " --sor-k 3.7", "--sor-k: expects an integer in [1, 1000], got '3.7'"},
+      {"--cam1 a.pcd" + rig + " --z-min 0.3 --z-max 0.2", "--z-min must be below --z-max"},
+      {"--cam1 a.pcd" + rig + " --estimator magic", "--estimator: must be 'tip' or 'paper', got 'magic'"},
+      {"--cam1 a.pcd" + rig + " --bogus 1", "unknown option '--bogus'"},
+      {"--cam a.pcd" + rig, "unknown option '--cam'"},  // the typo, not "--cam1 is required"
+      {"--cam1 a.pcd" + rig + " b.pcd", "unexpected argument 'b.pcd'"},
+      {"--cam1", "--cam1: 1 required FILE missing"},
   };
   for (const Case& c : cases) {
     const ToolRun r = run(c.args);
@@ -174,10 +182,21 @@ TEST(AseeNormal, BadInputIsOneLineAndExitOne) {
     EXPECT_EQ(r.err_first_line.rfind("asee_normal: ", 0), 0u) << r.err_first_line;
     EXPECT_NE(r.err_first_line.find(c.stderr_contains), std::string::npos) << c.args << " -> " << r.err_first_line;
   }
+  for (const char* h : {"--help", "-h", "--cam1 a.pcd --help"}) {
+    const ToolRun help = run(h);
+    EXPECT_EQ(help.rc, 0) << h;
+    for (const char* flag : {"--cam1", "--cam2", "--rig", "--z-min", "--leaf", "--sor-k", "--estimator", "[m]"})
+      EXPECT_NE(help.out.find(flag), std::string::npos) << h << ": " << flag;
+  }
+  // The defaults shown are the library's.
   const ToolRun help = run("--help");
-  EXPECT_EQ(help.rc, 0);
-  for (const char* flag : {"--cam1", "--cam2", "--rig", "--z-min", "--leaf", "--sor-k", "--estimator", "[m]"})
-    EXPECT_NE(help.out.find(flag), std::string::npos) << flag;
+  EXPECT_NE(help.out.find("=0.004"), std::string::npos) << help.out;   // --leaf
+  EXPECT_NE(help.out.find("=35000"), std::string::npos) << help.out;   // --max-points
+  EXPECT_NE(help.out.find("=24301"), std::string::npos) << help.out;   // --seed
+  // A repeated option takes its last value, as before.
+  const ToolRun twice = run("--cam1 " + (d / "missing.pcd").string() + " --cam1 " + (d / "garbled.pcd").string() + rig);
+  EXPECT_EQ(twice.rc, 1);
+  EXPECT_NE(twice.err_first_line.find("garbled.pcd"), std::string::npos) << twice.err_first_line;
 }
 
 TEST(AseeNormal, RealAsee2DeviceCapture) {
@@ -190,11 +209,11 @@ TEST(AseeNormal, RealAsee2DeviceCapture) {
     const ToolRun r = run("--cam1 " + *c1 + " --cam2 " + *c2 + " --rig " + *rig + " --estimator " + est);
     ASSERT_EQ(r.rc, 0) << r.err_first_line << r.out;
     ASSERT_TRUE(r.json_ok);
-    n[i] = vec3(*r.json.find("normal_probe"));
+    n[i] = vec3(r.json.at("normal_probe"));
     EXPECT_NEAR(n[i].norm(), 1.0, 1e-5);
     EXPECT_GE(n[i].z(), 0.0);  // eq. (1)
-    EXPECT_EQ(r.json.find("stage_counts")->find("cam1_in")->number, 58475);
-    EXPECT_EQ(r.json.find("stage_counts")->find("cam2_in")->number, 52624);
+    EXPECT_EQ(r.json.at("stage_counts").at("cam1_in"), 58475);
+    EXPECT_EQ(r.json.at("stage_counts").at("cam2_in"), 52624);
     ++i;
   }
   // The device looks at a gently curved surface: both estimators agree within a few degrees.

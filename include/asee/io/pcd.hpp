@@ -147,7 +147,7 @@ inline ReadResult parse_pcd_header(const std::uint8_t* data, std::size_t size, P
     if (!mul_ok(f.size, f.count, bytes) || !add_ok(offset, bytes, offset) || !add_ok(values, f.count, values))
       return pcd_fail("point record size overflows");
     for (int a = 0; a < 3; ++a) {
-      if (f.name == std::string_view("xyz" + a, 1)) {
+      if (f.name == std::string_view(&"xyz"[a], 1)) {
         if (h.xyz[a] >= 0) return pcd_fail("field " + quote(f.name) + " appears twice");
         if (f.type != 'F' || f.count != 1)
           return pcd_fail("field " + quote(f.name) + " must be TYPE F with COUNT 1");

@@ -250,7 +250,7 @@ inline ReadResult read_ply_impl(const std::uint8_t* data, std::size_t size, Clou
   int idx[3] = {-1, -1, -1};
   for (std::size_t p = 0; p < ve.props.size(); ++p)
     for (int a = 0; a < 3; ++a)
-      if (ve.props[p].name == std::string_view("xyz" + a, 1)) {
+      if (ve.props[p].name == std::string_view(&"xyz"[a], 1)) {
         if (idx[a] >= 0) return ply_fail(std::string("vertex property '") + "xyz"[a] + "' appears twice");
         if (ve.props[p].is_list) return ply_fail(std::string("vertex property '") + "xyz"[a] + "' is a list");
         idx[a] = static_cast<int>(p);

@@ -4,19 +4,25 @@
 //   "cam1_T_cam2", "cam1_T_probe" (required), "flange_T_probe" (optional): 4x4 row-major nested
 //   lists; last row 0 0 0 1; rotation orthonormal within 1e-4 with det +1 (re-orthonormalized).
 //   "probe_box_min", "probe_box_max" (optional, both or neither): 3-vectors [m], min <= max.
-// Other keys are ignored.
+// Other keys are ignored. The text is parsed by nlohmann_json (strict RFC 8259: no comments, no
+// NaN, UTF-8 strings); on top of it a key given twice in one object and nesting deeper than
+// kRigJsonMaxDepth are refused, so a rig file never means two things. Needs asee::io.
 #pragma once
 
+#include "asee/io/detail/parse_util.hpp"
 #include "asee/io/file_bytes.hpp"
-#include "asee/io/json.hpp"
 #include "asee/io/read_result.hpp"
 
 #include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <unordered_set>
+#include <vector>
 
 namespace asee::io {
 
@@ -31,28 +37,85 @@ struct RigConfig {
 /// Largest |R^T R - I| entry accepted for a rotation block.
 constexpr double kRigOrthonormalTolerance = 1e-4;
 
+/// Deepest nesting of arrays and objects accepted in a rig file (the top-level object is 1).
+constexpr int kRigJsonMaxDepth = 64;
+
 namespace detail {
+
+using Json = nlohmann::json;
 
 inline ReadResult rig_fail(const std::string& msg) { return ReadResult::failure("rig_json: " + msg); }
 
-inline bool json_float(const JsonValue& v, double& d) {
-  if (v.type != JsonValue::Type::kNumber) return false;
-  d = v.number;
+/// Thrown by the parser callback to stop at the first duplicate key or too deep a nesting.
+struct RigJsonRefusal {
+  std::string what;
+};
+
+/// nlohmann's message without its "[json.exception.parse_error.101] " tag, at most 160
+/// printable ASCII characters (it may quote the offending token).
+inline std::string json_message(const char* what) {
+  std::string_view m(what);
+  if (!m.empty() && m.front() == '[') {
+    const std::size_t close = m.find("] ");
+    if (close != std::string_view::npos) m.remove_prefix(close + 2);
+  }
+  constexpr std::size_t kMax = 160;
+  std::string out;
+  for (std::size_t i = 0; i < m.size() && i < kMax; ++i) {
+    const unsigned char u = static_cast<unsigned char>(m[i]);
+    out += (u < 0x20 || u >= 0x7f) ? '?' : m[i];
+  }
+  if (m.size() > kMax) out += "...";
+  return out;
+}
+
+/// Parse `text` into `out`: nlohmann_json, refusing duplicate keys and deep nesting.
+inline ReadResult parse_rig_text(std::string_view text, Json& out) {
+  std::vector<std::unordered_set<std::string>> keys;  // the keys seen so far, one set per open object
+  const Json::parser_callback_t refuse = [&keys](int depth, Json::parse_event_t event, Json& parsed) {
+    switch (event) {
+      case Json::parse_event_t::object_start:
+      case Json::parse_event_t::array_start:
+        if (depth >= kRigJsonMaxDepth) throw RigJsonRefusal{"nesting deeper than " + std::to_string(kRigJsonMaxDepth)};
+        if (event == Json::parse_event_t::object_start) keys.emplace_back();
+        break;
+      case Json::parse_event_t::key: {
+        const std::string& k = parsed.get_ref<const std::string&>();
+        if (!keys.back().insert(k).second) throw RigJsonRefusal{"duplicate key " + quote(k)};
+        break;
+      }
+      case Json::parse_event_t::object_end: keys.pop_back(); break;
+      default: break;
+    }
+    return true;  // keep every value
+  };
+  try {
+    out = Json::parse(text.begin(), text.end(), refuse, /*allow_exceptions=*/true, /*ignore_comments=*/false);
+  } catch (const RigJsonRefusal& r) {
+    return rig_fail(r.what);
+  } catch (const Json::exception& e) {
+    return rig_fail(json_message(e.what()));
+  }
+  return ReadResult::success();
+}
+
+inline bool json_float(const Json& v, double& d) {
+  if (!v.is_number()) return false;
+  d = v.get<double>();
   return std::isfinite(d) && std::abs(d) <= static_cast<double>(std::numeric_limits<float>::max());
 }
 
-inline ReadResult rig_transform(const JsonValue& v, const char* key, Eigen::Isometry3f& out) {
+inline ReadResult rig_transform(const Json& v, const char* key, Eigen::Isometry3f& out) {
   const std::string k = std::string("'") + key + "'";
-  if (v.type != JsonValue::Type::kArray || v.items.size() != 4)
-    return rig_fail(k + " must be a 4x4 nested list (4 rows)");
+  if (!v.is_array() || v.size() != 4) return rig_fail(k + " must be a 4x4 nested list (4 rows)");
   Eigen::Matrix4d M;
   for (int r = 0; r < 4; ++r) {
-    const JsonValue& row = v.items[static_cast<std::size_t>(r)];
-    if (row.type != JsonValue::Type::kArray || row.items.size() != 4)
+    const Json& row = v[static_cast<std::size_t>(r)];
+    if (!row.is_array() || row.size() != 4)
       return rig_fail(k + " row " + std::to_string(r) + " must be a list of 4 numbers");
     for (int c = 0; c < 4; ++c) {
       double d = 0;
-      if (!json_float(row.items[static_cast<std::size_t>(c)], d))
+      if (!json_float(row[static_cast<std::size_t>(c)], d))
         return rig_fail(k + " entry (" + std::to_string(r) + ", " + std::to_string(c) + ") is not a float number");
       M(r, c) = d;
     }
@@ -71,12 +134,11 @@ inline ReadResult rig_transform(const JsonValue& v, const char* key, Eigen::Isom
   return ReadResult::success();
 }
 
-inline ReadResult rig_vector(const JsonValue& v, const char* key, Eigen::Vector3f& out) {
-  if (v.type != JsonValue::Type::kArray || v.items.size() != 3)
-    return rig_fail(std::string("'") + key + "' must be a list of 3 numbers [m]");
+inline ReadResult rig_vector(const Json& v, const char* key, Eigen::Vector3f& out) {
+  if (!v.is_array() || v.size() != 3) return rig_fail(std::string("'") + key + "' must be a list of 3 numbers [m]");
   for (int i = 0; i < 3; ++i) {
     double d = 0;
-    if (!json_float(v.items[static_cast<std::size_t>(i)], d))
+    if (!json_float(v[static_cast<std::size_t>(i)], d))
       return rig_fail(std::string("'") + key + "' entry " + std::to_string(i) + " is not a float number");
     out[i] = static_cast<float>(d);
   }
@@ -84,22 +146,27 @@ inline ReadResult rig_vector(const JsonValue& v, const char* key, Eigen::Vector3
 }
 
 inline ReadResult read_rig_json_impl(std::string_view text, RigConfig& cfg) {
-  JsonValue root;
-  if (ReadResult r = parse_json(text, root); !r.ok) return rig_fail(r.error);
-  if (root.type != JsonValue::Type::kObject) return rig_fail("top level must be an object");
+  Json root;
+  if (ReadResult r = parse_rig_text(text, root); !r.ok) return r;
+  if (!root.is_object()) return rig_fail("top level must be an object");
+  // The value of `key` in the top-level object, or nullptr.
+  auto find = [&root](const char* key) -> const Json* {
+    const auto it = root.find(key);
+    return it == root.end() ? nullptr : &*it;
+  };
   RigConfig c;
   for (const char* key : {"cam1_T_cam2", "cam1_T_probe"}) {
-    const JsonValue* v = root.find(key);
+    const Json* v = find(key);
     if (v == nullptr) return rig_fail(std::string("missing required key '") + key + "'");
     if (ReadResult r = rig_transform(*v, key, std::string_view(key) == "cam1_T_cam2" ? c.cam1_T_cam2 : c.cam1_T_probe); !r.ok) return r;
   }
-  if (const JsonValue* v = root.find("flange_T_probe")) {
+  if (const Json* v = find("flange_T_probe")) {
     Eigen::Isometry3f T;
     if (ReadResult r = rig_transform(*v, "flange_T_probe", T); !r.ok) return r;
     c.flange_T_probe = T;
   }
-  const JsonValue* bmin = root.find("probe_box_min");
-  const JsonValue* bmax = root.find("probe_box_max");
+  const Json* bmin = find("probe_box_min");
+  const Json* bmax = find("probe_box_max");
   if ((bmin == nullptr) != (bmax == nullptr)) return rig_fail("probe_box_min and probe_box_max must be given together");
   if (bmin != nullptr) {
     Eigen::Vector3f lo, hi;
