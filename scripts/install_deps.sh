@@ -18,6 +18,8 @@ packages=(
   libstd-msgs-dev libdiagnostic-msgs-dev ros-core   # the ROS 1 nodes and their roscore test
   liborocos-kdl-dev                   # the safety sweep's independent arm model (KDL)
   libpoco-dev                         # libfranka 0.9.2, built from ../shared/vendor
+  nlohmann-json3-dev                  # asee::io: the rig file and the tools' JSON
+  libcli11-dev                        # the tools' command lines
 )
 
 missing=()
