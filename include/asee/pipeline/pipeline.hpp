@@ -48,7 +48,7 @@ struct FrameOutput {
   WorkflowState state = WorkflowState::kHome;
   FaultCause fault = FaultCause::kNone;
   FrameTimings timings{};
-  /// The twist to stream at 1 kHz through a CartesianCommandShaper: probe-tip velocity in the
+  /// The twist to stream at 1 kHz through a JointSpaceShaper: probe-tip velocity in the
   /// base frame, [v; w] (libfranka's O_dP_EE with the tip as end effector). Zero unless moving.
   Eigen::Matrix<double, 6, 1> command_tip_base = Eigen::Matrix<double, 6, 1>::Zero();
   /// Joint velocities of the same command [rad/s] (eq. 5), for joint-velocity control.

@@ -12,7 +12,7 @@ enum class WorkflowState : std::uint8_t {
   kLanding,    ///< normal positioning on, approaching the body (eq. 4, first case)
   kScanning,   ///< in contact: normal positioning, force control, teleoperation (eqs. 2-7)
   kReturning,  ///< operator finished: joint-space motion back to the home configuration
-  kFault,      ///< safe state: zero joint velocity (or retraction above the force cap)
+  kFault,      ///< safe state: zero command until reset_fault
 };
 
 constexpr const char* to_string(WorkflowState s) {
