@@ -6,7 +6,7 @@
 set -euo pipefail
 
 packages=(
-  cmake g++ make                      # the build
+  cmake g++ make ninja-build          # the build (the presets use Ninja)
   libeigen3-dev                       # the library's only dependency
   libpcl-dev                          # PCL adapter, PCL oracle tests, the benchmark's PCL chain
   libgtest-dev libgmock-dev           # the tests

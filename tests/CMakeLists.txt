@@ -33,14 +33,17 @@ endfunction()
 asee_add_test(asee_core_test SOURCES core/traits_test.cpp)
 set(_asee_control_sources control/laws_test.cpp control/kinematics_test.cpp control/shaper_test.cpp
   control/controller_test.cpp control/no_malloc_test.cpp control/joint_guard_test.cpp)
-asee_add_test(asee_control_test PREFIX "control." SOURCES ${_asee_control_sources})
-# Eigen's allocation check must be live in this binary: EIGEN_RUNTIME_NO_MALLOC on every TU
+# Eigen's allocation check must be live in these binaries: EIGEN_RUNTIME_NO_MALLOC on every TU
 # (one definition of Eigen's inline code) and NDEBUG removed so eigen_assert fires.
-target_compile_definitions(asee_control_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-target_compile_options(asee_control_test PRIVATE -UNDEBUG)
-# Real-time hygiene variant: the same tests with every Eigen matrix initialised to NaN, so a
-# fixed-size matrix the control code reads before writing shows up as NaN and fails the laws.
-if(NOT ASEE_LIBRARY_TESTS_ONLY)
+# The plain build runs them as control.*; the sanitizer build (CI's second pass) runs the same
+# tests as control_rt.*, the real-time hygiene variant: every Eigen matrix initialised to NaN,
+# so a fixed-size matrix the control code reads before writing shows up as NaN and fails the
+# laws. One compile of the control tests per build.
+if(NOT ASEE_ENABLE_SANITIZERS)
+  asee_add_test(asee_control_test PREFIX "control." SOURCES ${_asee_control_sources})
+  target_compile_definitions(asee_control_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+  target_compile_options(asee_control_test PRIVATE -UNDEBUG)
+else()
   asee_add_test(asee_control_rt_test PREFIX "control_rt." SOURCES ${_asee_control_sources})
   target_compile_definitions(asee_control_rt_test PRIVATE EIGEN_RUNTIME_NO_MALLOC EIGEN_INITIALIZE_MATRICES_BY_NAN)
   target_compile_options(asee_control_rt_test PRIVATE -UNDEBUG)
@@ -221,14 +224,19 @@ set(ASEE_SAFETY_TARGETS)
 if(NOT orocos_kdl_FOUND)
   message(STATUS "asee: Orocos KDL (liborocos-kdl-dev) not found; safety sweep skipped")
 else()
-  # asee_add_safety(<robot> <fr3 0|1> <rate_limiting.cpp> <include dir> <oracle source>)
-  function(asee_add_safety robot fr3 rl_source rl_include oracle)
+  # The sweep and the arm-model tests are compiled once; each robot's binary adds its release's
+  # oracle and rate_limiting.cpp, and the tests pick the robot from the linked release.
+  add_library(asee_safety_common OBJECT safety/sweep.cpp safety/arm_model_test.cpp)
+  target_link_libraries(asee_safety_common PRIVATE asee::asee asee_project_flags GTest::gtest)
+  target_include_directories(asee_safety_common PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(asee_safety_common SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  # asee_add_safety(<robot> <rate_limiting.cpp> <include dir> <oracle source>)
+  function(asee_add_safety robot rl_source rl_include oracle)
     set(name asee_safety_${robot})
-    add_executable(${name} safety/sweep.cpp safety/arm_model_test.cpp safety/${oracle} ${rl_source})
+    add_executable(${name} $<TARGET_OBJECTS:asee_safety_common> safety/${oracle} ${rl_source})
     target_link_libraries(${name} PRIVATE asee::asee asee_project_flags GTest::gtest ${orocos_kdl_LIBRARIES})
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_include_directories(${name} SYSTEM PRIVATE ${rl_include} ${orocos_kdl_INCLUDE_DIRS})
-    target_compile_definitions(${name} PRIVATE ASEE_SWEEP_FR3=${fr3})
     # libfranka's source as released: its warnings are not ours.
     set_source_files_properties(${rl_source} TARGET_DIRECTORY ${name} PROPERTIES COMPILE_OPTIONS "-w")
     add_test(NAME safety.${robot}_arm_model COMMAND ${name} --gtest_filter=ArmModel.*)
@@ -248,13 +256,13 @@ else()
     file(ARCHIVE_EXTRACT INPUT "${_asee_franka_092_tar}" DESTINATION "${CMAKE_CURRENT_BINARY_DIR}/vendor"
          PATTERNS libfranka-0.9.2/src/rate_limiting.cpp libfranka-0.9.2/include/franka/rate_limiting.h
                   libfranka-0.9.2/include/franka/control_tools.h)
-    asee_add_safety(panda 0 "${_asee_franka_092}/src/rate_limiting.cpp" "${_asee_franka_092}/include"
+    asee_add_safety(panda "${_asee_franka_092}/src/rate_limiting.cpp" "${_asee_franka_092}/include"
                     franka_oracle_0_9_2.cpp)
   else()
     message(STATUS "asee: ${_asee_franka_092_tar} not found; Panda safety sweep skipped")
   endif()
   if(EXISTS "${_asee_franka_0212_dir}/src/rate_limiting.cpp")
-    asee_add_safety(fr3 1 "${_asee_franka_0212_dir}/src/rate_limiting.cpp" "${_asee_franka_0212_dir}/include"
+    asee_add_safety(fr3 "${_asee_franka_0212_dir}/src/rate_limiting.cpp" "${_asee_franka_0212_dir}/include"
                     franka_oracle_0_21_2.cpp)
   else()
     message(STATUS "asee: ${_asee_franka_0212_dir} not found; FR3 safety sweep skipped")

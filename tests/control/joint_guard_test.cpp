@@ -214,7 +214,9 @@ TEST(JointSpaceShaper, FiniteDifferencesStayInsideTheLimits) {
         EXPECT_LT(worst_joint, 0.75) << m.name << " " << asee::to_string(path) << " case " << c;
         EXPECT_LT(worst_cart, 0.75) << m.name << " " << asee::to_string(path) << " case " << c;
         EXPECT_LT(v_prev.norm(), 1e-9) << "the tip comes to rest";
-        if (path == asee::CommandPath::kCartesianVelocity) EXPECT_LT(qd_prev.norm(), 1e-9) << "so do the joints";
+        if (path == asee::CommandPath::kCartesianVelocity) {
+          EXPECT_LT(qd_prev.norm(), 1e-9) << "so do the joints";
+        }
       }
     }
   }

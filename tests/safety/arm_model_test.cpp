@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -17,7 +18,7 @@ namespace {
 
 using namespace asee_test::safety;
 
-asee::RobotModel robot() { return ASEE_SWEEP_FR3 ? asee::fr3_model() : asee::panda_model(); }
+asee::RobotModel robot() { return asee_test::franka_oracle::for_fr3() ? asee::fr3_model() : asee::panda_model(); }
 
 Vector7 random_q(const asee::RobotModel& m, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -32,8 +33,11 @@ Eigen::Vector3d rotation_log(const Eigen::Matrix3d& R) {
 }
 
 TEST(ArmModel, OracleIsTheRightRelease) {
-  EXPECT_STREQ(asee_test::franka_oracle::version(), ASEE_SWEEP_FR3 ? "0.21.2" : "0.9.2");
-  EXPECT_EQ(asee_test::franka_oracle::has_velocity_table(), bool(ASEE_SWEEP_FR3));
+  // Each binary links one release; only 0.21.2 (the FR3's) has the position-dependent table.
+  const std::string v = asee_test::franka_oracle::version();
+  EXPECT_TRUE(v == "0.9.2" || v == "0.21.2") << v;
+  EXPECT_EQ(asee_test::franka_oracle::has_velocity_table(), v == "0.21.2");
+  EXPECT_EQ(robot().name, std::string(v == "0.21.2" ? "fr3" : "panda"));
 }
 
 // The DH table written out in arm_model.hpp and the library's, through two implementations.

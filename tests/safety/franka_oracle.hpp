@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <cstring>
 
 namespace asee_test::franka_oracle {
 
@@ -15,6 +16,10 @@ using Array7 = std::array<double, 7>;
 
 /// "0.9.2" or "0.21.2".
 const char* version();
+
+/// The arm the linked release is for: the FR3 for 0.21.2, the Panda for 0.9.2. The sweep and
+/// the arm-model tests are compiled once and pick their robot from this at run time.
+inline bool for_fr3() { return std::strcmp(version(), "0.21.2") == 0; }
 
 /// The release's Cartesian limits as limitRate uses them (rate_limiting.h, kLimitEps and the
 /// lost-packet margin included): translational [m/s, m/s^2, m/s^3], rotational [rad/s, ...].

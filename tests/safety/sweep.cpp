@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// The robot-limit sweep for one arm (ASEE_SWEEP_FR3 = 0: Panda with libfranka 0.9.2's
-// limitRate, 1: FR3 with 0.21.2's): >= 200 seeded start poses per command path, each run the
+// The robot-limit sweep for the arm of the linked libfranka release (franka_oracle::for_fr3:
+// Panda with libfranka 0.9.2's limitRate, FR3 with 0.21.2's): >= 200 seeded start poses per command path, each run the
 // scenario of safety/sweep_scenario.hpp. Asserted over the sweep: no reflex of any kind, the
 // true force never above the controller's cap, every output finite, and every run that never
 // met a joint-limit status settles within 1 deg of the normal. Runs that met kJointLimit or
@@ -24,10 +24,6 @@
 
 #include "safety/sweep_scenario.hpp"
 
-#ifndef ASEE_SWEEP_FR3
-#error "define ASEE_SWEEP_FR3 (0: Panda, 1: FR3)"
-#endif
-
 namespace {
 
 using namespace asee_test::safety;
@@ -39,7 +35,7 @@ struct Options {
   std::string table;
 } g_opt;
 
-asee::RobotModel robot() { return ASEE_SWEEP_FR3 ? asee::fr3_model() : asee::panda_model(); }
+asee::RobotModel robot() { return asee_test::franka_oracle::for_fr3() ? asee::fr3_model() : asee::panda_model(); }
 
 const char* path_name(CommandKind p) { return p == CommandKind::kCartesian ? "cartesian" : "joint"; }
 
@@ -234,7 +230,7 @@ void expect_clean(const Summary& s) {
   EXPECT_EQ(s.nonfinite_runs, 0);
   const bool all = strict();
   EXPECT_EQ(s.reflexes(), 0) << "reflexes in the sweep (see FAILED lines)";
-  if (all || !ASEE_SWEEP_FR3)
+  if (all || !asee_test::franka_oracle::for_fr3())
     EXPECT_LE(s.force.value, cap) << "true force above the controller's cap, run " << s.force.run;
   if (all) {
     EXPECT_EQ(s.unsettled, 0) << "runs without a joint-limit status that did not settle within 1 deg";
