@@ -80,6 +80,24 @@ if(PCL_FOUND)
   message(STATUS "asee: PCL ${PCL_VERSION} found; building PCL adapter tests and the PCL reference chain")
 endif()
 
+# Open3D for the benchmark's second reference chain (benchmarks/open3d_reference_chain.hpp) and the
+# test that it agrees with the PCL chain; optional, and only with PCL (the test compares the two).
+# Open3D runs its loops with OpenMP; the chain calls omp_set_num_threads, so it links the OpenMP
+# runtime (OpenMP_CXX_LIBRARIES, not the -fopenmp of OpenMP::OpenMP_CXX).
+set(ASEE_OPEN3D OFF)
+if(PCL_FOUND AND (ASEE_BUILD_BENCHMARKS OR ASEE_BUILD_TESTS))
+  find_package(Open3D QUIET)
+  if(Open3D_FOUND)
+    find_package(OpenMP QUIET COMPONENTS CXX)
+  endif()
+  if(Open3D_FOUND AND OpenMP_CXX_FOUND)
+    set(ASEE_OPEN3D ON)
+    message(STATUS "asee: Open3D ${Open3D_VERSION} found; building BM_Frame/open3d_reference and its test")
+  else()
+    message(STATUS "asee: Open3D (with OpenMP) not found; no BM_Frame/open3d_reference, its test skipped")
+  endif()
+endif()
+
 # libfranka for examples/franka: a user's install, else built here from the vendor tarball.
 include(cmake/asee_franka.cmake)
 

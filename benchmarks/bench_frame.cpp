@@ -14,9 +14,14 @@
 //   BM_Frame/pcl_reference        PassThrough -> RandomSample -> concatenate -> CropBox ->
 //                                 VoxelGrid -> StatisticalOutlierRemoval -> NormalEstimation ->
 //                                 ROI average, same parameters
+//   BM_Frame/open3d_reference     the same chain from Open3D 0.16's PointCloud API, same parameters,
+//                                 one OpenMP thread, on an Open3D copy of the same points made
+//                                 before timing (open3d_reference_chain.hpp; only when CMake found
+//                                 Open3D)
 //   BM_Stage/*                    each stage alone
 //   BM_Resolution/asee/WxH, BM_Roi/asee/CM (paper estimator), BM_Unorganized/asee/N   scaling
-//   BM_Frame/asee_unorganized, BM_Frame/pcl_reference_unorganized   70k unorganized points
+//   BM_Frame/asee_unorganized, BM_Frame/pcl_reference_unorganized,
+//   BM_Frame/open3d_reference_unorganized                             70k unorganized points
 //   BM_ControlCycle               one robot-side cycle; reports the worst case too
 // Single thread. Built without -march=native (Debian's PCL is built without it).
 #include <asee/control/command_shaper.hpp>
@@ -28,6 +33,9 @@
 #include <benchmark/benchmark.h>
 
 #include "pcl_reference_chain.hpp"
+#ifdef ASEE_BENCH_OPEN3D
+#include "open3d_reference_chain.hpp"
+#endif
 #include "sim/depth_camera.hpp"
 #include "sim/scenes.hpp"
 
@@ -42,6 +50,9 @@ namespace {
 
 struct Frame {
   bench::Cloud::Ptr cam1{new bench::Cloud}, cam2{new bench::Cloud};
+#ifdef ASEE_BENCH_OPEN3D
+  mutable open3d::geometry::PointCloud o3d1, o3d2;  // the same points for the Open3D chain (with_open3d)
+#endif
 };
 
 // The benchmark scene: a torso-like ellipsoid under the probe tip (curved), the probe body in
@@ -97,6 +108,18 @@ const Frame& unorganized(std::size_t n) {
   }
   return f;
 }
+
+#ifdef ASEE_BENCH_OPEN3D
+// The frame with its Open3D copy, made on first use (before timing; only the frames the Open3D
+// chain reads get one).
+const Frame& with_open3d(const Frame& f) {
+  if (f.o3d1.points_.empty() && f.o3d2.points_.empty()) {
+    bench::to_open3d(*f.cam1, f.o3d1);
+    bench::to_open3d(*f.cam2, f.o3d2);
+  }
+  return f;
+}
+#endif
 
 PerceptionPipeline<> paper_pipeline() {
   PerceptionPipeline<> p;
@@ -156,6 +179,21 @@ void BM_Frame_pcl_reference(benchmark::State& state) {
 }
 BENCHMARK(BM_Frame_pcl_reference)->Name("BM_Frame/pcl_reference")->Unit(benchmark::kMillisecond);
 
+#ifdef ASEE_BENCH_OPEN3D
+void BM_Frame_open3d_reference(benchmark::State& state) {
+  bench::use_one_open3d_thread();
+  const Frame& f = with_open3d(frame());
+  bench::ReferenceChainSettings s;
+  std::size_t used = 0;
+  for (auto _ : state) {
+    Eigen::Vector3f n = bench::open3d_reference_chain(f.o3d1, f.o3d2, s, &used);
+    benchmark::DoNotOptimize(n.data());
+  }
+  state.counters["roi_normals"] = static_cast<double>(used);
+}
+BENCHMARK(BM_Frame_open3d_reference)->Name("BM_Frame/open3d_reference")->Unit(benchmark::kMillisecond);
+#endif
+
 void BM_Frame_asee_unorganized(benchmark::State& state) {
   PerceptionPipeline<> p;
   const Frame& f = unorganized(70000);
@@ -172,6 +210,20 @@ void BM_Frame_pcl_reference_unorganized(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Frame_pcl_reference_unorganized)->Name("BM_Frame/pcl_reference_unorganized")->Unit(benchmark::kMillisecond);
+
+#ifdef ASEE_BENCH_OPEN3D
+void BM_Frame_open3d_reference_unorganized(benchmark::State& state) {
+  bench::use_one_open3d_thread();
+  const Frame& f = with_open3d(unorganized(70000));
+  bench::ReferenceChainSettings s;
+  for (auto _ : state) {
+    Eigen::Vector3f n = bench::open3d_reference_chain(f.o3d1, f.o3d2, s);
+    benchmark::DoNotOptimize(n.data());
+  }
+}
+BENCHMARK(BM_Frame_open3d_reference_unorganized)->Name("BM_Frame/open3d_reference_unorganized")
+    ->Unit(benchmark::kMillisecond);
+#endif
 
 // ---- the cost of touching the data: one pass over both clouds' z ------------------------------
 // Counts the pixels with depth in range: one read of each point, an integer add, no float

@@ -4,7 +4,6 @@
 // exclusion -> VoxelGrid -> StatisticalOutlierRemoval -> NormalEstimation -> ROI average (eq. 1).
 #pragma once
 
-#include <asee/pipeline/perception_pipeline.hpp>
 #include <asee/points/organized_cloud.hpp>
 
 #include <pcl/common/transforms.h>
@@ -16,6 +15,8 @@
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
+
+#include "reference_chain_settings.hpp"
 
 namespace asee::bench {
 
@@ -30,18 +31,8 @@ inline void to_pcl(const OrganizedCloud& in, Cloud& out) {
   out.is_dense = false;
 }
 
-struct PclChainSettings {
-  Eigen::Isometry3f cam1_T_cam2 = asee2::cam1_T_cam2<float>();
-  Eigen::Isometry3f cam1_T_probe = asee2::cam1_T_probe<float>();
-  float z_min = 0.02f, z_max = 0.25f;
-  unsigned samples = 35000;
-  Eigen::Vector3f box_min = ProbeExclusion::Settings{}.box_min_probe, box_max = ProbeExclusion::Settings{}.box_max_probe;
-  float leaf = VoxelGrid::Settings{}.leaf;
-  int sor_k = 50;
-  double sor_std = 1.0;
-  float normal_radius = LocalNormals::Settings{}.radius;
-  float roi_half = 0.05f;
-};
+/// The chain's parameters: one struct that the Open3D chain (open3d_reference_chain.hpp) reads too.
+using PclChainSettings = ReferenceChainSettings;
 
 /// Returns the probe normal (z >= 0) or a zero vector when the ROI is empty.
 inline Eigen::Vector3f pcl_reference_chain(const Cloud::ConstPtr& cam1, const Cloud::ConstPtr& cam2,
@@ -52,7 +43,7 @@ inline Eigen::Vector3f pcl_reference_chain(const Cloud::ConstPtr& cam1, const Cl
   pass.setFilterLimits(s.z_min, s.z_max);
   pcl::RandomSample<pcl::PointXYZ> rs;
   rs.setSample(s.samples);
-  rs.setSeed(1);
+  rs.setSeed(s.seed);
   pass.setInputCloud(cam1);
   pass.filter(*a);
   rs.setInputCloud(a);

@@ -70,6 +70,9 @@ def main():
     out.append("")
     ref = ms("BM_Frame/pcl_reference")
     ref_u = ms("BM_Frame/pcl_reference_unorganized")
+    # The same chain from Open3D (present when asee_bench was built with Open3D).
+    o3d = ms("BM_Frame/open3d_reference")
+    o3d_u = ms("BM_Frame/open3d_reference_unorganized")
     t_frame, t_unorg = ms("BM_Frame/asee"), ms("BM_Frame/asee_unorganized")
     cc = rows.get("BM_ControlCycle")
     goals = []
@@ -92,17 +95,36 @@ def main():
     for what, value, met in goals:
         out.append("| %s | %s | %s |" % (what, value, "yes" if met else "**no**"))
     out.append("")
-    out.append("| case | time [ms] | vs the PCL chain |")
-    out.append("|---|---:|---:|")
-    for name, base in [("BM_Touch/read_both_clouds", ref), ("BM_Frame/asee", ref), ("BM_Frame/asee_paper_normal", ref),
-                       ("BM_Frame/asee_2threads", ref), ("BM_Frame/pcl_reference", ref), ("BM_Frame/asee_unorganized", ref_u),
-                       ("BM_Frame/pcl_reference_unorganized", ref_u)]:
+    with_o3d = o3d is not None or o3d_u is not None
+    if with_o3d:
+        out.append("| case | time [ms] | vs the PCL chain | vs the Open3D chain |")
+        out.append("|---|---:|---:|---:|")
+    else:
+        out.append("| case | time [ms] | vs the PCL chain |")
+        out.append("|---|---:|---:|")
+    # (case, the PCL chain's time on its input, the Open3D chain's)
+    for name, base, base_o3d in [("BM_Touch/read_both_clouds", ref, o3d), ("BM_Frame/asee", ref, o3d),
+                                 ("BM_Frame/asee_paper_normal", ref, o3d), ("BM_Frame/asee_2threads", ref, o3d),
+                                 ("BM_Frame/pcl_reference", ref, o3d), ("BM_Frame/open3d_reference", ref, o3d),
+                                 ("BM_Frame/asee_unorganized", ref_u, o3d_u),
+                                 ("BM_Frame/pcl_reference_unorganized", ref_u, o3d_u),
+                                 ("BM_Frame/open3d_reference_unorganized", ref_u, o3d_u)]:
         t = ms(name)
         if t is None:
             continue
-        ratio = "%.1fx faster" % (base / t) if base and name.startswith("BM_Frame/asee") else ""
-        out.append("| `%s` | %.3f | %s |" % (name, t, ratio))
+        is_asee = name.startswith("BM_Frame/asee")
+        cells = ["%.1fx faster" % (b / t) if b and is_asee else "" for b in ((base, base_o3d) if with_o3d else (base,))]
+        out.append("| `%s` | %.3f | %s |" % (name, t, " | ".join(cells)))
     out.append("")
+    if o3d is not None:
+        text = ("`BM_Frame/open3d_reference` is the same chain from Open3D's `geometry::PointCloud` API "
+                "(`benchmarks/open3d_reference_chain.hpp`, same parameters, one OpenMP thread)")
+        if ref:
+            text += "; it takes %.2fx the PCL chain's time" % (o3d / ref)
+            if o3d_u and ref_u:
+                text += " (%.2fx on 70k unorganized points)" % (o3d_u / ref_u)
+        out.append(text + ".")
+        out.append("")
     if ms("BM_Frame/asee_2threads") is not None:
         out.append("`BM_Frame/asee_2threads` is the opt-in `ParallelPerceptionPipeline` (outlier removal on two threads, "
                    "`include/asee/parallel`); every goal above is single-thread.")

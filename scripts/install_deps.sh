@@ -11,6 +11,7 @@ packages=(
   libpcl-dev                          # PCL adapter, PCL oracle tests, the benchmark's PCL chain
   libgtest-dev libgmock-dev           # the tests
   libbenchmark-dev                    # benchmarks/asee_bench
+  libopen3d-dev                       # the benchmark's Open3D chain and its agreement test
   libopencv-dev                       # oracle of the hand-eye test (cv::calibrateHandEye)
   python3-matplotlib                  # the reference app's figures
   clang-14 libclang-rt-14-dev         # the libFuzzer targets (ctest fuzz.all)

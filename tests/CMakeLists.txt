@@ -137,6 +137,14 @@ if(TARGET asee_pcl_oracle_test)
   target_include_directories(asee_pcl_oracle_test PRIVATE ${PROJECT_SOURCE_DIR}/examples ${PROJECT_SOURCE_DIR}/benchmarks)
 endif()
 
+# The benchmark's Open3D chain against its PCL chain on the benchmark scene (BenchmarkScenes.*, one
+# test, ~2 s): its own small binary, so the Open3D headers and library stay out of every other
+# test. Not in the sanitizer pass (a third-party library's chain, not the library's code).
+if(ASEE_OPEN3D AND NOT ASEE_LIBRARY_TESTS_ONLY)
+  asee_add_test(asee_open3d_chain_test PCL SOURCES pcl/open3d_chain_test.cpp LIBS Open3D::Open3D ${OpenMP_CXX_LIBRARIES})
+  target_include_directories(asee_open3d_chain_test PRIVATE ${PROJECT_SOURCE_DIR}/examples ${PROJECT_SOURCE_DIR}/benchmarks)
+endif()
+
 if(TARGET asee::io)
 asee_add_test(asee_io_test SOURCES io/npy_test.cpp io/pcd_test.cpp io/ply_test.cpp io/rig_json_test.cpp
                                    io/cloud_file_test.cpp io/robustness_test.cpp io/real_data_test.cpp
