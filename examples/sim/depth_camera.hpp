@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: MIT
 // A simulated Intel RealSense D405: renders an organized depth image of a Scene by ray casting,
-// with a D405-like noise model: depth noise sigma_z = k_z * z^2, random dropouts, flying pixels at
-// depth edges, and the 7-50 cm working range. Example-side code, not part of the library.
+// with the D405's noise (sim/d405_noise.hpp: Intel's stereo depth RMS, correlated over a few
+// pixels), random dropouts, flying pixels at depth edges, and the 7-50 cm working range.
+// Example-side code, not part of the library.
 #pragma once
 
+#include "sim/d405_noise.hpp"
 #include "sim/surfaces.hpp"
 
 #include <asee/perception/depth_to_cloud.hpp>
@@ -16,15 +18,6 @@
 #include <random>
 
 namespace asee::sim {
-
-struct D405Noise {
-  double k_z = 0.002;           ///< depth noise sigma = k_z * z^2 [1/m] (0.08 mm at 20 cm)
-  double dropout = 0.01;        ///< probability a pixel reads no depth [1]
-  double flying = 0.5;          ///< probability an edge pixel takes a depth between its neighbours [1]
-  double edge_jump = 0.01;      ///< depth step that counts as an edge [m]
-  double z_min = 0.07, z_max = 0.50;  ///< working range [m]; outside it the pixel reads 0
-  bool enabled = true;
-};
 
 /// D405 intrinsics at 848x480 (fx ~ 426 px, 87 x 58 deg FOV), scaled to other resolutions.
 inline Intrinsics d405_intrinsics(int width = 848, int height = 480) {
@@ -63,6 +56,10 @@ class DepthCamera {
       if (surface_id) (*surface_id)[i] = hit.surface;
     }
     depth.assign(z_.size(), 0);
+    if (noise.enabled && noise.stereo) {
+      add_stereo_noise(depth, rng());
+      return;
+    }
     SplitMix64 fast(rng());
     auto uni = [&fast]() { return fast.uniform(); };
     auto gauss = [&fast]() {  // Box-Muller
@@ -90,6 +87,12 @@ class DepthCamera {
     }
   }
 
+  /// sigma_z / z^2 of this camera's noise [1/m] (0 when noise is off).
+  double depth_noise_k() const { return noise.enabled ? noise.k(intrinsics.fx) : 0.0; }
+
+  /// The noise field of the last stereo-noise frame (unit variance, row-major) [1].
+  const CorrelatedNoiseField& noise_field() const { return field_; }
+
   /// Renders straight to an organized cloud in the camera frame (NaN = no depth).
   void render_cloud(const Scene& scene, const Eigen::Isometry3d& world_T_cam, OrganizedCloud& cloud,
                     std::mt19937_64& rng) const {
@@ -100,6 +103,45 @@ class DepthCamera {
   }
 
  private:
+  // Intel's stereo model on z_: dropouts, flying pixels, sigma_z = k z^2 times the correlated
+  // field (white Gaussian when correlation_px <= 0), nothing outside [z_min, z_max].
+  void add_stereo_noise(std::vector<std::uint16_t>& depth, std::uint64_t seed) const {
+    const int w = intrinsics.width, h = intrinsics.height;
+    const double k = noise.k(intrinsics.fx);
+    SplitMix64 fast(seed);
+    const bool correlated = noise.correlation_px > 0.0;
+    if (correlated) {
+      field_.set_kernel(noise.correlation_px);
+      field_.generate(w, h, fast.next());
+    }
+    const float* f = field_.data();
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * w + u;
+        double z = z_[i];
+        if (z < noise.z_min || z > noise.z_max) continue;  // also z = 0: no hit
+        if (fast.uniform() < noise.dropout) continue;
+        if (u + 1 < w && v + 1 < h && noise.flying > 0.0) {
+          const double zr = z_[i + 1], zd = z_[i + w];
+          const double zn = std::fabs(zr - z) > std::fabs(zd - z) ? zr : zd;
+          if (zn > 0.0 && std::fabs(zn - z) > noise.edge_jump && fast.uniform() < noise.flying)
+            z += fast.uniform() * (zn - z);
+        }
+        double e = 0.0;
+        if (correlated) {
+          e = f[i];
+        } else {
+          const double u1 = std::max(fast.uniform(), 1e-300), u2 = fast.uniform();
+          e = std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+        }
+        z += k * z * z * e;
+        if (z < noise.z_min || z > noise.z_max) continue;
+        const double counts = std::round(z / intrinsics.depth_unit);
+        if (counts >= 1.0 && counts < 65535.0) depth[i] = static_cast<std::uint16_t>(counts);
+      }
+    }
+  }
+
   void cache_rays() const {
     const int w = intrinsics.width, h = intrinsics.height;
     if (rays_w_ == w && rays_h_ == h && rays_fx_ == intrinsics.fx && rays_fy_ == intrinsics.fy &&
@@ -126,6 +168,7 @@ class DepthCamera {
   mutable float rays_fx_ = 0, rays_fy_ = 0, rays_px_ = 0, rays_py_ = 0;
   mutable std::vector<double> z_;
   mutable std::vector<std::uint16_t> depth_;
+  mutable CorrelatedNoiseField field_;
 };
 
 }  // namespace asee::sim

@@ -6,8 +6,10 @@
 // The world frame is the robot base. Example-side code, not part of the library.
 #pragma once
 
+#include "sim/calibration_error.hpp"
 #include "sim/depth_camera.hpp"
 #include "sim/scenes.hpp"
+#include "sim/skin.hpp"
 
 #include <asee/control/joint_space_shaper.hpp>
 #include <asee/control/panda_kinematics.hpp>
@@ -21,11 +23,14 @@ namespace asee::sim {
 
 struct RigSettings {
   int width = 848, height = 480;  ///< depth image size [px]
-  D405Noise noise{};
+  D405Noise noise{};               ///< the D405's depth noise (sim/d405_noise.hpp)
   double period = 0.001;           ///< robot-side period [s] (libfranka: 1 kHz)
   double robot_lag = 0.015;        ///< time constant of the joints following the command [s]
   double tissue_stiffness = 1000;  ///< [N/m] (1 N/mm; skin is 0.2-5 N/mm)
   double tissue_damping = 2.0;     ///< [N s/m]
+  bool skin_deforms = true;        ///< the skin dimples under the probe (sim/skin.hpp); false: rigid
+  double indentation_radius = 0.015;  ///< where the dimple has faded to 0 [m]
+  CalibrationErrorSettings calibration{};  ///< what the pipeline is told differs from the truth
   double force_noise = 0.15;       ///< white noise on the force reading [N]
   RobotKind robot = RobotKind::kPanda;  ///< the arm whose limits the stream and the checks use
   JointShaperSettings shaper{};         ///< the 1 kHz stream (and which interface it feeds)
@@ -34,6 +39,16 @@ struct RigSettings {
   Eigen::Isometry3d flange_T_probe = asee2::flange_T_probe<double>();
   ProbeBody probe{};
   std::uint64_t seed = 1;
+
+  /// The simulator before the D405-faithful rig: white k_z = 0.002 noise, rigid skin, perfect
+  /// calibration.
+  static RigSettings ideal() {
+    RigSettings s;
+    s.noise = D405Noise::legacy();
+    s.skin_deforms = false;
+    s.calibration.enabled = false;
+    return s;
+  }
 };
 
 class SimRig {
@@ -43,7 +58,8 @@ class SimRig {
 
   Scene scene;  ///< the body surfaces, in the base frame; the probe box is added by the rig
 
-  explicit SimRig(const RigSettings& s = {}) : s_(s), rng_(s.seed) {
+  explicit SimRig(const RigSettings& s = {})
+      : s_(s), calibrated_(calibrated_rig(s.cam1_T_cam2, s.cam1_T_probe, s.flange_T_probe, s.calibration)), rng_(s.seed) {
     kin_.set_flange_T_probe(s.flange_T_probe);
     shaper_.configure(robot_model(s.robot), s.shaper, s.flange_T_probe);
     for (DepthCamera* c : {&cam1_, &cam2_}) {
@@ -51,10 +67,17 @@ class SimRig {
       c->noise = s.noise;
     }
   }
+  /// The simulated truth.
   const RigSettings& settings() const { return s_; }
+  /// The rig as the pipeline knows it (its calibration error included): give the pipeline this.
+  const CalibratedRig& calibrated() const { return calibrated_; }
 
   /// Adds the probe body; call after adding the body surfaces.
-  void finish_scene() { probe_surface_ = static_cast<int>(scene.size()), probe_box_ = &add_probe_body(scene, base_T_probe(), s_.probe); }
+  void finish_scene() {
+    probe_surface_ = static_cast<int>(scene.size());
+    probe_box_ = &add_probe_body(scene, base_T_probe(), s_.probe);
+    scene.dimple.probe_surface = probe_surface_;
+  }
   int probe_surface() const { return probe_surface_; }
 
   void reset(const Vector7& q) {
@@ -95,10 +118,33 @@ class SimRig {
   }
 
   /// Renders both cameras at the current pose (in parallel), each cloud in its own frame.
-  void render(OrganizedCloud& cam1, OrganizedCloud& cam2) { render_at(base_T_probe(), cam1, cam2); }
+  void render(OrganizedCloud& cam1, OrganizedCloud& cam2) { render_posed(base_T_probe(), contact_.depth, cam1, cam2); }
 
-  /// Renders both cameras with the probe at `base_T_probe` (also moves the probe body).
+  /// Renders both cameras with the probe held still at `base_T_probe` (also moves the probe body
+  /// and the dimple it presses).
   void render_at(const Eigen::Isometry3d& base_T_probe, OrganizedCloud& cam1, OrganizedCloud& cam2) {
+    render_posed(base_T_probe, contact_at(base_T_probe, 0.0).depth, cam1, cam2);
+  }
+
+  /// The skin's contact with the probe at base_T_probe: its rigid penetration p [m] changing at
+  /// rate [m/s] through sim::indentation, the one function the force and the dimple share.
+  Indentation contact_at(const Eigen::Isometry3d& base_T_probe, double rate, double* penetration_out = nullptr) const {
+    const Eigen::Vector3d z = base_T_probe.linear().col(2), tip = base_T_probe.translation();
+    Hit hit;
+    const double back = 0.1;
+    double p = -1.0;
+    if (scene.intersect_rigid(tip - back * z, z, hit, 1e-9, probe_surface_)) p = back - hit.t;
+    if (penetration_out) *penetration_out = p;
+    return indentation(p, rate, s_.tissue_stiffness, s_.tissue_damping);
+  }
+
+  /// The dimple depth at the tip now [m] (F / k; 0 on rigid skin).
+  double indentation_depth() const { return s_.skin_deforms ? contact_.depth : 0.0; }
+
+ private:
+  void render_posed(const Eigen::Isometry3d& base_T_probe, double dimple_depth, OrganizedCloud& cam1,
+                    OrganizedCloud& cam2) {
+    set_dimple(base_T_probe, dimple_depth);
     if (probe_box_) {
       Eigen::Isometry3d probe_T_box = Eigen::Isometry3d::Identity();
       probe_T_box.translation() = Eigen::Vector3d(0.0, 0.0, -s_.probe.half_extents.z());
@@ -112,10 +158,20 @@ class SimRig {
     t.join();
   }
 
+  void set_dimple(const Eigen::Isometry3d& base_T_probe, double depth) {
+    scene.dimple.world_T_probe = base_T_probe;
+    scene.dimple.depth = s_.skin_deforms ? depth : 0.0;
+    scene.dimple.radius = s_.indentation_radius;
+    scene.dimple.probe_surface = probe_surface_;
+  }
+
+ public:
+
   /// The exact surface both cameras see with the probe at base_T_probe (no noise, no dropouts,
   /// the probe body left out), in cam1's frame [m]: the ground truth of expt. A3.
   void render_truth(const Eigen::Isometry3d& base_T_probe, std::vector<Eigen::Vector3f>& truth_cam1) {
     const Eigen::Isometry3d base_T_cam1 = base_T_probe * s_.cam1_T_probe.inverse();
+    set_dimple(base_T_probe, contact_at(base_T_probe, 0.0).depth);  // the skin as render_at sees it
     truth_cam1.clear();
     DepthCamera exact = cam1_;
     exact.noise.enabled = false;
@@ -151,27 +207,29 @@ class SimRig {
   const RobotModel& robot() const { return shaper_.model(); }
   double time() const { return time_; }
   double true_force() const { return force_; }
-  /// The force sensor: true force plus white noise [N].
-  double measured_force() { return force_ + s_.force_noise * gauss_(rng_); }
+  /// The force sensor: true force plus its zero offset (calibration error) and white noise [N].
+  double measured_force() { return force_ + calibrated_.force_zero_offset + s_.force_noise * gauss_(rng_); }
   /// Penetration of the tip into the body along the probe axis [m] (<= 0: no contact).
   double penetration() const { return depth_; }
   const PandaKinematics<double>& kinematics() const { return kin_; }
 
  private:
   // Contact along the probe axis: cast from 10 cm behind the tip along +z (probe ignored).
+  // The force and the dimple both from sim::indentation.
   void update_contact(bool first) {
     const Eigen::Isometry3d T = base_T_probe();
-    const Eigen::Vector3d z = T.linear().col(2), tip = T.translation();
-    Hit hit;
-    const double back = 0.1;
-    double depth = -1.0;
-    if (scene.intersect(tip - back * z, z, hit, 1e-9, probe_surface_)) depth = back - hit.t;
-    const double rate = first ? 0.0 : (depth - depth_) / s_.period;
-    depth_ = depth;
-    force_ = depth > 0.0 ? std::max(0.0, s_.tissue_stiffness * depth + s_.tissue_damping * rate) : 0.0;
+    double p = -1.0;
+    contact_at(T, 0.0, &p);
+    const double rate = first ? 0.0 : (p - depth_) / s_.period;
+    depth_ = p;
+    contact_ = indentation(p, rate, s_.tissue_stiffness, s_.tissue_damping);
+    force_ = contact_.force;
+    set_dimple(T, contact_.depth);
   }
 
   RigSettings s_;
+  CalibratedRig calibrated_;
+  Indentation contact_;
   PandaKinematics<double> kin_;
   JointSpaceShaper<double> shaper_;
   DepthCamera cam1_, cam2_;

@@ -3,6 +3,8 @@
 // outward normal there, in the world frame [m]. Example-side code, not part of the library.
 #pragma once
 
+#include "sim/skin.hpp"
+
 #include <Eigen/Geometry>
 
 #include <cmath>
@@ -197,9 +199,21 @@ class Scene {
     surfaces_.push_back(std::make_unique<S>(std::forward<Args>(args)...));
     return static_cast<S&>(*surfaces_.back());
   }
-  /// Nearest hit along o + t d (d unit), skipping surface `ignore` (-1: none).
+  /// The skin's indentation under the probe (inactive by default: rigid skin).
+  Dimple dimple;
+
+  /// Nearest hit along o + t d (d unit) with the skin as indented by `dimple`, skipping surface
+  /// `ignore` (-1: none). hit.normal stays the undeformed surface's.
   bool intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit& hit, double t_min = 1e-6,
                  int ignore = -1) const {
+    if (!intersect_rigid(o, d, hit, t_min, ignore)) return false;
+    if (!dimple.active() || hit.surface == dimple.probe_surface) return true;
+    return indent(o, d, hit, ignore);
+  }
+
+  /// Nearest hit with the undeformed surfaces.
+  bool intersect_rigid(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit& hit, double t_min = 1e-6,
+                       int ignore = -1) const {
     hit = Hit{};
     for (std::size_t i = 0; i < surfaces_.size(); ++i) {
       if (static_cast<int>(i) == ignore) continue;
@@ -207,11 +221,111 @@ class Scene {
     }
     return hit.surface >= 0;
   }
+
+  /// Height of the undeformed skin along the probe axis at probe-frame (x, y) [m]: the first hit
+  /// of the axis-parallel line from z = z_from; false where no skin is.
+  bool skin_height(double x, double y, double z_from, double& z, int ignore = -1) const {
+    const Eigen::Vector3d a = dimple.world_T_probe.linear().col(2);
+    Hit h;
+    const Eigen::Vector3d from = dimple.world_T_probe * Eigen::Vector3d(x, y, z_from);
+    if (!rigid_skin_hit(from, a, h, ignore)) return false;
+    z = z_from + h.t;
+    return true;
+  }
+
   Surface& operator[](std::size_t i) { return *surfaces_[i]; }
   std::size_t size() const { return surfaces_.size(); }
   void clear() { surfaces_.clear(); }
 
  private:
+  bool rigid_skin_hit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit& h, int ignore) const {
+    h = Hit{};
+    for (std::size_t i = 0; i < surfaces_.size(); ++i) {
+      const int k = static_cast<int>(i);
+      if (k == ignore || k == dimple.probe_surface) continue;
+      if (surfaces_[i]->intersect(o, d, 1e-9, h)) h.surface = k;
+    }
+    return h.surface >= 0;
+  }
+
+  // The indented skin moves along the probe axis only, so it lies at or behind the rigid hit:
+  // starting there, find where the ray, in the probe frame, meets z = h0(x, y) + dimple(r) (h0
+  // the rigid skin's height) by stepping to a bracket and regula falsi; the probe body may still
+  // come first. Rays that leave the dimple's cylinder above the skin go on to the rigid scene.
+  bool indent(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit& hit, int ignore) const {
+    const double t0 = hit.t, R = dimple.radius;
+    {  // distance of the rigid hit from the probe axis, in the world frame (most rays stop here)
+      const Eigen::Vector3d v = o + t0 * d - dimple.world_T_probe.translation();
+      const double along = v.dot(dimple.world_T_probe.linear().col(2));
+      if (v.squaredNorm() - along * along >= R * R) return true;
+    }
+    const Eigen::Isometry3d probe_T_world = dimple.world_T_probe.inverse();
+    const Eigen::Vector3d P = probe_T_world * o, D = probe_T_world.linear() * d;
+    const Eigen::Vector3d P0 = P + t0 * D;
+    if (P0.head<2>().squaredNorm() >= R * R) return true;  // outside the dimple: as rigid
+    const double z_from = std::min(P0.z(), 0.0) - 0.1;
+    auto f = [&](double t, bool& ok) {  // > 0: beneath the indented skin
+      const Eigen::Vector3d q = P + t * D;
+      double h0 = 0.0;
+      ok = skin_height(q.x(), q.y(), z_from, h0, ignore);
+      return ok ? q.z() - (h0 + dimple.at(q.head<2>().norm())) : -1.0;
+    };
+    // Exit of the ray from the cylinder r < R (the larger root).
+    const double a = D.head<2>().squaredNorm(), b = P0.head<2>().dot(D.head<2>());
+    const double c = P0.head<2>().squaredNorm() - R * R;
+    const double t_exit = a > 1e-12 ? t0 + (-b + std::sqrt(std::max(0.0, b * b - a * c))) / a : t0 + 1.0;
+    const double step = std::max(1e-5, 0.25 * dimple.depth / std::max(D.z(), 0.1));
+    bool ok = true;
+    double lo = t0, hi = t0, f_lo = f(t0, ok), f_hi = 0.0;
+    bool found = false;
+    while (hi < t_exit) {
+      hi = std::min(hi + step, t_exit);
+      f_hi = f(hi, ok);
+      if (ok && f_hi > 0.0) {
+        found = true;
+        break;
+      }
+      lo = hi;
+      f_lo = ok ? f_hi : -1e-3;
+    }
+    if (!found) return intersect_rigid(o, d, hit, t_exit, ignore);  // over the rim: what lies beyond
+    // Illinois regula falsi on the bracket [lo, hi] (f_lo <= 0 < f_hi), to 1e-8 m along the ray.
+    f_lo = std::min(f_lo, 0.0);
+    int side = 0;
+    for (int it = 0; it < 60 && hi - lo > 1e-8; ++it) {
+      double mid = hi - f_hi * (hi - lo) / (f_hi - f_lo);
+      if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
+      const double fm = f(mid, ok);
+      if (ok && fm > 0.0) {
+        hi = mid;
+        f_hi = fm;
+        if (side == 1) f_lo *= 0.5;
+        side = 1;
+      } else {
+        lo = mid;
+        f_lo = ok ? std::min(fm, 0.0) : -1e-3;
+        if (side == -1) f_hi *= 0.5;
+        side = -1;
+      }
+      if (std::fabs(fm) < 1e-10) {
+        lo = hi = mid;
+        break;
+      }
+    }
+    const double t1 = 0.5 * (lo + hi);
+    if (dimple.probe_surface >= 0 && dimple.probe_surface != ignore) {
+      Hit h;
+      h.t = t1;
+      if (surfaces_[static_cast<std::size_t>(dimple.probe_surface)]->intersect(o, d, t0, h)) {
+        h.surface = dimple.probe_surface;
+        hit = h;
+        return true;
+      }
+    }
+    hit.t = t1;
+    return true;
+  }
+
   std::vector<std::unique_ptr<Surface>> surfaces_;
 };
 
