@@ -280,6 +280,6 @@ endif()
 
 # ---- the D405-faithful simulated rig (examples/sim): noise, near limit, skin, calibration ------
 if(NOT ASEE_LIBRARY_TESTS_ONLY)
-  asee_add_test(asee_sim_test PREFIX "sim." SOURCES sim/sim_test.cpp LIBS Threads::Threads)
+  asee_add_test(asee_sim_test PREFIX "sim." SOURCES sim/sim_test.cpp sim/tip_normal_d405_test.cpp LIBS Threads::Threads)
   target_include_directories(asee_sim_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 endif()
