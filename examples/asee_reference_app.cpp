@@ -147,20 +147,32 @@ int main(int argc, char** argv) {
       "--soak S: a teleoperated forearm scan for S simulated seconds with seeded random faults, every\n"
       "  1 ms command checked; 64x36 images and a light perception profile unless --width is given;\n"
       "  writes {\"soak\": {...}} to --json; exit 0 only if no violation and force <= cap.");
-  bool no_figures = false;
+  bool no_figures = false, ideal = false;
+  cl.add_flag("--ideal", ideal,
+              "the ideal world: white k_z = 0.002 depth noise, rigid skin, exact calibration (default: the D405's "
+              "stereo noise, skin that dimples, calibration error)");
   cl.add_flag("--no-figures", no_figures, "do not run the plotting script");
   cl.add_flag("--quiet", progress.quiet, "no progress lines");
   cli::parse(cl, argc, argv);
   figures = !no_figures;
+  if (ideal) rs.make_ideal();
   if (soak_s > 0.0) return run_soak_cli(soak_s, rs, width_given, json_path, progress);
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) bad("cannot create '" + out_dir + "': " + ec.message());
   const app::PipelineSetup setup = [method](Pipeline<>& p) { p.perception.estimator.settings.method = method; };
+  const double depth_noise_k = rs.noise.k(sim::d405_intrinsics(rs.width, rs.height).fx);  // sigma_z / z^2 [1/m]
   std::printf("asee %s reference app: simulated A-SEE 2.0 (two D405 at %dx%d, 30 Hz frames one frame old; %s at "
               "1 kHz, %s; skin %.1f N/mm; force noise %.2f N), estimator '%s'\n",
               ASEE_VERSION_STRING, rs.width, rs.height, to_string(rs.robot), to_string(rs.shaper.path),
               rs.tissue_stiffness * 1e-3, rs.force_noise, to_string(method));
+  std::printf("sim: %s; depth noise %.4f z^2 [1/m]%s; skin %s; calibration error %s\n", ideal ? "--ideal" : "D405-faithful",
+              depth_noise_k, rs.noise.stereo ? " (Intel stereo RMS, correlated)" : " (white)",
+              rs.skin_deforms ? ("dimples over " + app::fmt(rs.indentation_radius * 1e3, 0) + " mm").c_str() : "rigid",
+              rs.calibration.enabled ? (app::fmt(rs.calibration.translation * 1e3, 2) + " mm, " +
+                                        app::fmt(rs.calibration.rotation_deg, 2) + " deg")
+                                           .c_str()
+                                     : "none");
 
   const app::A1Result a1 = app::run_a1(rs, a1s, setup, progress, out_dir + "/a1_normal_error.csv");
   const app::A2Result a2 = app::run_a2(rs, setup, progress, out_dir + "/a2_targets.csv");
@@ -242,6 +254,13 @@ int main(int argc, char** argv) {
     put(o, "torso_paper_deg_mean", a2.paper_deg.mean);
     put(o, "torso_tip_deg_mean", a2.tip_deg.mean);
     j["estimators"] = std::move(o);
+    o = {};
+    put(o, "depth_noise_k", depth_noise_k);  // sigma_z / z^2 at the stream's f_x [1/m]
+    put(o, "indentation_radius_m", rs.skin_deforms ? rs.indentation_radius : 0.0);
+    put(o, "calibration_error_m", rs.calibration.enabled ? rs.calibration.translation : 0.0);
+    put(o, "calibration_error_deg", rs.calibration.enabled ? rs.calibration.rotation_deg : 0.0);
+    o["ideal"] = ideal;
+    j["sim"] = std::move(o);
     if (!all_numbers) {
       std::fprintf(stderr, "asee_reference_app: an experiment produced no result; %s not written\n", json_path.c_str());
       return 1;

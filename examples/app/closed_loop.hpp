@@ -42,7 +42,8 @@ class ClosedLoop {
   std::function<void(const sim::SimRig& rig)> on_robot_step;
 
   ClosedLoop(sim::SimRig& rig, Pipeline<>& pipeline) : rig_(rig), pipe_(pipeline) {
-    pipe_.set_rig(rig.settings().cam1_T_cam2, rig.settings().cam1_T_probe, rig.settings().flange_T_probe);
+    const sim::CalibratedRig& cal = rig.calibrated();  // what the pipeline knows, not the truth
+    pipe_.set_rig(cal.cam1_T_cam2, cal.cam1_T_probe, cal.flange_T_probe);
     auto cs = pipe_.controller.settings();
     cs.robot = rig.robot();  // the controller bounds its commands for the arm the rig carries
     pipe_.set_controller_settings(cs);

@@ -56,6 +56,12 @@ struct A2Result {
   std::vector<std::string> labels;
 };
 
+/// Gives the pipeline the rig as calibrated (rs's calibration error), not the simulated truth.
+inline void set_calibrated_rig(Pipeline<>& pipe, const sim::RigSettings& rs) {
+  const sim::CalibratedRig c = sim::calibrated_rig(rs.cam1_T_cam2, rs.cam1_T_probe, rs.flange_T_probe, rs.calibration);
+  pipe.set_rig(c.cam1_T_cam2, c.cam1_T_probe, c.flange_T_probe);
+}
+
 inline A2Result run_a2(const sim::RigSettings& rs, const PipelineSetup& setup, const Progress& progress,
                        const std::string& csv_path) {
   sim::SimRig rig(rs);
@@ -67,7 +73,7 @@ inline A2Result run_a2(const sim::RigSettings& rs, const PipelineSetup& setup, c
   rig.finish_scene();
   Pipeline<> pipe;
   setup(pipe);
-  pipe.set_rig(rs.cam1_T_cam2, rs.cam1_T_probe, rs.flange_T_probe);
+  set_calibrated_rig(pipe, rs);
   A2Result r;
   std::ofstream csv(csv_path);
   csv << "target,region,paper_error_deg,tip_error_deg\n";
@@ -113,7 +119,7 @@ inline A3Result run_a3(const sim::RigSettings& rs, const PipelineSetup& setup, c
   Eigen::Isometry3d home;
   Pipeline<> pipe;
   setup(pipe);
-  pipe.set_rig(rs.cam1_T_cam2, rs.cam1_T_probe, rs.flange_T_probe);
+  set_calibrated_rig(pipe, rs);
   rig.kinematics().forward(pipe.workflow.q_home, home);
   const Eigen::Vector3d down = home.linear().col(2);
   // A dome (breast phantom: 14 cm across, 5 cm high) on a table, its top 4 cm below the tip.
@@ -156,7 +162,7 @@ inline ForearmComparison run_forearm_estimators(const sim::RigSettings& rs, cons
   csv << "offset_cm,paper_error_deg,tip_error_deg\n";
   Pipeline<> pipe;
   setup(pipe);
-  pipe.set_rig(rs.cam1_T_cam2, rs.cam1_T_probe, rs.flange_T_probe);
+  set_calibrated_rig(pipe, rs);
   for (double off : {0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5}) {
     sim::SimRig rig(rs);
     Eigen::Isometry3d T;

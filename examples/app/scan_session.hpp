@@ -34,9 +34,12 @@ struct ScanSessionSettings {
   float voxel_leaf = 0.006f;  ///< [m]
   std::size_t sor_k = 20;     ///< [points]
 
-  /// 106x60 depth images (D405 848x480 scaled by 1/8): a fraction of a second per scenario.
+  /// 106x60 depth images (D405 848x480 scaled by 1/8): a fraction of a second per scenario. The
+  /// ideal world (old noise model, rigid skin, exact calibration): the scenarios check the safety
+  /// layer, and the stereo model's sigma, set by the stream's focal length, would be 8x the
+  /// D405's at this proxy resolution.
   static sim::RigSettings small_rig() {
-    sim::RigSettings r;
+    sim::RigSettings r = sim::RigSettings::ideal();
     r.width = 106;
     r.height = 60;
     return r;

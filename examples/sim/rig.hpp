@@ -42,12 +42,15 @@ struct RigSettings {
 
   /// The simulator before the D405-faithful rig: white k_z = 0.002 noise, rigid skin, perfect
   /// calibration.
-  static RigSettings ideal() {
-    RigSettings s;
-    s.noise = D405Noise::legacy();
-    s.skin_deforms = false;
-    s.calibration.enabled = false;
-    return s;
+  static RigSettings ideal() { return RigSettings{}.make_ideal(); }
+  /// Turns these settings into the ideal world (noise model, skin, calibration; the rest kept).
+  RigSettings& make_ideal() {
+    const bool on = noise.enabled;
+    noise = D405Noise::legacy();
+    noise.enabled = on;
+    skin_deforms = false;
+    calibration.enabled = false;
+    return *this;
   }
 };
 

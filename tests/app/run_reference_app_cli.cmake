@@ -6,7 +6,7 @@ execute_process(COMMAND "${APP}" --help RESULT_VARIABLE rc OUTPUT_VARIABLE out E
 if(NOT rc EQUAL 0 OR NOT err STREQUAL "")
   message(FATAL_ERROR "--help: exit ${rc}, stderr: ${err}")
 endif()
-foreach(opt --out --json --width --repeats --phase --scan --estimator --seed --robot --path --soak --no-figures --quiet
+foreach(opt --out --json --width --repeats --phase --scan --estimator --seed --robot --path --soak --ideal --no-figures --quiet
             "panda|fr3" "cartesian|joint" "tip|paper")
   string(FIND "${out}" "${opt}" at)
   if(at LESS 0)
