@@ -70,6 +70,13 @@ if(ASEE_ENABLE_SANITIZERS)
                                                       -fno-sanitize-recover=undefined)
   target_link_options(asee_project_flags INTERFACE -fsanitize=address,undefined)
 endif()
+# The heaviest Eigen solver instantiations, compiled once for all our binaries (see
+# cmake/eigen_instances.hpp); same flags as the rest of the build.
+add_library(asee_eigen_instances STATIC cmake/eigen_instances.cpp)
+target_link_libraries(asee_eigen_instances PRIVATE Eigen3::Eigen)
+target_compile_options(asee_eigen_instances PRIVATE $<TARGET_PROPERTY:asee_project_flags,INTERFACE_COMPILE_OPTIONS>)
+target_compile_options(asee_project_flags INTERFACE "SHELL:-include ${PROJECT_SOURCE_DIR}/cmake/eigen_instances.hpp")
+target_link_libraries(asee_project_flags INTERFACE asee_eigen_instances)
 
 # PCL is optional for the core; the adapter headers in include/asee/pcl need it.
 # PCL's config pulls in VTK, whose Debian build needs MPI's imported targets; asee uses no

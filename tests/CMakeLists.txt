@@ -7,6 +7,8 @@ include(GoogleTest)
 # for minutes and are left to the normal build. Set by the asan preset.
 option(ASEE_LIBRARY_TESTS_ONLY "Register only the library's unit, law and oracle tests" OFF)
 
+option(ASEE_UNITY_TESTS "Compile each test binary's sources as one translation unit" ON)
+
 # asee_add_test(<name> SOURCES <files...> [PCL] [LIBS <libs...>] [PREFIX <ctest name prefix>])
 # A few focused binaries; each TEST becomes one ctest entry (named <PREFIX><Suite>.<Test>).
 function(asee_add_test name)
@@ -16,6 +18,10 @@ function(asee_add_test name)
     return()
   endif()
   add_executable(${name} ${ARG_SOURCES})
+  # One translation unit per binary: the header-only stages (the normal estimator's eigen
+  # solvers, the SIMD kernels, PCL's templates) are then instantiated once per binary rather
+  # than once per test file, which is most of the build's time.
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ${ASEE_UNITY_TESTS} UNITY_BUILD_BATCH_SIZE 0)
   target_link_libraries(${name} PRIVATE asee::asee asee_project_flags GTest::gtest GTest::gtest_main ${ARG_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE ASEE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -105,7 +111,7 @@ add_test(NAME package.find_package_consumer
     -DASEE_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_test
     -DASEE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
-set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT 600)
+set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT 600 COST 200)
 endif()
 
 asee_add_test(asee_perception_test SOURCES perception/stages_test.cpp perception/filters_test.cpp
@@ -181,7 +187,7 @@ if(ASEE_BUILD_EXAMPLES)
   add_test(NAME app.reference_app_goals
     COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:asee_reference_app> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_results
             -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_reference_app.cmake)
-  set_tests_properties(app.reference_app_goals PROPERTIES TIMEOUT 1500 LABELS app)
+  set_tests_properties(app.reference_app_goals PROPERTIES TIMEOUT 1500 LABELS app COST 350)
   add_test(NAME app.reference_app_cli
     COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:asee_reference_app> -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_reference_app_cli.cmake)
 endif()
@@ -196,7 +202,8 @@ if(ASEE_FUZZ_CXX AND NOT ASEE_ENABLE_SANITIZERS)
     COMMAND ${CMAKE_COMMAND} -E env ASEE_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz CXX_FUZZ=${ASEE_FUZZ_CXX}
             ASEE_FUZZ_SECONDS=${ASEE_FUZZ_SECONDS} ASEE_FUZZ_JOBS=2
             bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzers.sh)
-  set_tests_properties(fuzz.all PROPERTIES LABELS fuzz TIMEOUT 900)
+  # COST: the longest tests start first on a clean clone (no timing history yet) [s, rough].
+  set_tests_properties(fuzz.all PROPERTIES LABELS fuzz TIMEOUT 900 COST 600)
 elseif(NOT ASEE_FUZZ_CXX)
   message(STATUS "asee: clang++-14 not found; fuzz.all skipped")
 endif()
@@ -212,7 +219,7 @@ if(ASEE_BUILD_EXAMPLES)
     COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:asee_reference_app> -DSECONDS=120
       -DJSON=${CMAKE_CURRENT_BINARY_DIR}/soak_short.json -DFORCE_CAP=10
       -P ${CMAKE_CURRENT_SOURCE_DIR}/faults/run_soak.cmake)
-  set_tests_properties(faults.soak_short PROPERTIES TIMEOUT 300)
+  set_tests_properties(faults.soak_short PROPERTIES TIMEOUT 300 COST 30)
 endif()
 
 # ---- robot-limit sweep (tests/safety): the control stack on a test-side Franka ------------------

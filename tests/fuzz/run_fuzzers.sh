@@ -24,7 +24,10 @@ if ! command -v "$cxx" > /dev/null 2>&1; then
 fi
 
 echo "fuzz: building $targets with $cxx in $build"
+# -O1, as OSS-Fuzz builds: a third of -O2's compile time under the sanitizers, and the
+# instrumentation, not the optimizer, decides what a fuzzer finds.
 if ! CXX="$cxx" cmake -S "$src" -B "$build" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -DNDEBUG" \
     -DASEE_BUILD_FUZZERS=ON -DASEE_BUILD_TESTS=OFF -DASEE_BUILD_EXAMPLES=OFF -DASEE_BUILD_BENCHMARKS=OFF \
     -DCMAKE_DISABLE_FIND_PACKAGE_PCL=ON > "$build.configure.log" 2>&1; then
   cat "$build.configure.log" >&2
