@@ -9,10 +9,10 @@ option(ASEE_LIBRARY_TESTS_ONLY "Register only the library's unit, law and oracle
 
 option(ASEE_UNITY_TESTS "Compile each test binary's sources as one translation unit" ON)
 
-# asee_add_test(<name> SOURCES <files...> [PCL] [LIBS <libs...>] [PREFIX <ctest name prefix>])
+# asee_add_test(<name> SOURCES <files...> [PCL] [NO_UNITY] [LIBS <libs...>] [PREFIX <ctest name prefix>])
 # A few focused binaries; each TEST becomes one ctest entry (named <PREFIX><Suite>.<Test>).
 function(asee_add_test name)
-  cmake_parse_arguments(ARG "PCL" "PREFIX" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "PCL;NO_UNITY" "PREFIX" "SOURCES;LIBS" ${ARGN})
   if(ARG_PCL AND NOT PCL_FOUND)
     message(STATUS "asee: ${name} needs PCL; skipped")
     return()
@@ -21,7 +21,10 @@ function(asee_add_test name)
   # One translation unit per binary: the header-only stages (the normal estimator's eigen
   # solvers, the SIMD kernels, PCL's templates) are then instantiated once per binary rather
   # than once per test file, which is most of the build's time.
-  set_target_properties(${name} PROPERTIES UNITY_BUILD ${ASEE_UNITY_TESTS} UNITY_BUILD_BATCH_SIZE 0)
+  # NO_UNITY: files that each define the same file-local helpers (the io readers' tests).
+  if(ASEE_UNITY_TESTS AND NOT ARG_NO_UNITY)
+    set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+  endif()
   target_link_libraries(${name} PRIVATE asee::asee asee_project_flags GTest::gtest GTest::gtest_main ${ARG_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE ASEE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -155,7 +158,7 @@ if(ASEE_OPEN3D AND NOT ASEE_LIBRARY_TESTS_ONLY)
 endif()
 
 if(TARGET asee::io)
-asee_add_test(asee_io_test SOURCES io/npy_test.cpp io/pcd_test.cpp io/ply_test.cpp io/rig_json_test.cpp
+asee_add_test(asee_io_test NO_UNITY SOURCES io/npy_test.cpp io/pcd_test.cpp io/ply_test.cpp io/rig_json_test.cpp
                                    io/cloud_file_test.cpp io/robustness_test.cpp io/real_data_test.cpp
                            LIBS asee::io)
 # Oracle tests against PCL's own PCD reader/writer when PCL and its io library are installed.

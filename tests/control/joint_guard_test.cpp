@@ -24,7 +24,7 @@ using asee_test::seed_count;
 using V6 = Eigen::Matrix<double, 6, 1>;
 using V7 = Eigen::Matrix<double, 7, 1>;
 
-V7 ready() {
+V7 ready_pose() {
   const double pi = asee::kPi<double>;
   V7 q;
   q << 0, -pi / 4, 0, -3 * pi / 4, 0, pi / 2, pi / 4;
@@ -113,7 +113,7 @@ TEST(JointGuard, ScalesTheWholeTwistIntoTheBounds) {
 TEST(JointGuard, StopsAtTheSoftLimitAndSaysSo) {
   const asee::RobotModel m = asee::fr3_model();
   asee::JointGuardSettings s;
-  V7 q = ready();
+  V7 q = ready_pose();
   q(3) = m.q_max[3] - 0.5 * s.limit_margin;  // joint 4 inside its soft band, near q_max
   const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
   // A twist whose minimum-norm inverse moves joint 4 up (toward q_max), and its opposite.
@@ -143,7 +143,7 @@ TEST(JointGuard, SlowsNearTheElbowSingularityAndStopsAtIt) {
   for (double q4 : {-1.2, -0.9, -0.7, -0.6, -0.52, -0.48, -0.4675}) {
   // From the ready pose, joint 4 toward the stretched elbow (q4 ~ -0.467 rad, where the two
   // 0.0825 m offsets line up): sigma_min falls to ~0.
-    V7 q = ready();
+    V7 q = ready_pose();
     q(3) = q4;
     const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
     const double smin = Eigen::JacobiSVD<Eigen::Matrix<double, 6, 7>>(J).singularValues()(5);
@@ -178,7 +178,7 @@ TEST(JointSpaceShaper, FiniteDifferencesStayInsideTheLimits) {
         asee::JointShaperSettings s;
         s.path = path;
         asee::JointSpaceShaper<double> sh(m, s, asee::asee2::flange_T_probe<double>());
-        V7 q = ready(), qd_prev = V7::Zero(), a_prev = V7::Zero();
+        V7 q = ready_pose(), qd_prev = V7::Zero(), a_prev = V7::Zero();
         V6 v_prev = V6::Zero(), va_prev = V6::Zero();
         double worst_joint = 0, worst_cart = 0;
         for (int k = 0; k < 5000; ++k) {
@@ -227,7 +227,7 @@ TEST(JointSpaceShaper, TracksAConstantTwistExactly) {
   V6 V;
   V << 0.01, -0.02, 0.015, 0.2, 0.1, -0.3;
   sh.set_target_tip_twist(V);
-  V7 q = ready();
+  V7 q = ready_pose();
   asee::JointShaperOutput o;
   for (int k = 0; k < 2000; ++k) {
     sh.step(q, o);
@@ -242,7 +242,7 @@ TEST(JointSpaceShaper, NonFiniteInputsBrakeToRest) {
   V6 V;
   V << 0.02, 0, 0, 0, 0, 0.5;
   sh.set_target_tip_twist(V);
-  V7 q = ready();
+  V7 q = ready_pose();
   asee::JointShaperOutput o;
   for (int k = 0; k < 500; ++k) sh.step(q, o);
   V7 bad = q;
@@ -256,8 +256,8 @@ TEST(JointSpaceShaper, NonFiniteInputsBrakeToRest) {
 
 // ---- ProbeController: settings and the status contract --------------------------------------
 // The controller on the A-SEE 2.0 probe mount, the one tip_jacobian() and robot_qdot() use.
-struct Ctrl : asee::ProbeController<double> {
-  Ctrl() {
+struct MountedController : asee::ProbeController<double> {
+  MountedController() {
     auto s = settings();
     s.flange_T_probe = asee::asee2::flange_T_probe<double>();
     configure(s);
@@ -276,7 +276,7 @@ In scanning(double now = 1.0) {
   in.min_dz = 0.1;
   in.now = now;
   in.dt = 1.0 / 30.0;
-  in.q = ready();
+  in.q = ready_pose();
   return in;
 }
 
@@ -286,7 +286,7 @@ TEST(ProbeControllerSettings, ValidateRejectsContradictions) {
   s.force.force_ref = s.safety.force_cap;
   ASSERT_NE(asee::validate(s), nullptr);
   EXPECT_NE(std::string(asee::validate(s)).find("force_cap"), std::string::npos);
-  Ctrl c;
+  MountedController c;
   EXPECT_EQ(c.configure(s), Status::kInvalidArgument);
   EXPECT_EQ(c.settings().force.force_ref, asee::ForceLawSettings{}.force_ref);  // unchanged
   s = {};
@@ -306,7 +306,7 @@ TEST(ProbeControllerSettings, ValidateRejectsContradictions) {
 // A zero normal claimed valid must not keep the watchdog quiet (it is not stored by the
 // average, so the PD law would turn on a stale mean).
 TEST(ProbeControllerContract, ZeroNormalDoesNotFeedTheWatchdog) {
-  Ctrl c;
+  MountedController c;
   In in = scanning(0.0);
   Out o;
   ASSERT_EQ(c.update(in, o), Status::kOk);
@@ -332,14 +332,14 @@ TEST(ProbeControllerContract, EveryStatusCarriesTheCommandItNames) {
   const asee::SafetySettings sf;
   Out o;
   {  // kOk: the laws' command, orientation and force live
-    Ctrl c;
+    MountedController c;
     In in = scanning();
     EXPECT_EQ(c.update(in, o), Status::kOk);
     EXPECT_GT(o.twist_body.tail<3>().head<2>().norm(), 0.0);
     EXPECT_GT(o.twist_body(2), 0.0);  // 2 N < 3.5 N: press
   }
   {  // kForceCapExceeded: the retraction, to be sent
-    Ctrl c;
+    MountedController c;
     In in = scanning();
     in.force_z = sf.force_cap + 1.0;
     EXPECT_EQ(c.update(in, o), Status::kForceCapExceeded);
@@ -349,7 +349,7 @@ TEST(ProbeControllerContract, EveryStatusCarriesTheCommandItNames) {
     EXPECT_LT(o.qdot.norm() > 0.0 ? 0.0 : 1.0, 0.5);                                  // it moves
   }
   {  // kForceStale: v_z = 0, orientation live
-    Ctrl c;
+    MountedController c;
     In in = scanning();
     in.force_time = in.now - 1.0;
     EXPECT_EQ(c.update(in, o), Status::kForceStale);
@@ -357,7 +357,7 @@ TEST(ProbeControllerContract, EveryStatusCarriesTheCommandItNames) {
     EXPECT_GT(o.twist_body.tail<3>().head<2>().norm(), 0.0);
   }
   {  // kWatchdogTimeout: orientation held, force live
-    Ctrl c;
+    MountedController c;
     In in = scanning();
     in.normal_valid = false;
     EXPECT_EQ(c.update(in, o), Status::kWatchdogTimeout);
@@ -366,7 +366,7 @@ TEST(ProbeControllerContract, EveryStatusCarriesTheCommandItNames) {
     EXPECT_GT(o.twist_body(2), 0.0);
   }
   {  // kNearSingular: slowed in proportion, direction kept
-    Ctrl c, ref;
+    MountedController c, ref;
     In in = scanning();
     in.q(3) = -0.55;  // 5 deg from the stretched elbow: sigma_min ~ 0.012
     Out r;
@@ -385,7 +385,7 @@ TEST(ProbeControllerContract, EveryStatusCarriesTheCommandItNames) {
     for (int sx : {-1, 1})
       for (int sy : {-1, 1})
         for (int st : {-1, 1}) {
-          Ctrl c;
+          MountedController c;
           In in = scanning();
           in.q(0) = s.robot.q_max[0] - 0.5 * s.joint_guard.limit_margin;
           in.joystick = {double(sx), double(sy), double(st)};
@@ -402,7 +402,7 @@ TEST(ProbeControllerContract, EveryStatusCarriesTheCommandItNames) {
     EXPECT_GT(stopped, 0);
   }
   {  // kNonFiniteInput (q) and kInvalidArgument (dt): no motion
-    Ctrl c;
+    MountedController c;
     In in = scanning();
     in.q(1) = std::nan("");
     EXPECT_EQ(c.update(in, o), Status::kNonFiniteInput);

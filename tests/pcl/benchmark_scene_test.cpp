@@ -18,7 +18,7 @@ using namespace asee;
 
 namespace {
 
-double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+double angle_between_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / 3.14159265358979323846;
 }
 
@@ -53,8 +53,8 @@ TEST(BenchmarkScenes, DefaultPipelineIsNoLessAccurateThanThePclChain) {
     const Eigen::Vector3f ref = bench::pcl_reference_chain(p1, p2, bench::PclChainSettings{});
     ASSERT_GT(ref.norm(), 0.5f) << "the PCL chain found no normal";
 
-    const double e_asee = angle_deg(r.estimate.normal_probe.cast<double>(), truth_probe);
-    const double e_pcl = angle_deg(ref.cast<double>(), truth_probe);
+    const double e_asee = angle_between_deg(r.estimate.normal_probe.cast<double>(), truth_probe);
+    const double e_pcl = angle_between_deg(ref.cast<double>(), truth_probe);
     std::printf("pose (%.2f, %.2f, %.2f): asee %.3f deg, PCL chain %.3f deg\n", pose.azimuth, pose.elevation,
                 pose.tilt, e_asee, e_pcl);
     // "No worse", allowing the float rounding of two float pipelines (1e-6 rad ~ 6e-5 deg).
