@@ -35,7 +35,7 @@ inline A1Result run_a1(const sim::RigSettings& rs, const A1Settings& as, const P
   sim::SimRig rig(rs);
   Pipeline<> pipe;
   setup(pipe);
-  const Eigen::Matrix<double, 7, 1> q_home = pipe.workflow.q_home;
+  const Eigen::Matrix<double, 7, 1> q_home = pipe.workflow.settings.q_home;
   Eigen::Isometry3d home;
   rig.kinematics().forward(q_home, home);
   const Eigen::Vector3d down = home.linear().col(2);  // the probe axis at home points down

@@ -32,7 +32,7 @@ inline ForceResult run_force(const sim::RigSettings& rs, const ForceSettings& fs
   Pipeline<> pipe;
   setup(pipe);
   Eigen::Isometry3d home;
-  rig.kinematics().forward(pipe.workflow.q_home, home);
+  rig.kinematics().forward(pipe.workflow.settings.q_home, home);
   const Eigen::Vector3d down = home.linear().col(2);
   // The arm's ridge 5 cm below the tip at home, the arm along the home probe x axis.
   Eigen::Isometry3d contact = home;
@@ -42,7 +42,7 @@ inline ForceResult run_force(const sim::RigSettings& rs, const ForceSettings& fs
   sim::add_forearm(rig.scene, contact, 0.0, arm);
   const auto& cyl = static_cast<const sim::EllipticCylinder&>(rig.scene[0]);
   rig.finish_scene();
-  rig.reset(pipe.workflow.q_home);
+  rig.reset(pipe.workflow.settings.q_home);
   ClosedLoop loop(rig, pipe);
 
   ForceResult r;

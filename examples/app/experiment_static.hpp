@@ -120,7 +120,7 @@ inline A3Result run_a3(const sim::RigSettings& rs, const PipelineSetup& setup, c
   Pipeline<> pipe;
   setup(pipe);
   set_calibrated_rig(pipe, rs);
-  rig.kinematics().forward(pipe.workflow.q_home, home);
+  rig.kinematics().forward(pipe.workflow.settings.q_home, home);
   const Eigen::Vector3d down = home.linear().col(2);
   // A dome (breast phantom: 14 cm across, 5 cm high) on a table, its top 4 cm below the tip.
   const Eigen::Vector3d top = home.translation() + 0.04 * down;
@@ -166,7 +166,7 @@ inline ForearmComparison run_forearm_estimators(const sim::RigSettings& rs, cons
   for (double off : {0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5}) {
     sim::SimRig rig(rs);
     Eigen::Isometry3d T;
-    rig.kinematics().forward(pipe.workflow.q_home, T);
+    rig.kinematics().forward(pipe.workflow.settings.q_home, T);
     const Eigen::Vector3d truth = sim::add_forearm(rig.scene, T, off * 0.01);
     rig.finish_scene();
     OrganizedCloud c1, c2;

@@ -72,7 +72,7 @@ class ScanSession {
   explicit ScanSession(const ScanSessionSettings& s) : settings(s), rig(s.rig), faults(s.fault_seed) {
     if (s.voxel_leaf > 0.0f) pipe.perception.voxel_grid.settings.leaf = s.voxel_leaf;
     if (s.sor_k > 0) pipe.perception.outlier_removal.settings.k = s.sor_k;
-    const Eigen::Matrix<double, 7, 1> q0 = std::isfinite(s.q_start(0)) ? s.q_start : pipe.workflow.q_home;
+    const Eigen::Matrix<double, 7, 1> q0 = std::isfinite(s.q_start(0)) ? s.q_start : pipe.workflow.settings.q_home;
     Eigen::Isometry3d start;
     rig.kinematics().forward(q0, start);
     const Eigen::Vector3d down = start.linear().col(2);
@@ -94,7 +94,7 @@ class ScanSession {
     rig.finish_scene();
     rig.reset(q0);
     loop = std::make_unique<ClosedLoop>(rig, pipe);
-    monitor = std::make_unique<SafetyMonitor>(pipe.controller.settings(), pipe.workflow, rig.settings().shaper);
+    monitor = std::make_unique<SafetyMonitor>(pipe.controller.settings(), pipe.workflow.settings, rig.settings().shaper);
     loop->before_step = [this](OrganizedCloud& c1, OrganizedCloud& c2, FrameInput& in) {
       faults.apply(rig.time(), c1, c2, in);
     };

@@ -1,15 +1,19 @@
 // SPDX-License-Identifier: MIT
-// asee_control_node: the paper's control half (Sec. II-C to II-E) on ROS. Runs
+// asee_control_node: the paper's control half (Sec. II-C to II-E) on ROS. Runs the workflow of
+// Fig. 3 (asee::Workflow: home, landing, scanning, return home, fault) around
 // asee::ProbeController<double> at ~rate_hz [Hz] on the latest normal (asee/normal_probe), its
 // status (asee/normal_status), min(d_z) (asee/min_dz [m]), the tip wrench (wrench: force.z along
-// probe z [N], > 0 pressing), the joystick (joy: axes -> x, y, twist) and the joint positions
-// (joint_states, else ~q_home), and publishes the body twist (asee/twist_probe), the tip twist in
-// the base frame (asee/twist_base), joint velocities (asee/joint_velocities [rad/s]) and the
-// workflow state (asee/state). Twists are linear first, [v; omega] [m/s; rad/s].
+// probe z [N], > 0 pressing), the joystick (joy: axes -> x, y, twist), the joint positions
+// (joint_states, else ~q_home) and the operator's requests (asee/request: "start", "finish",
+// "reset_fault"; ~autostart sends "start" itself), and publishes the body twist
+// (asee/twist_probe), the tip twist in the base frame (asee/twist_base), joint velocities
+// (asee/joint_velocities [rad/s]) and the state (asee/state). Twists are linear first,
+// [v; omega] [m/s; rad/s]. At home and in a fault every command is zero.
 #include "asee_ros/params.hpp"
 
 #include <asee/control/probe_controller.hpp>
 #include <asee/core/asee2_rig.hpp>
+#include <asee/pipeline/workflow.hpp>
 
 #include <geometry_msgs/TwistStamped.h>
 #include <geometry_msgs/Vector3Stamped.h>
@@ -39,8 +43,7 @@ using Settings = asee::ProbeControllerSettings<double>;
 /// Node-level parameters (not library settings).
 struct NodeParams {
   double rate_hz = 30.0;  ///< control rate [Hz]
-  /// Joint positions used until the first joint_states message [rad] (a Panda ready pose).
-  std::vector<double> q_home = {0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398};
+  bool autostart = false;  ///< request "start" on the first cycle (else wait for asee/request)
   std::vector<std::string> joint_names = {"panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4",
                                           "panda_joint5", "panda_joint6", "panda_joint7"};
   int axis_x = 0, axis_y = 1, axis_twist = 2;  ///< sensor_msgs/Joy axes for x, y, twist [index]
@@ -49,7 +52,7 @@ struct NodeParams {
 };
 
 /// Library settings from ~params; names are the settings' member paths (see docs/ros.md).
-bool load(const ros::NodeHandle& p, Settings& s, NodeParams& np) {
+bool load(const ros::NodeHandle& p, Settings& s, asee::WorkflowSettings& w, NodeParams& np) {
   bool ok = true;
   ok &= read_count(p, "moving_average/window", s.moving_average.window, 1);
   ok &= read_real(p, "orientation/kp", s.orientation.kp);
@@ -97,7 +100,19 @@ bool load(const ros::NodeHandle& p, Settings& s, NodeParams& np) {
     ROS_ERROR("param ~rate_hz: %g is not in (0, 1000]", np.rate_hz);
     ok = false;
   }
-  ok &= read_list(p, "q_home", 7, np.q_home);
+  // The workflow's home; also the joint positions used until the first joint_states message.
+  std::vector<double> q_home(w.q_home.data(), w.q_home.data() + 7);
+  ok &= read_list(p, "q_home", 7, q_home);
+  for (int i = 0; i < 7; ++i) w.q_home(i) = q_home[static_cast<std::size_t>(i)];
+  ok &= read_real(p, "workflow/return_gain", w.return_gain);
+  ok &= read_real(p, "workflow/return_max_qdot", w.return_max_qdot);
+  ok &= read_real(p, "workflow/home_tolerance", w.home_tolerance);
+  ok &= read_real(p, "workflow/fault_force_lost", w.fault_force_lost);
+  if (!(w.return_gain > 0.0 && w.return_max_qdot > 0.0 && w.home_tolerance > 0.0 && w.fault_force_lost > 0.0)) {
+    ROS_ERROR("params ~workflow/*: return_gain, return_max_qdot, home_tolerance and fault_force_lost must be > 0");
+    ok = false;
+  }
+  ok &= read_bool(p, "autostart", np.autostart);
   if (p.hasParam("joint_names") && (!p.getParam("joint_names", np.joint_names) || np.joint_names.size() != 7)) {
     ROS_ERROR("param ~joint_names: expected a list of 7 strings");
     ok = false;
@@ -115,16 +130,19 @@ double stamp_or_now(const ros::Time& stamp) { return stamp.isZero() ? ros::Time:
 
 class ControlNode {
  public:
-  ControlNode(ros::NodeHandle& nh, const Settings& s, const NodeParams& np) : np_(np) {
+  ControlNode(ros::NodeHandle& nh, const Settings& s, const asee::WorkflowSettings& w, const NodeParams& np)
+      : np_(np), workflow_(w) {
     controller_.configure(s);  // validated in main()
     settings_ = s;
-    for (int i = 0; i < 7; ++i) in_.q(i) = np_.q_home[static_cast<std::size_t>(i)];
+    in_.q = w.q_home;
+    request_.start = np_.autostart;
     sub_normal_ = nh.subscribe("asee/normal_probe", 5, &ControlNode::on_normal, this);
     sub_status_ = nh.subscribe("asee/normal_status", 5, &ControlNode::on_status, this);
     sub_min_dz_ = nh.subscribe("asee/min_dz", 5, &ControlNode::on_min_dz, this);
     sub_wrench_ = nh.subscribe("wrench", 5, &ControlNode::on_wrench, this);
     sub_joy_ = nh.subscribe("joy", 5, &ControlNode::on_joy, this);
     sub_joints_ = nh.subscribe("joint_states", 5, &ControlNode::on_joints, this);
+    sub_request_ = nh.subscribe("asee/request", 10, &ControlNode::on_request, this);
     pub_twist_probe_ = nh.advertise<geometry_msgs::TwistStamped>("asee/twist_probe", 5);
     pub_twist_base_ = nh.advertise<geometry_msgs::TwistStamped>("asee/twist_base", 5);
     pub_qdot_ = nh.advertise<std_msgs::Float64MultiArray>("asee/joint_velocities", 5);
@@ -159,6 +177,18 @@ class ControlNode {
     joy_.y = axis(np_.axis_y);
     joy_.twist = axis(np_.axis_twist);
     joy_time_ = stamp_or_now(m->header.stamp);
+  }
+  // Requests hold until the next cycle, which consumes them.
+  void on_request(const std_msgs::StringConstPtr& m) {
+    if (m->data == "start") {
+      request_.start = true;
+    } else if (m->data == "finish") {
+      request_.finish = true;
+    } else if (m->data == "reset_fault") {
+      request_.reset_fault = true;
+    } else {
+      ROS_WARN("asee/request: '%s' is not start, finish or reset_fault; ignored", m->data.c_str());
+    }
   }
   // Positions by joint name when names are given, else the first 7 in order.
   void on_joints(const sensor_msgs::JointStateConstPtr& m) {
@@ -200,11 +230,12 @@ class ControlNode {
     in_.min_dz = dz_fresh ? min_dz_ : std::numeric_limits<double>::quiet_NaN();
     const double age_joy = now - joy_time_;
     in_.joystick = (age_joy >= 0.0 && age_joy <= np_.joy_timeout) ? joy_ : asee::JoystickAxes<double>{};
-    const asee::Status st = controller_.update(in_, out_);
-    publish(st);
+    workflow_.step(controller_, in_, request_, wf_);
+    request_ = asee::WorkflowRequest{};
+    publish();
   }
 
-  void publish(asee::Status st) {
+  void publish() {
     const ros::Time t = ros::Time::now();
     auto twist = [&t](const Eigen::Matrix<double, 6, 1>& v, const std::string& frame) {
       geometry_msgs::TwistStamped m;
@@ -218,24 +249,32 @@ class ControlNode {
       m.twist.angular.z = v(5);
       return m;
     };
-    pub_twist_probe_.publish(twist(out_.twist_body, np_.probe_frame));
-    pub_twist_base_.publish(twist(out_.twist_tip_base, np_.base_frame));
+    // The body twist is the controller's while landing and scanning; zero otherwise (the
+    // return home is a joint motion: asee/joint_velocities, and its tip twist in asee/twist_base).
+    const bool controlling = wf_.state == asee::WorkflowState::kLanding || wf_.state == asee::WorkflowState::kScanning;
+    pub_twist_probe_.publish(twist(controlling ? wf_.control.twist_body : Eigen::Matrix<double, 6, 1>::Zero(),
+                                   np_.probe_frame));
+    pub_twist_base_.publish(twist(wf_.command_tip_base, np_.base_frame));
     std_msgs::Float64MultiArray q;
-    q.data.assign(out_.qdot.data(), out_.qdot.data() + 7);
+    q.data.assign(wf_.command_qdot.data(), wf_.command_qdot.data() + 7);
     pub_qdot_.publish(q);
     std_msgs::String s;
-    s.data = state_string(st);
+    s.data = state_string();
     pub_state_.publish(s);
   }
 
-  // "<stage> status=<controller status> perception=<normal status> flags=<a,b|none>".
-  std::string state_string(asee::Status st) const {
-    std::string s = out_.stage == asee::ContactStage::kScanning ? "scanning" : "landing";
+  // "<workflow state> status=<controller status> fault=<cause> perception=<normal status>
+  // flags=<a,b|none>"; status and flags are the controller's of this cycle (ok / none when it
+  // did not run: home, returning, fault).
+  std::string state_string() const {
+    std::string s = asee::to_string(wf_.state);
     s += " status=";
-    s += asee::to_string(st);
+    s += asee::to_string(wf_.control_status);
+    s += " fault=";
+    s += asee::to_string(wf_.fault);
     s += " perception=" + (perception_status_.empty() ? std::string("none") : perception_status_);
     std::string f;
-    const asee::ControlFlags& fl = out_.flags;
+    const asee::ControlFlags& fl = wf_.control.flags;
     auto add = [&f](bool on, const char* name) {
       if (!on) return;
       if (!f.empty()) f += ',';
@@ -248,6 +287,7 @@ class ControlNode {
     add(fl.near_singular, "near_singular");
     add(fl.joint_limit, "joint_limit");
     add(fl.invalid_input, "invalid_input");
+    add(fl.tare_rejected, "tare_rejected");
     s += " flags=" + (f.empty() ? std::string("none") : f);
     return s;
   }
@@ -255,14 +295,16 @@ class ControlNode {
   NodeParams np_;
   Settings settings_;
   asee::ProbeController<double> controller_;
+  asee::Workflow<> workflow_;
+  asee::WorkflowRequest request_{};
+  asee::WorkflowOutput wf_{};
   asee::ControlInput<double> in_;
-  asee::ControlOutput<double> out_;
   asee::JoystickAxes<double> joy_{};
   double joy_time_ = -std::numeric_limits<double>::infinity();
   double min_dz_ = std::numeric_limits<double>::quiet_NaN();
   double min_dz_received_ = -std::numeric_limits<double>::infinity();
   std::string perception_status_;
-  ros::Subscriber sub_normal_, sub_status_, sub_min_dz_, sub_wrench_, sub_joy_, sub_joints_;
+  ros::Subscriber sub_normal_, sub_status_, sub_min_dz_, sub_wrench_, sub_joy_, sub_joints_, sub_request_;
   ros::Publisher pub_twist_probe_, pub_twist_base_, pub_qdot_, pub_state_;
   ros::Timer timer_;
 };
@@ -273,8 +315,9 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "asee_control_node");
   ros::NodeHandle nh, pnh("~");
   Settings s;
+  asee::WorkflowSettings w;
   NodeParams np;
-  bool ok = load(pnh, s, np);
+  bool ok = load(pnh, s, w, np);
   if (ok) {
     if (const char* why = asee::validate(s)) {
       ROS_ERROR("params: %s", why);
@@ -285,8 +328,9 @@ int main(int argc, char** argv) {
     ROS_FATAL("asee_control_node: invalid parameters (see above)");
     return 1;
   }
-  ControlNode node(nh, s, np);
-  ROS_INFO("asee_control_node: %s, %g Hz, force_ref %g N", s.robot.name, np.rate_hz, s.force.force_ref);
+  ControlNode node(nh, s, w, np);
+  ROS_INFO("asee_control_node: %s, %g Hz, force_ref %g N, %s", s.robot.name, np.rate_hz, s.force.force_ref,
+           np.autostart ? "autostart" : "at home until asee/request 'start'");
   ros::spin();
   return 0;
 }

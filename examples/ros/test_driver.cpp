@@ -1,8 +1,13 @@
 // SPDX-License-Identifier: MIT
 // asee_ros_test_driver: the ROS integration test's client. Publishes the simulated A-SEE 2.0 rig
 // (two D405 clouds of a plane tilted under the probe tip, examples/sim + tests/support) as
-// sensor_msgs/PointCloud2 at ~rate_hz [Hz], a WrenchStamped (force.z = ~force [N] +/- noise) and
-// a Joy stream, and checks what asee_perception_node and asee_control_node publish:
+// sensor_msgs/PointCloud2 at ~rate_hz [Hz], a WrenchStamped (force.z = ~force [N] +/- noise), a
+// Joy stream and joint_states of a kinematic arm that integrates the commanded joint velocities,
+// drives the workflow through asee/request, and checks what asee_perception_node and
+// asee_control_node publish:
+//   - at home, before "start", every command is zero;
+//   - after "start" the node lands and scans; after "finish" it returns the joints to q_home
+//     and reports home;
 //   - every normal is unit, finite and within ~max_angle_deg [deg] of the truth (probe frame);
 //   - every normal status is "ok";
 //   - every twist (probe and base) and joint velocity is finite and within the library's
@@ -17,16 +22,20 @@
 #include "support/rig_scenes.hpp"
 
 #include <asee/control/probe_controller.hpp>
+#include <asee/pipeline/workflow.hpp>
 
 #include <geometry_msgs/TwistStamped.h>
 #include <geometry_msgs/Vector3Stamped.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
 #include <sensor_msgs/Joy.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <std_msgs/String.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <random>
@@ -37,7 +46,14 @@ namespace {
 
 int sign(double v) { return (v > 0) - (v < 0); }
 
+// The workflow as the driver sees it: home (commands must be zero), then "start" until the node
+// leaves home, scanning checks, then "finish" until it is home again.
+enum class Phase { kHome, kScanning, kReturning, kDone };
+
 struct Checker {
+  Phase phase = Phase::kHome;
+  int home_states = 0;
+  bool start_sent = false, returning_seen = false;
   Eigen::Vector3d truth;
   double max_angle_deg = 2.0;
   int steady_needed = 30;
@@ -68,7 +84,20 @@ struct Checker {
     ++statuses;
     if (m->data != "ok") fail("normal status " + std::to_string(statuses) + ": '" + m->data + "'");
   }
-  void on_state(const std_msgs::StringConstPtr& m) { last_state = m->data; }
+  void on_state(const std_msgs::StringConstPtr& m) {
+    last_state = m->data;
+    const bool home = last_state.rfind("home ", 0) == 0;
+    if (phase == Phase::kHome && home) ++home_states;
+    if (phase == Phase::kReturning) {
+      if (last_state.rfind("returning ", 0) == 0) returning_seen = true;
+      if (home && returning_seen) phase = Phase::kDone;
+    }
+    if (last_state.rfind("fault ", 0) == 0) fail("the workflow faulted: '" + last_state + "'");
+  }
+  // Before "start": the node is at home and commands nothing.
+  void zero_at_home(double norm, const char* what) {
+    if (!start_sent && norm != 0.0) fail(std::string(what) + " not zero at home, before start");
+  }
   bool bounded(const geometry_msgs::Twist& t, const char* which) {
     const Eigen::Vector3d v(t.linear.x, t.linear.y, t.linear.z), w(t.angular.x, t.angular.y, t.angular.z);
     if (!v.allFinite() || !w.allFinite() || v.norm() > limits.max_linear_speed + 1e-9 ||
@@ -83,6 +112,17 @@ struct Checker {
   }
   void on_twist_base(const geometry_msgs::TwistStampedConstPtr& m) {
     if (m->header.frame_id != "base") fail("twist_base frame '" + m->header.frame_id + "'");
+    const geometry_msgs::Twist& t = m->twist;
+    zero_at_home(std::hypot(std::hypot(t.linear.x, t.linear.y, t.linear.z), std::hypot(t.angular.x, t.angular.y, t.angular.z)),
+                 "twist_base");
+    // The return home is a joint motion (bounded in joint space, on_qdot); its tip twist is not
+    // held to the scan's Cartesian limits.
+    if (phase == Phase::kReturning || phase == Phase::kDone) {
+      if (!Eigen::Vector3d(t.linear.x, t.linear.y, t.linear.z).allFinite() ||
+          !Eigen::Vector3d(t.angular.x, t.angular.y, t.angular.z).allFinite())
+        fail("twist_base not finite while returning");
+      return;
+    }
     if (!bounded(m->twist, "base")) return;
     base_stamp = m->header.stamp;
     base_wn = Eigen::Vector3d(m->twist.angular.x, m->twist.angular.y, m->twist.angular.z).norm();
@@ -99,18 +139,29 @@ struct Checker {
   }
   void on_qdot(const std_msgs::Float64MultiArrayConstPtr& m) {
     if (m->data.size() != 7) return fail("joint_velocities: " + std::to_string(m->data.size()) + " values");
+    double largest = 0.0;
     for (int i = 0; i < 7; ++i) {
       const double q = m->data[static_cast<std::size_t>(i)];
       if (!std::isfinite(q) || std::fabs(q) > asee::PandaParameters<double>::qdot_max[i] + 1e-9)
         fail("joint_velocities[" + std::to_string(i) + "] = " + std::to_string(q));
+      qdot(i) = std::isfinite(q) ? q : 0.0;
+      largest = std::max(largest, std::fabs(q));
     }
+    zero_at_home(largest, "joint_velocities");
+    if (returning_seen && largest > return_max_qdot + 1e-9)
+      fail("returning at " + std::to_string(largest) + " rad/s, above workflow/return_max_qdot");
   }
+  Eigen::Matrix<double, 7, 1> qdot = Eigen::Matrix<double, 7, 1>::Zero();  ///< last command [rad/s]
+  double return_max_qdot = asee::WorkflowSettings().return_max_qdot;
   // Steady state: scanning, controller ok, and the twist's direction as the laws predict.
   void on_twist_probe(const geometry_msgs::TwistStampedConstPtr& m) {
     ++twists;
     if (m->header.frame_id != "probe") fail("twist_probe frame '" + m->header.frame_id + "'");
     if (!bounded(m->twist, "probe")) return;
     const geometry_msgs::Twist& t = m->twist;
+    zero_at_home(std::hypot(std::hypot(t.linear.x, t.linear.y, t.linear.z), std::hypot(t.angular.x, t.angular.y, t.angular.z)),
+                 "twist_probe");
+    if (phase != Phase::kScanning) return;
     const bool scanning = last_state.rfind("scanning status=ok", 0) == 0;
     const double eps = 1e-4;
     bool good = scanning && normals > 0;
@@ -128,10 +179,12 @@ struct Checker {
       ROS_INFO("driver: twist %d v (%.4f %.4f %.4f) w (%.4f %.4f %.4f) state '%s' steady %d", twists, t.linear.x,
                t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z, last_state.c_str(), steady);
   }
-  bool passed() const {
+  // The scan's checks hold: time to send "finish".
+  bool scanned() const {
     return failure.empty() && normals >= min_normals && statuses >= min_normals && steady >= steady_needed &&
            norm_pairs >= 10;
   }
+  bool passed() const { return scanned() && phase == Phase::kDone; }
 };
 
 }  // namespace
@@ -171,6 +224,8 @@ int main(int argc, char** argv) {
   ros::Publisher p2 = nh.advertise<sensor_msgs::PointCloud2>("cam2/points", 2);
   ros::Publisher pw = nh.advertise<geometry_msgs::WrenchStamped>("wrench", 10);
   ros::Publisher pj = nh.advertise<sensor_msgs::Joy>("joy", 10);
+  ros::Publisher pq = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
+  ros::Publisher pr = nh.advertise<std_msgs::String>("asee/request", 10);
   ros::Subscriber s1 = nh.subscribe("asee/normal_probe", 50, &Checker::on_normal, &chk);
   ros::Subscriber s2 = nh.subscribe("asee/normal_status", 50, &Checker::on_status, &chk);
   ros::Subscriber s3 = nh.subscribe("asee/state", 50, &Checker::on_state, &chk);
@@ -178,6 +233,17 @@ int main(int argc, char** argv) {
   ros::Subscriber s5 = nh.subscribe("asee/twist_base", 50, &Checker::on_twist_base, &chk);
   ros::Subscriber s6 = nh.subscribe("asee/joint_velocities", 50, &Checker::on_qdot, &chk);
 
+  // The arm starts away from home, so that the return is a motion (each joint 0.05-0.15 rad off).
+  const Eigen::Matrix<double, 7, 1> q_home = asee::WorkflowSettings().q_home;
+  Eigen::Matrix<double, 7, 1> q = q_home;
+  q << q_home(0) + 0.10, q_home(1) - 0.10, q_home(2) + 0.05, q_home(3) + 0.15, q_home(4) - 0.10, q_home(5) + 0.10,
+      q_home(6) - 0.05;
+  const double home_tolerance = asee::WorkflowSettings().home_tolerance;
+  auto request = [&pr](const char* what) {
+    std_msgs::String r;
+    r.data = what;
+    pr.publish(r);
+  };
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0.0, 0.05);  // [N]
   ros::Rate rate(rate_hz);
@@ -200,14 +266,41 @@ int main(int argc, char** argv) {
     j.header.stamp = now;
     j.axes.assign(joy_axes.begin(), joy_axes.end());
     pj.publish(j);
+    // The arm: held while scanning (the clouds are static), integrating the commanded joint
+    // velocities while returning home.
+    if (chk.phase == Phase::kReturning) q += chk.qdot / rate_hz;
+    sensor_msgs::JointState js;
+    js.header.stamp = now;
+    for (int i = 0; i < 7; ++i) {
+      js.name.push_back("panda_joint" + std::to_string(i + 1));
+      js.position.push_back(q(i));
+    }
+    pq.publish(js);
+    // The operator: "start" once the node has shown itself at home, "finish" after the scan.
+    if (chk.phase == Phase::kHome && chk.home_states >= 10) {
+      if (chk.last_state.rfind("home ", 0) == 0) {
+        request("start");
+        chk.start_sent = true;
+      } else {
+        chk.phase = Phase::kScanning;
+        ROS_INFO("driver: started, state '%s'", chk.last_state.c_str());
+      }
+    }
+    if (chk.phase == Phase::kScanning && chk.scanned()) {
+      chk.phase = Phase::kReturning;
+      ROS_INFO("driver: scan checks passed; finish");
+    }
+    if (chk.phase == Phase::kReturning && !chk.returning_seen) request("finish");
     ++k;
     ros::spinOnce();
+    if (chk.phase == Phase::kDone && (q - q_home).cwiseAbs().maxCoeff() > home_tolerance + 0.01)
+      chk.fail("home reported with the joints " + std::to_string((q - q_home).cwiseAbs().maxCoeff()) + " rad away");
     if (!chk.failure.empty() || chk.passed()) break;
     if ((ros::WallTime::now() - t0).toSec() > timeout) {
       chk.fail("timeout after " + std::to_string(timeout) + " s: " + std::to_string(chk.normals) + " normals, " +
                std::to_string(chk.statuses) + " statuses, " + std::to_string(chk.twists) + " twists, steady " +
-               std::to_string(chk.steady) + ", " + std::to_string(chk.norm_pairs) + " twist pairs, last state '" +
-               chk.last_state + "'");
+               std::to_string(chk.steady) + ", " + std::to_string(chk.norm_pairs) + " twist pairs, phase " +
+               std::to_string(static_cast<int>(chk.phase)) + ", last state '" + chk.last_state + "'");
       break;
     }
     rate.sleep();
@@ -216,7 +309,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "asee_ros_test_driver: FAIL: %s\n", chk.failure.empty() ? "interrupted" : chk.failure.c_str());
     return 1;
   }
-  std::printf("asee_ros_test_driver: PASS: %d normals within %.1f deg, %d statuses ok, %d twists, last state '%s'\n",
-              chk.normals, chk.max_angle_deg, chk.statuses, chk.twists, chk.last_state.c_str());
+  std::printf("asee_ros_test_driver: PASS: home with zero commands, landing and scanning: %d normals within %.1f deg, "
+              "%d statuses ok, %d twists; returned home (joints %.4f rad from q_home), last state '%s'\n",
+              chk.normals, chk.max_angle_deg, chk.statuses, chk.twists, (q - q_home).cwiseAbs().maxCoeff(),
+              chk.last_state.c_str());
   return 0;
 }

@@ -272,7 +272,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (frame_bits & 0x04) {
     asee::Pipeline<> pl;
     asee::FrameInput fi;
-    fi.q = pl.workflow.q_home;
+    fi.q = pl.workflow.settings.q_home;
     fi.force_z = (frame_bits & 0x08) ? 3.0 : 0.0;
     fi.request.start = true;
     for (int k = 0; k < 2; ++k) {

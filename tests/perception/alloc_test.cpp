@@ -57,7 +57,7 @@ TEST(Allocations, PipelineFrameAllocatesNothingInSteadyState) {
     asee::Pipeline<> pipe;
     pipe.perception.estimator.settings.method = m;
     asee::FrameInput in;
-    in.q = pipe.workflow.q_home;
+    in.q = pipe.workflow.settings.q_home;
     in.force_z = 3.5;
     in.request.start = true;
     double t = 0.0;

@@ -9,6 +9,7 @@
   <arg name="control_machine" default=""/>
   <arg name="estimator" default="tip"/>          <!-- "tip" or "paper" -->
   <arg name="rate_hz" default="30.0"/>           <!-- control rate [Hz] -->
+  <arg name="autostart" default="false"/>        <!-- true: land at once; false: wait for asee/request "start" -->
 
   <!-- Machine tags for a two-machine set-up (uncomment and edit; the env-loader script must
        source the same ROS environment and export ROS_IP on the remote host):
@@ -43,11 +44,16 @@
   <node pkg="asee_ros" type="asee_control_node" name="asee_control" output="screen"
         machine="$(arg control_machine)">
     <param name="rate_hz" value="$(arg rate_hz)"/>            <!-- [Hz] -->
+    <param name="autostart" value="$(arg autostart)"/>
     <rosparam param="q_home">[0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398]</rosparam>  <!-- [rad] -->
+    <param name="workflow/return_gain" value="1.0"/>          <!-- [1/s] -->
+    <param name="workflow/return_max_qdot" value="0.3"/>      <!-- [rad/s] -->
+    <param name="workflow/home_tolerance" value="0.01"/>      <!-- [rad] -->
+    <param name="workflow/fault_force_lost" value="0.5"/>     <!-- [s] -->
     <param name="moving_average/window" value="7"/>           <!-- [samples] -->
-    <param name="orientation/kp" value="1.5"/>                <!-- [1/s] -->
+    <param name="orientation/kp" value="4.0"/>                <!-- [1/s] -->
     <param name="orientation/kd" value="0.05"/>               <!-- [-] -->
-    <param name="orientation/max_rate" value="0.5"/>          <!-- [rad/s] -->
+    <param name="orientation/max_rate" value="1.0"/>          <!-- [rad/s] -->
     <param name="force/force_ref" value="3.5"/>               <!-- [N] -->
     <param name="force/kp_landing" value="0.5"/>              <!-- [1/s] -->
     <param name="force/kp_scanning" value="0.0015"/>          <!-- [m/(N s)] -->
@@ -59,7 +65,7 @@
     <param name="teleop/max_twist_rate" value="0.3"/>         <!-- [rad/s] -->
     <param name="safety/force_cap" value="10.0"/>             <!-- [N] -->
     <param name="safety/max_linear_speed" value="0.05"/>      <!-- [m/s] -->
-    <param name="safety/max_angular_speed" value="0.5"/>      <!-- [rad/s] -->
+    <param name="safety/max_angular_speed" value="1.0"/>      <!-- [rad/s] -->
     <param name="safety/normal_timeout" value="0.2"/>         <!-- [s] -->
     <param name="safety/force_timeout" value="0.1"/>          <!-- [s] -->
   </node>

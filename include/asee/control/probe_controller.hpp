@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "asee/control/force_law.hpp"
+#include "asee/control/force_tare.hpp"
 #include "asee/control/joint_guard.hpp"
 #include "asee/control/moving_average.hpp"
 #include "asee/control/orientation_law.hpp"
@@ -37,7 +38,8 @@ struct ControlInput {
   bool normal_valid = false;
   /// Time the normal was measured [s]; a normal is used once (only if newer than the last).
   Scalar normal_time = std::numeric_limits<Scalar>::quiet_NaN();
-  /// Measured contact force F_z along probe z [N], > 0 when pressing into the body.
+  /// Measured contact force F_z along probe z [N], > 0 when pressing into the body, as the
+  /// sensor reads it: the controller subtracts its own tare (ForceTareSettings).
   Scalar force_z = std::numeric_limits<Scalar>::quiet_NaN();
   /// Time of the force reading [s].
   Scalar force_time = std::numeric_limits<Scalar>::quiet_NaN();
@@ -62,6 +64,7 @@ struct ControlFlags {
   bool near_singular = false;  ///< sigma_min below the guard's threshold: the command slowed (or stopped)
   bool joint_limit = false;    ///< a joint at its soft limit stopped the task part of the command
   bool invalid_input = false;  ///< a non-finite or out-of-domain input zeroed (part of) the command
+  bool tare_rejected = false;  ///< the in-air force readings' median exceeded force_tare.max_offset: no tare
 };
 
 /// Outputs of one control cycle. Twists are linear first, [v; omega] ([m/s; rad/s]).
@@ -86,6 +89,8 @@ struct ControlOutput {
   ControlFlags flags{};
   /// Smallest singular value of the tip Jacobian [m/rad] (0 when not computed).
   Scalar sigma_min = 0;
+  /// The force sensor's zero offset subtracted from force_z (the tare) [N].
+  Scalar force_offset = 0;
 };
 
 /// Settings of ProbeController; each member documents its own defaults.
@@ -94,6 +99,8 @@ struct ProbeControllerSettings {
   MovingAverageSettings moving_average{};
   OrientationLawSettings orientation{};
   ForceLawSettings force{};
+  /// The force sensor's zero, taken while the probe is in the air during landing.
+  ForceTareSettings force_tare{};
   TeleopSettings teleop{};
   SafetySettings safety{};
   /// The arm: its joint and Cartesian limits bound every command (Panda by default).
@@ -126,6 +133,10 @@ const char* validate(const ProbeControllerSettings<Scalar>& s) {
     return "force.kp_landing and force.kp_scanning must be >= 0";
   if (!pos(f.max_speed)) return "force.max_speed must be > 0 [m/s]";
   if (!(std::isfinite(f.stage_hysteresis) && f.stage_hysteresis >= 0.0)) return "force.stage_hysteresis must be >= 0 [m]";
+  if (!(s.force_tare.min_samples >= 1 && s.force_tare.min_samples <= static_cast<int>(ForceTare<Scalar>::kCapacity)))
+    return "force_tare.min_samples must be in [1, 128]";
+  if (!(std::isfinite(s.force_tare.max_offset) && s.force_tare.max_offset >= 0.0 && s.force_tare.max_offset < f.force_ref))
+    return "force_tare.max_offset must be in [0, force.force_ref) [N]";
   if (!pos(sf.retract_speed)) return "safety.retract_speed must be > 0 [m/s]";
   if (!(sf.retract_speed <= sf.max_linear_speed)) return "safety.retract_speed must not exceed safety.max_linear_speed";
   if (!pos(sf.max_linear_speed) || !pos(sf.max_angular_speed)) return "safety speed limits must be > 0";
@@ -174,17 +185,19 @@ class ProbeController {
     settings_ = s;
     orientation_ = OrientationLaw<Scalar>(s.orientation);
     force_ = ForceLaw<Scalar>(s.force);
+    tare_ = ForceTare<Scalar>(s.force_tare);
     kin_.set_flange_T_probe(s.flange_T_probe);
     const Status st = average_.configure(s.moving_average);
     reset();
     return st;
   }
 
-  /// Forgets all history (moving average, derivative memory, force smoothing, stage).
+  /// Forgets all history (moving average, derivative memory, force smoothing, stage, tare).
   void reset() {
     average_.reset();
     orientation_.reset();
     force_.reset();
+    tare_.reset();
     last_normal_time_ = std::numeric_limits<Scalar>::quiet_NaN();
   }
 
@@ -232,19 +245,34 @@ class ProbeController {
       out.flags.saturated |= sat;
     }
 
-    // --- force: staleness, cap, two-stage law (eqs. (3)-(4)) ----------------------------
+    // --- force: tare, staleness, cap, two-stage law (eqs. (3)-(4)) ----------------------
     Scalar v_z = 0;
     const bool force_ok = isfinite(in.force_z) && is_fresh(in.force_time, in.now, Scalar(sf.force_timeout));
+    {
+      // In the air: still landing and the skin seen farther than d~ (eq. (4)), so the true force
+      // is 0. Contact (scanning, or the skin within d~) freezes the tare; with no skin in view
+      // (min_dz NaN) the reading is neither.
+      const Scalar d = Scalar(settings_.force.d_threshold);
+      const bool landing = force_.stage() == ContactStage::kLanding;
+      if (!landing || (isfinite(in.min_dz) && in.min_dz <= d)) {
+        tare_.freeze();
+      } else if (force_ok && isfinite(in.min_dz)) {
+        tare_.push_in_air(in.force_z);
+      }
+    }
+    out.force_offset = tare_.offset();
+    out.flags.tare_rejected = tare_.rejected();
+    const Scalar force_z = in.force_z - tare_.offset();
     if (!force_ok) {
       out.flags.force_stale = true;
       force_.set_previous(Scalar(0));
-    } else if (in.force_z > Scalar(sf.force_cap)) {
+    } else if (force_z > Scalar(sf.force_cap)) {
       out.flags.force_cap = true;
       v_z = -Scalar(sf.retract_speed);  // retract along -z
       omega_xy.setZero();               // orientation control pauses
       orientation_.reset();
       force_.set_previous(v_z);
-    } else if (force_.update(in.min_dz, in.force_z, v_z) != Status::kOk) {
+    } else if (force_.update(in.min_dz, force_z, v_z) != Status::kOk) {
       v_z = 0;
       out.flags.invalid_input = true;
       st_input = Status::kNonFiniteInput;
@@ -312,6 +340,7 @@ class ProbeController {
     out.flags = keep;
     out.flags.invalid_input = true;
     out.stage = force_.stage();
+    out.force_offset = tare_.offset();
     orientation_.reset();
     force_.set_previous(Scalar(0));
     return s;
@@ -321,6 +350,7 @@ class ProbeController {
   NormalMovingAverage<Scalar> average_{};
   OrientationLaw<Scalar> orientation_{};
   ForceLaw<Scalar> force_{};
+  ForceTare<Scalar> tare_{};
   PandaKinematics<Scalar> kin_{};
   Scalar last_normal_time_ = std::numeric_limits<Scalar>::quiet_NaN();
 };

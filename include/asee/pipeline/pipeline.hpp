@@ -26,16 +26,6 @@ struct FrameInput {
   WorkflowRequest request{};
 };
 
-struct WorkflowSettings {
-  /// Home configuration [rad] (Franka's "ready" pose).
-  Eigen::Matrix<double, 7, 1> q_home = (Eigen::Matrix<double, 7, 1>() << 0.0, -0.785398163, 0.0, -2.35619449, 0.0,
-                                        1.57079633, 0.785398163).finished();
-  double return_gain = 1.0;           ///< joint-space gain while returning home [1/s]
-  double return_max_qdot = 0.3;       ///< joint speed cap while returning [rad/s]
-  double home_tolerance = 0.01;       ///< |q - q_home|_inf that counts as home [rad]
-  double fault_force_lost = 0.5;      ///< force reading missing this long in contact -> fault [s]
-};
-
 struct FrameTimings {
   double perception = 0.0;  ///< [s]
   double control = 0.0;     ///< [s]
@@ -60,7 +50,7 @@ class Pipeline {
  public:
   Perception perception;   ///< stages b-h; e.g. perception.voxel_grid.settings.leaf = 0.004f
   Controller controller;   ///< control laws; reconfigure with controller.configure(settings)
-  WorkflowSettings workflow;
+  Workflow<Controller> workflow;  ///< Fig. 3's states; its settings: workflow.settings
 
   Pipeline() { set_rig(asee2::cam1_T_cam2<double>(), asee2::cam1_T_probe<double>(), asee2::flange_T_probe<double>()); }
 
@@ -85,7 +75,7 @@ class Pipeline {
     return controller.configure(s);
   }
 
-  WorkflowState state() const { return state_; }
+  WorkflowState state() const { return workflow.state(); }
 
   /// One frame pair; either cloud may be empty (a dropped camera). Clouds are in their own
   /// camera's frame. The returned reference stays valid until the next call.
@@ -127,50 +117,13 @@ class Pipeline {
     if (!(ci.dt > 0.0)) ci.dt = nominal_dt_;  // first frame, or a clock that did not advance
     last_now_ = std::isfinite(in.now) && (!std::isfinite(last_now_) || in.now > last_now_) ? in.now : last_now_;
 
-    advance_workflow(in);
-    switch (state_) {
-      case WorkflowState::kLanding:
-      case WorkflowState::kScanning: {
-        out.control_status = controller.update(ci, out.control);
-        if (!in.q.allFinite() || !std::isfinite(in.now)) {
-          enter_fault(FaultCause::kInvalidRobotState);
-        } else if (out.control_status == Status::kDegenerate) {
-          enter_fault(FaultCause::kKinematics);
-        } else {
-          track_force(out.control.flags.force_stale, in.now);
-          if (state_ == WorkflowState::kLanding && out.control.stage == ContactStage::kScanning)
-            state_ = WorkflowState::kScanning;
-        }
-        if (state_ == WorkflowState::kLanding || state_ == WorkflowState::kScanning) {
-          out.command_tip_base = out.control.twist_tip_base;
-          out.command_qdot = out.control.qdot;
-        }
-        break;
-      }
-      case WorkflowState::kReturning: {
-        if (!in.q.allFinite()) {
-          enter_fault(FaultCause::kInvalidRobotState);
-          break;
-        }
-        const Eigen::Matrix<double, 7, 1> e = workflow.q_home - in.q;
-        if (e.cwiseAbs().maxCoeff() <= workflow.home_tolerance) {
-          state_ = WorkflowState::kHome;
-          controller.reset();
-          break;
-        }
-        Eigen::Matrix<double, 7, 1> qd = workflow.return_gain * e;
-        const double m = qd.cwiseAbs().maxCoeff();
-        if (m > workflow.return_max_qdot) qd *= workflow.return_max_qdot / m;  // keep the direction
-        out.command_qdot = qd;
-        out.command_tip_base = tip_twist_of(in.q, qd);
-        break;
-      }
-      case WorkflowState::kHome:
-      case WorkflowState::kFault:
-        break;  // no motion
-    }
-    out.state = state_;
-    out.fault = fault_;
+    workflow.step(controller, ci, in.request, wf_);
+    out.control = wf_.control;
+    out.control_status = wf_.control_status;
+    out.state = wf_.state;
+    out.fault = wf_.fault;
+    out.command_tip_base = wf_.command_tip_base;
+    out.command_qdot = wf_.command_qdot;
     const auto t2 = clock::now();
     out.timings.control = std::chrono::duration<double>(t2 - t1).count();
     return out;
@@ -188,61 +141,10 @@ class Pipeline {
     return std::numeric_limits<double>::quiet_NaN();
   }
 
-  void advance_workflow(const FrameInput& in) {
-    switch (state_) {
-      case WorkflowState::kHome:
-        if (in.request.start) {
-          controller.reset();
-          force_missing_since_ = std::numeric_limits<double>::quiet_NaN();
-          state_ = WorkflowState::kLanding;
-        }
-        break;
-      case WorkflowState::kLanding:
-      case WorkflowState::kScanning:
-        if (in.request.finish) state_ = WorkflowState::kReturning;
-        break;
-      case WorkflowState::kFault:
-        if (in.request.reset_fault && in.q.allFinite() && std::isfinite(in.now)) {
-          fault_ = FaultCause::kNone;
-          controller.reset();
-          state_ = WorkflowState::kHome;
-        }
-        break;
-      case WorkflowState::kReturning:
-        break;
-    }
-  }
-
-  void enter_fault(FaultCause c) {
-    state_ = WorkflowState::kFault;
-    fault_ = c;
-    controller.reset();
-  }
-
-  // In contact, a force reading missing for longer than fault_force_lost is a fault.
-  void track_force(bool stale, double now) {
-    if (!stale) {
-      force_missing_since_ = std::numeric_limits<double>::quiet_NaN();
-      return;
-    }
-    if (!std::isfinite(force_missing_since_)) force_missing_since_ = now;
-    if (state_ == WorkflowState::kScanning && now - force_missing_since_ > workflow.fault_force_lost)
-      enter_fault(FaultCause::kForceLost);
-  }
-
-  Eigen::Matrix<double, 6, 1> tip_twist_of(const Eigen::Matrix<double, 7, 1>& q, const Eigen::Matrix<double, 7, 1>& qd) {
-    Eigen::Matrix<double, 6, 7> J;
-    Eigen::Isometry3d T;
-    controller.kinematics().jacobian(q, J, T);
-    return J * qd;  // geometric Jacobian at the tip: [v_tip; w] in the base frame
-  }
-
   FrameOutput out_;
-  WorkflowState state_ = WorkflowState::kHome;
-  FaultCause fault_ = FaultCause::kNone;
+  WorkflowOutput wf_;
   double last_now_ = std::numeric_limits<double>::quiet_NaN();
   double nominal_dt_ = 1.0 / 30.0;
-  double force_missing_since_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace asee
