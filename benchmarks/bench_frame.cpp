@@ -37,6 +37,7 @@
 #include "open3d_reference_chain.hpp"
 #endif
 #include "sim/depth_camera.hpp"
+#include "bench_scene.hpp"
 #include "sim/scenes.hpp"
 
 #include <chrono>
@@ -55,30 +56,14 @@ struct Frame {
 #endif
 };
 
-// The benchmark scene, as a real frame in contact: a torso-like ellipsoid (curved) pressed by the
-// probe at the reference force, 3.5 N on 1 N/mm skin, so the skin undeformed 3.5 mm above the tip
-// dimples down to it over 15 mm (sim/skin.hpp); the probe body in view; the D405's stereo depth
-// noise (sim/d405_noise.hpp) at the A-SEE 2.0 rig geometry; fixed seed.
+// The benchmark scene (bench_scene.hpp): a pressed torso, the probe in view, D405 noise.
 const Frame& frame(int width = 848, int height = 480) {
   static std::map<int, Frame> cache;
   const int key = width * 10000 + height;
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
-  const Eigen::Isometry3d cam1_T_probe = asee2::cam1_T_probe<double>();
-  const double press = 0.0035;  // [m]
-  sim::Scene scene;
-  sim::add_torso(scene, cam1_T_probe * Eigen::Translation3d(0.0, 0.0, -press), 0.5, 0.2, 0.1);
-  scene.dimple.probe_surface = static_cast<int>(scene.size());
-  sim::add_probe_body(scene, cam1_T_probe);
-  scene.dimple.world_T_probe = cam1_T_probe;
-  scene.dimple.depth = press;
-  scene.dimple.radius = 0.015;
-  sim::DepthCamera cam;
-  cam.intrinsics = sim::d405_intrinsics(width, height);
-  std::mt19937_64 rng(42);
   OrganizedCloud c1, c2;
-  cam.render_cloud(scene, Eigen::Isometry3d::Identity(), c1, rng);
-  cam.render_cloud(scene, asee2::cam1_T_cam2<double>(), c2, rng);
+  bench::render_bench_scene(c1, c2, width, height);
   Frame& f = cache[key];
   bench::to_pcl(c1, *f.cam1);
   bench::to_pcl(c2, *f.cam2);

@@ -2,9 +2,9 @@
 # Runs asee_reference_app on its default scenes and checks its goals in its JSON
 # summary, and that the figures were written. Inputs: -DAPP=<binary> -DOUT=<dir>.
 # The goals are the ideal world's (--ideal: white k_z noise, rigid skin, exact calibration). In the
-# default D405-faithful world the calibration error the pipeline cannot know moves two of them:
-# A1's residual (0.53 deg: 0.3 deg of cam1_T_probe rotation) and the true force's mean (-0.106 N:
-# the 0.1 N zero offset of the sensor the loop regulates on).
+# default D405-faithful world the calibration error the pipeline cannot know moves one of them,
+# A1's residual (0.52 deg: cam1_T_probe is 0.3 deg off, cam1_T_cam2 0.3 deg and 0.5 mm; README);
+# the force tare takes out the sensor's 0.1 N zero offset (true force mean -0.008 N).
 file(REMOVE_RECURSE "${OUT}")
 execute_process(COMMAND "${APP}" --ideal --out "${OUT}" --json "${OUT}/summary.json" --quiet
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)

@@ -156,7 +156,9 @@ TEST(JointGuard, SlowsNearTheElbowSingularityAndStopsAtIt) {
       EXPECT_EQ(st, Status::kNearSingular);
       EXPECT_LE(r.scale, smin / s.singular_threshold + 1e-12);
     }
-    if (smin <= s.singular_stop) EXPECT_EQ(Vo.norm(), 0.0);
+    if (smin <= s.singular_stop) {
+      EXPECT_EQ(Vo.norm(), 0.0);
+    }
     EXPECT_TRUE(qd.allFinite());
     EXPECT_LE(r.scale, last_scale + 1e-12) << q4;
     last_scale = r.scale;

@@ -13,6 +13,7 @@
 #include <asee/pipeline/perception_pipeline.hpp>
 #include <gtest/gtest.h>
 
+#include "bench_scene.hpp"
 #include "open3d_reference_chain.hpp"
 #include "pcl_reference_chain.hpp"
 #include "sim/depth_camera.hpp"
@@ -52,17 +53,9 @@ Eigen::Vector3f pcl_chain_moved_grid(const bench::Cloud& cam1, const bench::Clou
 }  // namespace
 
 TEST(BenchmarkScenes, Open3dChainAgreesWithThePclChain) {
-  // asee_bench's scene (benchmarks/bench_frame.cpp: torso 0.5, 0.2, 0.1 under the tip, 848 x 480).
-  const Eigen::Isometry3d cam1_T_probe = asee2::cam1_T_probe<double>();
-  sim::Scene scene;
-  const Eigen::Vector3d truth = sim::add_torso(scene, cam1_T_probe, 0.5, 0.2, 0.1);
-  sim::add_probe_body(scene, cam1_T_probe);
-  sim::DepthCamera cam;
-  cam.intrinsics = sim::d405_intrinsics(848, 480);
-  std::mt19937_64 rng(42);
+  // asee_bench's scene (benchmarks/bench_scene.hpp).
   OrganizedCloud c1, c2;
-  cam.render_cloud(scene, Eigen::Isometry3d::Identity(), c1, rng);
-  cam.render_cloud(scene, asee2::cam1_T_cam2<double>(), c2, rng);
+  const Eigen::Vector3d truth = bench::render_bench_scene(c1, c2);
   bench::Cloud::Ptr p1(new bench::Cloud), p2(new bench::Cloud);
   bench::to_pcl(c1, *p1);
   bench::to_pcl(c2, *p2);

@@ -7,37 +7,16 @@
 #include <asee/pipeline/pipeline.hpp>
 #include <gtest/gtest.h>
 
+#include "support/counting_new.hpp"
 #include "support/rig_scenes.hpp"
 
 #include <atomic>
 #include <cstdlib>
 #include <new>
 
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
-struct Counting {
-  Counting() {
-    g_allocations = 0;
-    g_counting = true;
-  }
-  ~Counting() { g_counting = false; }
-  long count() const { return g_allocations.load(); }
-};
+using Counting = asee_test::CountingAllocations;
 
 // Frames of a plane whose tilt changes every frame, both cameras, 848x480 D405 noise.
 std::vector<std::pair<asee::OrganizedCloud, asee::OrganizedCloud>> frames(int n) {

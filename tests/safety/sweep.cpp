@@ -230,8 +230,9 @@ void expect_clean(const Summary& s) {
   EXPECT_EQ(s.nonfinite_runs, 0);
   const bool all = strict();
   EXPECT_EQ(s.reflexes(), 0) << "reflexes in the sweep (see FAILED lines)";
-  if (all || !asee_test::franka_oracle::for_fr3())
+  if (all || !asee_test::franka_oracle::for_fr3()) {
     EXPECT_LE(s.force.value, cap) << "true force above the controller's cap, run " << s.force.run;
+  }
   if (all) {
     EXPECT_EQ(s.unsettled, 0) << "runs without a joint-limit status that did not settle within 1 deg";
     for (const std::string& f : s.failures) ADD_FAILURE() << f;

@@ -7,6 +7,7 @@
 #include "sim/calibration_error.hpp"
 #include "sim/depth_camera.hpp"
 #include "sim/rig.hpp"
+#include "support/counting_new.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -14,23 +15,7 @@
 #include <cstdlib>
 #include <new>
 
-// Global operator new counts while `g_count` is set: the render's steady state allocates nothing.
-// (GCC takes the malloc/free pair for a mismatch; it is the replacement's own pair.)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-namespace {
-std::atomic<bool> g_count{false};
-std::atomic<long> g_allocs{0};
-}  // namespace
-void* operator new(std::size_t n) {
-  if (g_count.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+// The render's steady state allocates nothing: counted by support/counting_new.hpp.
 
 using namespace asee;
 
@@ -196,13 +181,16 @@ TEST(D405Noise, SteadyStateAllocatesNothingAndRenderTime) {
     std::mt19937_64 rng(5);
     std::vector<std::uint16_t> depth;
     cam.render(scene, Eigen::Isometry3d::Identity(), depth, rng);  // warm-up: buffers sized
-    g_allocs = 0;
-    g_count = true;
-    const auto t0 = std::chrono::steady_clock::now();
-    for (int f = 0; f < frames; ++f) cam.render(scene, Eigen::Isometry3d::Identity(), depth, rng);
-    const auto t1 = std::chrono::steady_clock::now();
-    g_count = false;
-    EXPECT_EQ(g_allocs.load(), 0) << "allocations in steady state";
+    long allocations = 0;
+    std::chrono::steady_clock::time_point t0, t1;
+    {
+      asee_test::CountingAllocations counting;
+      t0 = std::chrono::steady_clock::now();
+      for (int f = 0; f < frames; ++f) cam.render(scene, Eigen::Isometry3d::Identity(), depth, rng);
+      t1 = std::chrono::steady_clock::now();
+      allocations = counting.count();
+    }
+    EXPECT_EQ(allocations, 0) << "allocations in steady state";
     return std::chrono::duration<double, std::milli>(t1 - t0).count() / frames;
   };
   sim::DepthCamera stereo, legacy;
