@@ -10,9 +10,6 @@
 #include "support/counting_new.hpp"
 #include "support/rig_scenes.hpp"
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 
 
 namespace {

@@ -9,11 +9,8 @@
 #include "sim/rig.hpp"
 #include "support/counting_new.hpp"
 
-#include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <new>
 
 // The render's steady state allocates nothing: counted by support/counting_new.hpp.
 
