@@ -78,6 +78,13 @@ target_compile_options(asee_eigen_instances PRIVATE $<TARGET_PROPERTY:asee_proje
 target_compile_options(asee_project_flags INTERFACE "SHELL:-include ${PROJECT_SOURCE_DIR}/cmake/eigen_instances.hpp")
 target_link_libraries(asee_project_flags INTERFACE asee_eigen_instances)
 
+# The simulated rig (examples/sim) and the reference app's session and experiment headers
+# (examples/app): header-only and build-time only, never installed. Tests, benchmarks and
+# examples link this target rather than reaching into examples/ by include path.
+add_library(asee_sim INTERFACE)
+target_include_directories(asee_sim INTERFACE ${PROJECT_SOURCE_DIR}/examples)
+target_link_libraries(asee_sim INTERFACE asee::asee)
+
 # PCL is optional for the core; the adapter headers in include/asee/pcl need it.
 # PCL's config pulls in VTK, whose Debian build needs MPI's imported targets; asee uses no
 # PCL component that needs VTK, so keep VTK out.

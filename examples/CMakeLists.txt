@@ -10,8 +10,7 @@ endif()
 
 function(asee_add_example name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE asee::asee asee_project_flags)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE asee::asee asee_sim asee_project_flags)
 endfunction()
 
 asee_add_example(asee_demo asee_demo.cpp)

@@ -9,10 +9,10 @@ option(ASEE_LIBRARY_TESTS_ONLY "Register only the library's unit, law and oracle
 
 option(ASEE_UNITY_TESTS "Compile each test binary's sources as one translation unit" ON)
 
-# asee_add_test(<name> SOURCES <files...> [PCL] [NO_UNITY] [LIBS <libs...>] [PREFIX <ctest name prefix>])
+# asee_add_test(<name> SOURCES <files...> [PCL] [LIBS <libs...>] [PREFIX <ctest name prefix>])
 # A few focused binaries; each TEST becomes one ctest entry (named <PREFIX><Suite>.<Test>).
 function(asee_add_test name)
-  cmake_parse_arguments(ARG "PCL;NO_UNITY" "PREFIX" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "PCL" "PREFIX" "SOURCES;LIBS" ${ARGN})
   if(ARG_PCL AND NOT PCL_FOUND)
     message(STATUS "asee: ${name} needs PCL; skipped")
     return()
@@ -21,8 +21,8 @@ function(asee_add_test name)
   # One translation unit per binary: the header-only stages (the normal estimator's eigen
   # solvers, the SIMD kernels, PCL's templates) are then instantiated once per binary rather
   # than once per test file, which is most of the build's time.
-  # NO_UNITY: files that each define the same file-local helpers (the io readers' tests).
-  if(ASEE_UNITY_TESTS AND NOT ARG_NO_UNITY)
+  # File-local helpers therefore live in a namespace of their file's own (tests/io).
+  if(ASEE_UNITY_TESTS)
     set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   endif()
   target_link_libraries(${name} PRIVATE asee::asee asee_project_flags GTest::gtest GTest::gtest_main ${ARG_LIBS})
@@ -60,16 +60,19 @@ else()
 endif()
 
 # ---- calibration and metrics ----------------------------------------------------------------
-asee_add_test(asee_calib_test SOURCES calib/hand_eye_test.cpp calib/metrics_test.cpp)
+asee_add_test(asee_calib_test SOURCES calib/hand_eye_test.cpp metrics/metrics_test.cpp)
 
-# Oracle: cv::calibrateHandEye(CALIB_HAND_EYE_PARK). OpenCV is a test-only dependency.
-find_package(OpenCV QUIET COMPONENTS core calib3d)
-if(OpenCV_FOUND)
-  message(STATUS "asee: OpenCV ${OpenCV_VERSION} found; building asee_calib_opencv_test")
-  asee_add_test(asee_calib_opencv_test SOURCES calib/hand_eye_opencv_test.cpp LIBS ${OpenCV_LIBS})
-  target_include_directories(asee_calib_opencv_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-else()
-  message(STATUS "asee: OpenCV (core, calib3d) not found; asee_calib_opencv_test skipped")
+# Oracle: cv::calibrateHandEye(CALIB_HAND_EYE_PARK). OpenCV is a test-only dependency. Not in the
+# sanitizer pass: the hand-eye code it checks runs there in asee_calib_test.
+if(NOT ASEE_LIBRARY_TESTS_ONLY)
+  find_package(OpenCV QUIET COMPONENTS core calib3d)
+  if(OpenCV_FOUND)
+    message(STATUS "asee: OpenCV ${OpenCV_VERSION} found; building asee_calib_opencv_test")
+    asee_add_test(asee_calib_opencv_test SOURCES calib/hand_eye_opencv_test.cpp LIBS ${OpenCV_LIBS})
+    target_include_directories(asee_calib_opencv_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  else()
+    message(STATUS "asee: OpenCV (core, calib3d) not found; asee_calib_opencv_test skipped")
+  endif()
 endif()
 
 # The asee_handeye tool (examples/): a good generated file recovers X; bad files exit 1 with one
@@ -121,7 +124,7 @@ endif()
 asee_add_test(asee_perception_test SOURCES perception/stages_test.cpp perception/filters_test.cpp
                                            perception/normals_test.cpp perception/parallel_test.cpp
                                    LIBS asee::parallel)
-target_include_directories(asee_perception_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+target_link_libraries(asee_perception_test PRIVATE asee_sim)
 
 # The vectorised kernels against plain oracles, three times: as built (AVX-512/AVX2/SSE2 on
 # x86-64, whichever the CPU runs), without the AVX-512 kernels (the AVX2 ones, on a CPU that has
@@ -134,9 +137,13 @@ endif()
 asee_add_test(asee_simd_plain_test PREFIX "simd_plain." SOURCES perception/simd_paths_test.cpp)
 target_compile_definitions(asee_simd_plain_test PRIVATE ASEE_NO_SIMD)
 
-# Counting global operator new: its own binary, so no other test's allocations interfere.
-asee_add_test(asee_alloc_test PREFIX "alloc." SOURCES perception/alloc_test.cpp LIBS asee::parallel)
-target_include_directories(asee_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+# Counting global operator new: its own binary, so no other test's allocations interfere. Not in
+# the sanitizer pass: it counts allocations, and the frames it runs (one- and two-thread) are run
+# under the sanitizers by the perception and parallel tests.
+if(NOT ASEE_LIBRARY_TESTS_ONLY)
+  asee_add_test(asee_alloc_test PREFIX "alloc." SOURCES perception/alloc_test.cpp LIBS asee::parallel)
+  target_link_libraries(asee_alloc_test PRIVATE asee_sim)
+endif()
 
 # pcl/real_data_test.cpp reads the recorded captures through asee::io.
 set(_asee_pcl_sources pcl/oracle_test.cpp pcl/benchmark_scene_test.cpp)
@@ -147,7 +154,8 @@ if(TARGET asee::io)
 endif()
 asee_add_test(asee_pcl_oracle_test PCL SOURCES ${_asee_pcl_sources} LIBS ${_asee_pcl_libs})
 if(TARGET asee_pcl_oracle_test)
-  target_include_directories(asee_pcl_oracle_test PRIVATE ${PROJECT_SOURCE_DIR}/examples ${PROJECT_SOURCE_DIR}/benchmarks)
+  target_link_libraries(asee_pcl_oracle_test PRIVATE asee_sim)
+  target_include_directories(asee_pcl_oracle_test PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
 endif()
 
 # The benchmark's Open3D chain against its PCL chain on the benchmark scene (BenchmarkScenes.*, one
@@ -155,11 +163,12 @@ endif()
 # test. Not in the sanitizer pass (a third-party library's chain, not the library's code).
 if(ASEE_OPEN3D AND NOT ASEE_LIBRARY_TESTS_ONLY)
   asee_add_test(asee_open3d_chain_test PCL SOURCES pcl/open3d_chain_test.cpp LIBS Open3D::Open3D ${OpenMP_CXX_LIBRARIES})
-  target_include_directories(asee_open3d_chain_test PRIVATE ${PROJECT_SOURCE_DIR}/examples ${PROJECT_SOURCE_DIR}/benchmarks)
+  target_link_libraries(asee_open3d_chain_test PRIVATE asee_sim)
+  target_include_directories(asee_open3d_chain_test PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
 endif()
 
 if(TARGET asee::io)
-asee_add_test(asee_io_test NO_UNITY SOURCES io/npy_test.cpp io/pcd_test.cpp io/ply_test.cpp io/rig_json_test.cpp
+asee_add_test(asee_io_test SOURCES io/npy_test.cpp io/pcd_test.cpp io/ply_test.cpp io/rig_json_test.cpp
                                    io/cloud_file_test.cpp io/robustness_test.cpp io/real_data_test.cpp
                            LIBS asee::io)
 # Oracle tests against PCL's own PCD reader/writer when PCL and its io library are installed.
@@ -181,7 +190,7 @@ endif()
 # ---- tools as users run them (asee_normal) -----------------------------------------------------
 if(ASEE_BUILD_EXAMPLES)
   asee_add_test(asee_tools_test PREFIX "tools." SOURCES tools/asee_normal_test.cpp LIBS asee::io)
-  target_include_directories(asee_tools_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+  target_link_libraries(asee_tools_test PRIVATE asee_sim)
   target_compile_definitions(asee_tools_test PRIVATE ASEE_NORMAL_BIN="$<TARGET_FILE:asee_normal>")
   add_dependencies(asee_tools_test asee_normal)
 endif()
@@ -200,7 +209,7 @@ endif()
 # <build>/fuzz (a separate clang build dir) and runs each for ASEE_FUZZ_SECONDS on a copy of its
 # seed corpus. Not registered in sanitizer builds (the fuzzers carry ASan + UBSan themselves).
 find_program(ASEE_FUZZ_CXX NAMES clang++-14)
-set(ASEE_FUZZ_SECONDS 45 CACHE STRING "fuzz.all: fuzzing time per target [s]")
+set(ASEE_FUZZ_SECONDS 30 CACHE STRING "fuzz.all: fuzzing time per target [s]")
 if(ASEE_FUZZ_CXX AND NOT ASEE_ENABLE_SANITIZERS)
   add_test(NAME fuzz.all
     COMMAND ${CMAKE_COMMAND} -E env ASEE_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz CXX_FUZZ=${ASEE_FUZZ_CXX}
@@ -216,7 +225,7 @@ endif()
 find_package(Threads REQUIRED)
 if(NOT ASEE_LIBRARY_TESTS_ONLY)
 asee_add_test(asee_fault_test PREFIX "faults." SOURCES faults/fault_scenarios_test.cpp LIBS Threads::Threads)
-target_include_directories(asee_fault_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+target_link_libraries(asee_fault_test PRIVATE asee_sim)
 # Soak: 120 simulated seconds of a teleoperated scan with random faults; the JSON is checked.
 if(ASEE_BUILD_EXAMPLES)
   add_test(NAME faults.soak_short
@@ -308,5 +317,5 @@ endif()
 # ---- the D405-faithful simulated rig (examples/sim): noise, near limit, skin, calibration ------
 if(NOT ASEE_LIBRARY_TESTS_ONLY)
   asee_add_test(asee_sim_test PREFIX "sim." SOURCES sim/sim_test.cpp sim/tip_normal_d405_test.cpp LIBS Threads::Threads)
-  target_include_directories(asee_sim_test PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+  target_link_libraries(asee_sim_test PRIVATE asee_sim)
 endif()

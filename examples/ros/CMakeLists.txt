@@ -50,7 +50,8 @@ if(ASEE_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   asee_add_ros_executable(asee_ros_view_test point_cloud2_view_test.cpp)
-  target_include_directories(asee_ros_view_test PRIVATE ${PROJECT_SOURCE_DIR}/examples ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(asee_ros_view_test PRIVATE asee_sim)
+  target_include_directories(asee_ros_view_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(asee_ros_view_test PRIVATE GTest::gtest GTest::gtest_main)
   gtest_discover_tests(asee_ros_view_test TEST_PREFIX "ros." DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 
@@ -62,7 +63,8 @@ if(ASEE_BUILD_TESTS)
   endif()
   # The driver renders the simulated rig (examples/sim, tests/support).
   asee_add_ros_executable(asee_ros_test_driver test_driver.cpp)
-  target_include_directories(asee_ros_test_driver PRIVATE ${PROJECT_SOURCE_DIR}/examples ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(asee_ros_test_driver PRIVATE asee_sim)
+  target_include_directories(asee_ros_test_driver PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   add_test(NAME ros.integration_roscore
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_integration_test.sh
       ${ASEE_ROSCORE} ${ASEE_ROSLAUNCH} ${CMAKE_CURRENT_BINARY_DIR} $<TARGET_FILE:asee_ros_test_driver>)

@@ -11,7 +11,7 @@
 #include <fstream>
 #include <unistd.h>
 
-namespace asee::io::test {
+namespace asee::io::test::cloud_file {  // one namespace a file: the test binary is one unity TU
 namespace {
 
 class TempDir {
@@ -110,4 +110,4 @@ TEST(CloudFile, ClearErrors) {
 }
 
 }  // namespace
-}  // namespace asee::io::test
+}  // namespace asee::io::test::cloud_file

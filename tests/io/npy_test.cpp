@@ -7,7 +7,7 @@
 
 #include <limits>
 
-namespace asee::io::test {
+namespace asee::io::test::npy {  // one namespace a file: the test binary is one unity TU
 namespace {
 
 ReadResult read(const Bytes& b, CloudData& out) { return read_npy(b.data(), b.size(), out); }
@@ -180,4 +180,4 @@ TEST(Npy, RejectsBadHeaders) {
 }
 
 }  // namespace
-}  // namespace asee::io::test
+}  // namespace asee::io::test::npy

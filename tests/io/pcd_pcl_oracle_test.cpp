@@ -14,7 +14,7 @@
 #include <filesystem>
 #include <unistd.h>
 
-namespace asee::io::test {
+namespace asee::io::test::pcd_pcl_oracle {  // one namespace a file: the test binary is one unity TU
 namespace {
 
 std::vector<Eigen::Vector3f> pcl_points(const pcl::PointCloud<pcl::PointXYZ>& c) {
@@ -85,4 +85,4 @@ TEST(PclOracle, FilesWrittenByPclReadBackExactly) {
 }
 
 }  // namespace
-}  // namespace asee::io::test
+}  // namespace asee::io::test::pcd_pcl_oracle

@@ -8,7 +8,7 @@
 
 #include <limits>
 
-namespace asee::io::test {
+namespace asee::io::test::pcd {  // one namespace a file: the test binary is one unity TU
 namespace {
 
 ReadResult read(const Bytes& b, CloudData& out) { return read_pcd(b.data(), b.size(), out); }
@@ -239,4 +239,4 @@ TEST(Pcd, RejectsInconsistentCompressedSizes) {
 }
 
 }  // namespace
-}  // namespace asee::io::test
+}  // namespace asee::io::test::pcd

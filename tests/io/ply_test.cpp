@@ -5,7 +5,7 @@
 
 #include "io/io_test_util.hpp"
 
-namespace asee::io::test {
+namespace asee::io::test::ply {  // one namespace a file: the test binary is one unity TU
 namespace {
 
 ReadResult read(const Bytes& b, CloudData& out) { return read_ply(b.data(), b.size(), out); }
@@ -98,4 +98,4 @@ TEST(Ply, TruncatedBinaryAtEveryLength) {
 }
 
 }  // namespace
-}  // namespace asee::io::test
+}  // namespace asee::io::test::ply

@@ -11,7 +11,7 @@
 
 #include <iostream>
 
-namespace asee::io::test {
+namespace asee::io::test::real_data {  // one namespace a file: the test binary is one unity TU
 namespace {
 
 struct RealCloud {
@@ -114,4 +114,4 @@ TEST(RealData, VertexMapIsTheBackProjectedDepth) {
 }
 
 }  // namespace
-}  // namespace asee::io::test
+}  // namespace asee::io::test::real_data

@@ -6,7 +6,7 @@
 
 #include "io/io_test_util.hpp"
 
-namespace asee::io::test {
+namespace asee::io::test::rig_json {  // one namespace a file: the test binary is one unity TU
 namespace {
 
 /// A valid rig around `extra` (members put after the two required transforms).
@@ -152,4 +152,4 @@ TEST(RigJson, RejectsInvalidConfigs) {
 }
 
 }  // namespace
-}  // namespace asee::io::test
+}  // namespace asee::io::test::rig_json

@@ -13,7 +13,7 @@
 #include <cstdlib>
 #include <functional>
 
-namespace asee::io::test {
+namespace asee::io::test::robustness {  // one namespace a file: the test binary is one unity TU
 namespace {
 
 using Reader = std::function<ReadResult(const Bytes&, CloudData&)>;
@@ -113,4 +113,4 @@ TEST(Robustness, SeededMutations) {
 }
 
 }  // namespace
-}  // namespace asee::io::test
+}  // namespace asee::io::test::robustness

@@ -12,7 +12,7 @@
 #pragma once
 
 #include "asee/core/status.hpp"
-#include "asee/metrics/kd_tree.hpp"
+#include "asee/search/kd_tree.hpp"
 #include "asee/points/traits.hpp"
 
 #include <Eigen/Core>

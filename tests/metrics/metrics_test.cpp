@@ -4,10 +4,10 @@
 #include <asee/metrics/angle.hpp>
 #include <asee/metrics/chamfer.hpp>
 #include <asee/metrics/cnr.hpp>
-#include <asee/metrics/kd_tree.hpp>
 #include <asee/metrics/response_time.hpp>
 #include <asee/metrics/stats.hpp>
 #include <asee/points/point_view.hpp>
+#include <asee/search/kd_tree.hpp>
 #include <gtest/gtest.h>
 
 #include <array>
