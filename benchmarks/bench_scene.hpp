@@ -16,14 +16,17 @@
 
 namespace asee::bench {
 
-/// Renders the scene from both cameras (cam1 and cam2 in their own frames); returns the
-/// undeformed skin's normal where the probe axis meets it, in the probe frame.
-inline Eigen::Vector3d render_bench_scene(OrganizedCloud& cam1, OrganizedCloud& cam2, int width = 848, int height = 480) {
+/// Renders a body pressed by the probe as the benchmark scene is: add_body(scene, world_T_surface)
+/// adds the undeformed body through the tip lifted by the press and returns its true normal
+/// (probe frame); the probe body in view, the dimple, both cameras with D405 noise (seed).
+template <class AddBody>
+Eigen::Vector3d render_pressed_scene(AddBody&& add_body, OrganizedCloud& cam1, OrganizedCloud& cam2,
+                                     std::uint64_t seed = 42, int width = 848, int height = 480) {
   const Eigen::Isometry3d cam1_T_probe = asee2::cam1_T_probe<double>();
   const double press = 0.0035;  // F / k [m]
   sim::Scene scene;
-  const Eigen::Vector3d truth =
-      sim::add_torso(scene, cam1_T_probe * Eigen::Translation3d(0.0, 0.0, -press), 0.5, 0.2, 0.1);
+  const Eigen::Isometry3d surface = cam1_T_probe * Eigen::Translation3d(0.0, 0.0, -press);
+  const Eigen::Vector3d truth = add_body(scene, surface);
   scene.dimple.probe_surface = static_cast<int>(scene.size());
   sim::add_probe_body(scene, cam1_T_probe);
   scene.dimple.world_T_probe = cam1_T_probe;
@@ -31,10 +34,17 @@ inline Eigen::Vector3d render_bench_scene(OrganizedCloud& cam1, OrganizedCloud& 
   scene.dimple.radius = 0.015;
   sim::DepthCamera cam;
   cam.intrinsics = sim::d405_intrinsics(width, height);
-  std::mt19937_64 rng(42);
+  std::mt19937_64 rng(seed);
   cam.render_cloud(scene, Eigen::Isometry3d::Identity(), cam1, rng);
   cam.render_cloud(scene, asee2::cam1_T_cam2<double>(), cam2, rng);
   return truth;
+}
+
+/// Renders the scene from both cameras (cam1 and cam2 in their own frames); returns the
+/// undeformed skin's normal where the probe axis meets it, in the probe frame.
+inline Eigen::Vector3d render_bench_scene(OrganizedCloud& cam1, OrganizedCloud& cam2, int width = 848, int height = 480) {
+  const auto torso = [](sim::Scene& sc, const Eigen::Isometry3d& T) { return sim::add_torso(sc, T, 0.5, 0.2, 0.1); };
+  return render_pressed_scene(torso, cam1, cam2, 42, width, height);
 }
 
 }  // namespace asee::bench

@@ -109,7 +109,8 @@ def main():
         out.append("|---|---:|---:|")
     # (case, the PCL chain's time on its input, the Open3D chain's)
     for name, base, base_o3d in [("BM_Touch/read_both_clouds", ref, o3d), ("BM_Frame/asee", ref, o3d),
-                                 ("BM_Frame/asee_paper_normal", ref, o3d), ("BM_Frame/asee_2threads", ref, o3d),
+                                 ("BM_Frame/asee_full_chain", ref, o3d), ("BM_Frame/asee_paper_normal", ref, o3d),
+                                 ("BM_Frame/asee_2threads", ref, o3d),
                                  ("BM_Frame/pcl_reference", ref, o3d), ("BM_Frame/open3d_reference", ref, o3d),
                                  ("BM_Frame/asee_unorganized", ref_u, o3d_u),
                                  ("BM_Frame/pcl_reference_unorganized", ref_u, o3d_u),
@@ -121,6 +122,15 @@ def main():
         cells = ["%.1fx faster" % (b / t) if b and is_asee else "" for b in ((base, base_o3d) if with_o3d else (base,))]
         out.append("| `%s` | %.3f | %s |" % (name, t, " | ".join(cells)))
     out.append("")
+    full = ms("BM_Frame/asee_full_chain")
+    if t_frame is not None and full is not None:
+        out.append("`BM_Frame/asee` is tip-normal perception as an integrator runs it: the stated option "
+                   "`PerceptionPipeline::roi_precrop` on (after fusion, only the points within its 5 cm margin of the "
+                   "estimator's ROI go on to the voxel grid, outlier removal and estimator; its normal agrees with the "
+                   "full chain's to the figures its doc comment gives). `BM_Frame/asee_full_chain` is the same with it "
+                   "off (%.2fx `BM_Frame/asee`'s time); `BM_Frame/asee_paper_normal`, `_2threads`, `_unorganized` and "
+                   "the scaling cases run the full chain." % (full / t_frame))
+        out.append("")
     if o3d is not None:
         text = ("`BM_Frame/open3d_reference` is the same chain from Open3D's `geometry::PointCloud` API "
                 "(`benchmarks/open3d_reference_chain.hpp`, same parameters, one OpenMP thread)")

@@ -7,12 +7,14 @@
 #include <asee/pipeline/perception_pipeline.hpp>
 #include <gtest/gtest.h>
 
+#include "bench_scene.hpp"
 #include "pcl_reference_chain.hpp"
 #include "sim/depth_camera.hpp"
 #include "sim/scenes.hpp"
 
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 
 using namespace asee;
 
@@ -47,20 +49,80 @@ TEST(BenchmarkScenes, DefaultPipelineIsNoLessAccurateThanThePclChain) {
     bench::to_pcl(c1, *p1);
     bench::to_pcl(c2, *p2);
 
-    PerceptionPipeline<> asee;  // BM_Frame/asee: the default pipeline
+    PerceptionPipeline<> asee, asee_roi;  // BM_Frame/asee_full_chain, and BM_Frame/asee: the ROI pre-crop on
+    asee_roi.roi_precrop.enabled = true;
     const PerceptionResult& r = asee.process(p1, p2);
     ASSERT_TRUE(r.estimate.valid()) << to_string(r.estimate.status);
+    const PerceptionResult& rr = asee_roi.process(p1, p2);
+    ASSERT_TRUE(rr.estimate.valid()) << to_string(rr.estimate.status);
     const Eigen::Vector3f ref = bench::pcl_reference_chain(p1, p2, bench::PclChainSettings{});
     ASSERT_GT(ref.norm(), 0.5f) << "the PCL chain found no normal";
 
     const double e_asee = angle_between_deg(r.estimate.normal_probe.cast<double>(), truth_probe);
     const double e_pcl = angle_between_deg(ref.cast<double>(), truth_probe);
-    std::printf("pose (%.2f, %.2f, %.2f): asee %.3f deg, PCL chain %.3f deg\n", pose.azimuth, pose.elevation,
-                pose.tilt, e_asee, e_pcl);
+    const double e_roi = angle_between_deg(rr.estimate.normal_probe.cast<double>(), truth_probe);
+    std::printf("pose (%.2f, %.2f, %.2f): asee %.3f deg (ROI pre-crop %.3f deg), PCL chain %.3f deg\n", pose.azimuth,
+                pose.elevation, pose.tilt, e_asee, e_roi, e_pcl);
+    EXPECT_LE(e_roi, e_pcl + 1e-4) << "ROI pre-crop, pose " << pose.azimuth << ", " << pose.elevation;
     // "No worse", allowing the float rounding of two float pipelines (1e-6 rad ~ 6e-5 deg).
     EXPECT_LE(e_asee, e_pcl + 1e-4) << "pose " << pose.azimuth << ", " << pose.elevation << ", " << pose.tilt;
     sum_asee += e_asee;
     sum_pcl += e_pcl;
   }
   EXPECT_LE(sum_asee, sum_pcl);
+}
+
+// The stated option roi_precrop (perception_pipeline.hpp) against the full chain, on asee_bench's
+// scene (the pressed torso; the seeds vary the sampling) and a forearm under the same pressed
+// probe (the seeds vary the noise too). What it can change: the outlier removal's threshold
+// (mean + sigma over the cloud, which the crop shrinks). Measured here at the 5 cm default
+// margin: torso 0.06 deg mean, 0.15 deg max; forearm 0.04 / 0.15 deg (offline over seeds 1-10,
+// the torso's noise varied too: 0.04 / 0.08 and 0.08 / 0.36). The full chain's own seed-to-seed
+// spread is 0.06 deg rms (torso) and 0.11 (forearm), and D405 noise alone moves this estimator
+// by 0.86 deg (torso) and 0.15 deg (forearm) on average (tests/sim/tip_normal_d405_test.cpp).
+// Held to: mean <= 0.15 deg and max <= 0.5 deg per scene, and the error against the simulator's
+// truth no more than 0.05 deg worse on average (measured: +0.03 torso, +0.02 forearm).
+TEST(BenchmarkScenes, RoiPrecropNormalAgreesWithTheFullChain) {
+  for (int scene_kind = 0; scene_kind < 2; ++scene_kind) {
+    double sum = 0.0, worst = 0.0, err_full = 0.0, err_roi = 0.0;
+    int n = 0;
+    for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+      OrganizedCloud c1, c2;
+      Eigen::Vector3d truth;
+      if (scene_kind == 0) {
+        truth = bench::render_bench_scene(c1, c2);  // asee_bench's frame; the seeds vary the sampling
+      } else {
+        const auto arm = [](sim::Scene& sc, const Eigen::Isometry3d& T) { return sim::add_forearm(sc, T, 0.01); };
+        truth = bench::render_pressed_scene(arm, c1, c2, 100 + seed);  // 1 cm off the ridge, noise seeds
+      }
+      PerceptionPipeline<> full, roi;
+      full.downsample.settings.seed = roi.downsample.settings.seed = 0x5eed + seed * 7919;
+      roi.roi_precrop.enabled = true;
+      const PerceptionResult& rf = full.process(c1, c2);
+      const PerceptionResult& rr = roi.process(c1, c2);
+      ASSERT_TRUE(rf.estimate.valid() && rr.estimate.valid()) << to_string(rr.estimate.status);
+      // The crop only drops points: what leaves the probe exclusion is a subsequence of the full chain's.
+      const FusedCloud &ff = full.fused_cloud(), &fr = roi.fused_cloud();
+      std::size_t j = 0;
+      for (std::size_t i = 0; i < fr.size(); ++i) {
+        while (j < ff.size() && ff.points[j] != fr.points[i]) ++j;
+        ASSERT_LT(j, ff.size()) << "point " << i << " of the cropped cloud is not the full chain's";
+      }
+      EXPECT_LT(rr.counts.after_voxel_grid, rf.counts.after_voxel_grid * 3 / 4);
+      const Eigen::Vector3d nf = rf.estimate.normal_probe.cast<double>(), nr = rr.estimate.normal_probe.cast<double>();
+      const double d = angle_between_deg(nf, nr);
+      std::printf("%s seed %d: on vs off %.4f deg; voxels %zu -> %zu\n", scene_kind == 0 ? "torso" : "forearm",
+                  static_cast<int>(seed), d, rf.counts.after_voxel_grid, rr.counts.after_voxel_grid);
+      sum += d;
+      worst = std::max(worst, d);
+      err_full += angle_between_deg(nf, truth);
+      err_roi += angle_between_deg(nr, truth);
+      ++n;
+    }
+    std::printf("%s: on vs off mean %.4f, max %.4f deg; error vs truth full %.3f, roi %.3f deg\n",
+                scene_kind == 0 ? "torso" : "forearm", sum / n, worst, err_full / n, err_roi / n);
+    EXPECT_LE(sum / n, 0.15);
+    EXPECT_LE(worst, 0.5);
+    EXPECT_LE(err_roi / n, err_full / n + 0.05);
+  }
 }

@@ -29,9 +29,11 @@ std::vector<std::pair<asee::OrganizedCloud, asee::OrganizedCloud>> frames(int n)
 
 TEST(Allocations, PipelineFrameAllocatesNothingInSteadyState) {
   const auto f = frames(6);
-  for (asee::NormalMethod m : {asee::NormalMethod::kTipSurface, asee::NormalMethod::kPaper}) {
+  for (int c = 0; c < 3; ++c) {  // tip fit, paper average, tip fit with the ROI pre-crop
+    const asee::NormalMethod m = c == 1 ? asee::NormalMethod::kPaper : asee::NormalMethod::kTipSurface;
     asee::Pipeline<> pipe;
     pipe.perception.estimator.settings.method = m;
+    pipe.perception.roi_precrop.enabled = c == 2;
     asee::FrameInput in;
     in.q = pipe.workflow.settings.q_home;
     in.force_z = 3.5;
@@ -57,7 +59,8 @@ TEST(Allocations, PipelineFrameAllocatesNothingInSteadyState) {
     EXPECT_EQ(last, asee::Status::kOk) << asee::to_string(last);
     // The control half ran too: the plane through the tip ends landing at once.
     EXPECT_EQ(pipe.state(), asee::WorkflowState::kScanning) << asee::to_string(pipe.state());
-    EXPECT_EQ(allocs, 0) << "allocations in 18 steady-state frames, estimator " << asee::to_string(m);
+    EXPECT_EQ(allocs, 0) << "allocations in 18 steady-state frames, estimator " << asee::to_string(m)
+                         << (c == 2 ? ", ROI pre-crop" : "");
   }
 }
 

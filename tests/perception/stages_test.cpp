@@ -1,13 +1,16 @@
 // SPDX-License-Identifier: MIT
-// Stages a-e against analytic ground truth and hand-checked cases.
+// Stages a-e (and the opt-in ROI pre-crop) against analytic ground truth and hand-checked cases.
+#include <asee/core/constants.hpp>
 #include <asee/perception/depth_to_cloud.hpp>
 #include <asee/perception/downsample.hpp>
 #include <asee/perception/fusion.hpp>
 #include <asee/perception/probe_exclusion.hpp>
 #include <asee/perception/z_crop.hpp>
+#include <asee/pipeline/perception_pipeline.hpp>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <random>
 
 using namespace asee;
@@ -170,4 +173,56 @@ TEST(ProbeExclusion, RemovesExactlyTheBoxInTheProbeFrame) {
     EXPECT_EQ(c.camera[j], before.camera[i]);
     ++j;
   }
+}
+
+TEST(ProbeExclusion, RoiPrecropKeepsOnlyTheDilatedRoiPrismInTheProbeFrame) {
+  // The probe 0.18 m in front of the camera, turned 90 deg about its axis (x_probe = y_cam).
+  ProbeExclusion ex;
+  ex.settings.cam1_T_probe.linear() = Eigen::AngleAxisf(kPi<float> / 2, Eigen::Vector3f::UnitZ()).toRotationMatrix();
+  ex.settings.cam1_T_probe.translation() = Eigen::Vector3f(0.01f, 0.02f, 0.18f);
+  const Eigen::Vector2f keep(0.05f + 0.05f, 0.05f + 0.05f);  // the 10 x 10 cm ROI + a 5 cm margin [m]
+  const std::vector<Eigen::Vector3f> probe_pts = {
+      {0.04f, 0.0f, 0.0f},       // in the ROI, beside the probe box: kept
+      {0.099f, -0.099f, 0.03f},  // inside the margin, deeper: kept (a prism: any depth)
+      {0.101f, 0.0f, 0.0f},      // 1 mm beyond the margin along x: removed
+      {0.0f, -0.101f, -0.02f},   // ... along y: removed
+      {0.0f, 0.0f, -0.1f},       // inside the probe box: removed as without the pre-crop
+      {0.02f, 0.03f, -0.1f},     // in the ROI, 10 cm towards the camera: kept
+  };
+  // 22 points: three times the six, then the first four again, so that the last two (both beyond
+  // the margin) take the scalar tail after the four-point vector steps.
+  FusedCloud c;
+  for (std::size_t k = 0; k < 22; ++k) {
+    c.points.push_back(ex.settings.cam1_T_probe * probe_pts[k % 6]);
+    c.camera.push_back(static_cast<std::uint8_t>(1 + k / 6 % 2));
+  }
+  FusedCloud all = c;
+  const StageResult r = ex.apply(c, keep);
+  EXPECT_EQ(r.status, Status::kOk);
+  const std::vector<std::size_t> kept = {0, 1, 5, 6, 7, 11, 12, 13, 17, 18, 19};  // in order
+  ASSERT_EQ(c.size(), kept.size());
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    EXPECT_EQ(c.points[i], all.points[kept[i]]) << i;
+    EXPECT_EQ(c.camera[i], all.camera[kept[i]]) << i;
+  }
+  EXPECT_EQ(ex.apply(all).points_out, 19u);  // without it only the box goes
+  FusedCloud one;
+  one.points = {Eigen::Vector3f(0.0f, 0.0f, 0.2f)};
+  one.camera = {1};
+  EXPECT_EQ(ex.apply(one, Eigen::Vector2f(-1.0f, 0.1f)).status, Status::kInvalidArgument);
+}
+
+TEST(RoiPrecrop, PipelineExtentIsTheEstimatorsRoiPlusMarginPlusItsReach) {
+  PerceptionPipeline<> p;
+  p.roi_precrop.margin = 0.03f;
+  p.estimator.tip.settings.roi.half_x = 0.04f;
+  EXPECT_FLOAT_EQ(p.roi_precrop_half_extent().x(), 0.07f);  // the tip fit reads only ROI points
+  EXPECT_FLOAT_EQ(p.roi_precrop_half_extent().y(), 0.08f);
+  p.estimator.settings.method = NormalMethod::kPaper;  // + its local-normal radius
+  EXPECT_FLOAT_EQ(p.roi_precrop_half_extent().x(), 0.05f + 0.03f + p.estimator.paper.settings.local.radius);
+  // A bad margin fails the frame rather than silently running the full chain.
+  p.roi_precrop.enabled = true;
+  p.roi_precrop.margin = std::numeric_limits<float>::quiet_NaN();
+  std::vector<Eigen::Vector3f> c1 = {{0.0f, 0.05f, 0.18f}, {0.01f, 0.05f, 0.18f}}, c2 = c1;
+  EXPECT_EQ(p.process(c1, c2).estimate.status, Status::kInvalidArgument);
 }

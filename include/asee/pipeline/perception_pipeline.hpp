@@ -3,7 +3,9 @@
 // z-crop -> downsample (per camera) -> fusion -> probe exclusion -> voxel grid -> statistical
 // outlier removal -> normal estimator. Every filter default is the paper's; the estimator
 // defaults to the tip surface fit (the most accurate on narrow, curved anatomy) and takes the
-// paper's ROI average with estimator.settings.method = NormalMethod::kPaper.
+// paper's ROI average with estimator.settings.method = NormalMethod::kPaper. Opt-in,
+// roi_precrop restricts the voxel grid, outlier removal and estimator to the points that can
+// reach the ROI.
 // Each stage is a public member whose `settings` may be changed between frames. All buffers are
 // members and reused, so after the first frames of a given size nothing is allocated.
 #pragma once
@@ -29,7 +31,7 @@ struct StageCounts {
   std::size_t cam1_cropped = 0, cam2_cropped = 0;  ///< after the z-crop (b)
   std::size_t cam1_sampled = 0, cam2_sampled = 0;  ///< after the downsample (c)
   std::size_t fused = 0;                           ///< after fusion (d)
-  std::size_t after_probe_exclusion = 0;           ///< (e)
+  std::size_t after_probe_exclusion = 0;           ///< (e), and the ROI pre-crop when on
   std::size_t after_voxel_grid = 0;                ///< (f)
   std::size_t after_outlier_removal = 0;           ///< (g)
 };
@@ -65,6 +67,40 @@ class PerceptionPipeline {
   /// the z below which this fraction of the filtered points lie [1]. 0 gives the plain minimum.
   float min_dz_quantile = 0.01f;
 
+  /// Opt-in ROI pre-crop, valid when only the probe normal is asked for: in the probe-exclusion
+  /// pass (stage e, in its probe frame, which set_rig makes the estimator's) it also removes every
+  /// point farther than `margin` outside the estimator's ROI prism (|x| <= half_x + reach,
+  /// |y| <= half_y + reach, any depth), so the voxel grid, the outlier removal and the estimator
+  /// cost what that region holds (two thirds of the voxels on the benchmark torso, under a third
+  /// on a forearm), organized or unorganized clouds alike. Crop and downsample still see the whole
+  /// image: the downsample's strata follow the count of all its valid pixels, so a crop before it
+  /// would change which points are sampled; after it, every point kept is one the full chain has.
+  /// The margin covers what outside the ROI can move the normal: a ROI voxel's centroid takes
+  /// points up to sqrt(3) leaf away; its k = 50 outlier-removal neighbours lie within its k-th
+  /// neighbour distance (<= 20 mm for the kept ROI voxels of the benchmark scenes, 4 mm voxels),
+  /// each a centroid of points up to sqrt(3) leaf away again: 2 sqrt(3) 4 mm + 20 mm = 34 mm,
+  /// so the ROI's neighbourhoods are exact. The tip fit reads only ROI points; the paper's average
+  /// adds its local-normal radius (reach = margin + radius).
+  /// Not bit-identical: the outlier threshold is the mean + sigma of the neighbour distances of
+  /// the whole, now smaller, cloud, so points near it flip. The 50 mm default (16 mm beyond the
+  /// exact-neighbourhood bound: it halves the effect against 35 mm) keeps the tip normal within
+  /// 0.04-0.06 deg mean, 0.15 deg max of the full chain's on the benchmark torso over seeds (the
+  /// full chain's own seed-to-seed spread there: 0.06 deg rms), 0.04-0.08 / 0.36 deg on a forearm
+  /// (spread 0.11 rms); BenchmarkScenes.RoiPrecropNormalAgreesWithTheFullChain holds it. min_dz is
+  /// then taken over the cropped region (the skin near the probe: 0.6 mm nearer on that torso).
+  struct RoiPrecropSettings {
+    bool enabled = false;
+    float margin = 0.05f;  ///< dilation of the ROI [m]
+  } roi_precrop;
+
+  /// The pre-crop's half extents in the probe frame's x and y [m] (ROI + margin + estimator reach).
+  Eigen::Vector2f roi_precrop_half_extent() const {
+    const bool paper = estimator.settings.method == NormalMethod::kPaper;
+    const RoiSettings& roi = paper ? estimator.paper.settings.roi : estimator.tip.settings.roi;
+    const float reach = roi_precrop.margin + (paper ? estimator.paper.settings.local.radius : 0.0f);
+    return Eigen::Vector2f(roi.half_x + reach, roi.half_y + reach);
+  }
+
   PerceptionPipeline() { set_rig(asee2::cam1_T_cam2<float>(), asee2::cam1_T_probe<float>()); }
 
   /// Sets the rig transforms on every stage that uses them [m].
@@ -95,7 +131,8 @@ class PerceptionPipeline {
     const StageResult f = fusion.apply(cam1, sel1_, cam2, sel2_, fused_);
     r.counts.fused = f.points_out;
     const auto t3 = clock::now();
-    const StageResult e = probe_exclusion.apply(fused_);
+    const StageResult e = roi_precrop.enabled ? probe_exclusion.apply(fused_, roi_precrop_half_extent())
+                                              : probe_exclusion.apply(fused_);
     r.counts.after_probe_exclusion = e.points_out;
     const auto t4 = clock::now();
     const StageResult v = voxel_grid.apply(fused_, voxels_);
