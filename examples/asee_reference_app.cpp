@@ -2,10 +2,12 @@
 // asee_reference_app: the whole A-SEE 2.0 workflow on the simulated rig (two D405s, a Panda, a
 // tissue contact model), reproducing the paper's experiments and printing each next to the
 // paper's figure: A1 flat-plane tracking, A2 torso normal estimation, A3 surface reconstruction,
-// force control during a teleoperated forearm scan, and the estimator comparison on narrow
-// anatomy. Writes CSV logs, PNG figures (python3-matplotlib) and an optional JSON summary.
+// force control during a teleoperated forearm scan, the estimator comparison on narrow anatomy
+// and both estimators against the indentation depth. Writes CSV logs, PNG figures
+// (python3-matplotlib) and an optional JSON summary.
 #include "app/experiment_a1.hpp"
 #include "app/experiment_force.hpp"
+#include "app/experiment_indentation.hpp"
 #include "app/experiment_static.hpp"
 #include "app/report.hpp"
 #include "app/soak.hpp"
@@ -178,6 +180,7 @@ int main(int argc, char** argv) {
   const app::A2Result a2 = app::run_a2(rs, setup, progress, out_dir + "/a2_targets.csv");
   const app::A3Result a3 = app::run_a3(rs, setup, progress);
   const app::ForearmComparison est = app::run_forearm_estimators(rs, setup, progress, out_dir + "/estimators_forearm.csv");
+  const app::IndentationResult ind = app::run_indentation(rs, setup, progress, out_dir + "/normal_vs_indentation.csv");
   const app::ForceResult force = app::run_force(rs, fs, setup, progress, out_dir + "/force_profile.csv");
 
   // ---- the table --------------------------------------------------------------------------
@@ -221,6 +224,19 @@ int main(int argc, char** argv) {
               ms(a2.tip_deg, 2).c_str());
   std::printf("goal: tip <= 3 deg mean on the forearm: %s (%s)\n\n", ms(est.tip_all, 2).c_str(),
               est.tip_all.status == Status::kOk && est.tip_all.mean <= 3.0 ? "met" : "NOT MET");
+  std::printf("=== Normal error against the indentation depth (beyond the paper): mean / max [deg]\n");
+  std::printf("%s%s%s%s%s\n", app::pad("depth", 10).c_str(), app::pad("forearm tip", 16).c_str(),
+              app::pad("forearm paper", 16).c_str(), app::pad("torso tip", 16).c_str(), "torso paper");
+  for (double mm : {0.0, 2.0, 3.5, 6.0}) {
+    std::string line = app::pad(app::fmt(mm, 1) + " mm", 10);
+    for (const char* a : {"forearm", "torso"})
+      for (const char* e : {"tip", "paper"}) {
+        const app::IndentationPoint* p = ind.at(a, e, mm);
+        line += app::pad(p ? app::fmt(p->mean_deg, 2) + " / " + app::fmt(p->max_deg, 2) : "n/a", 16);
+      }
+    std::printf("%s\n", line.substr(0, line.find_last_not_of(' ') + 1).c_str());
+  }
+  std::printf("\n");
   std::printf("workflow: home -> landing -> scanning at %.2f s -> returning at %.2f s -> home at %.2f s%s\n",
               force.t_contact, force.t_finish, force.t_home, force.returned_home ? "" : " (NOT reached)");
 
@@ -254,6 +270,12 @@ int main(int argc, char** argv) {
     put(o, "torso_paper_deg_mean", a2.paper_deg.mean);
     put(o, "torso_tip_deg_mean", a2.tip_deg.mean);
     j["estimators"] = std::move(o);
+    o = {};
+    for (const char* a : {"forearm", "torso"})
+      for (const char* e : {"tip", "paper"})
+        if (const app::IndentationPoint* p = ind.at(a, e, 3.5); p && p->n > 0)
+          put(o, (std::string(a) + "_" + e + "_deg_at_3_5mm").c_str(), p->mean_deg);
+    j["indentation"] = std::move(o);
     o = {};
     put(o, "depth_noise_k", depth_noise_k);  // sigma_z / z^2 at the stream's f_x [1/m]
     put(o, "indentation_radius_m", rs.skin_deforms ? rs.indentation_radius : 0.0);

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: MIT
 """Figures of the reference app from its CSV logs (matplotlib): the normal-positioning error of
-expt. A1 over time (like the paper's Fig. 4(a)) and the force profile of the forearm scan (like
-Fig. 5(c)). Usage: plot_figures.py RESULTS_DIR"""
+expt. A1 over time (like the paper's Fig. 4(a)), the force profile of the forearm scan (like
+Fig. 5(c)) and both estimators' normal error against the indentation depth (beyond the paper).
+Usage: plot_figures.py RESULTS_DIR"""
 import csv
 import os
 import sys
@@ -50,8 +51,38 @@ def main():
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(os.path.join(d, "fig_force_profile.png"), dpi=130)
-    print("figures: %s, %s" % (os.path.join(d, "fig_a1_normal_error.png"), os.path.join(d, "fig_force_profile.png")))
+    plot_indentation(read(os.path.join(d, "normal_vs_indentation.csv")), os.path.join(d, "fig_normal_vs_indentation.png"))
+    print("figures: %s" % ", ".join(os.path.join(d, f) for f in
+                                      ("fig_a1_normal_error.png", "fig_force_profile.png", "fig_normal_vs_indentation.png")))
     return 0
+
+
+def plot_indentation(rows, path):
+    """Mean error against the depth per estimator and anatomy, the max as a lighter line; log y
+    (the paper's estimator is 10-30x the tip's)."""
+    fig, ax = plt.subplots(figsize=(9, 3.6))
+    colours = {"tip": "tab:blue", "paper": "tab:orange"}
+    styles = {"forearm": "-", "torso": "--"}
+    for est in ("tip", "paper"):
+        for anatomy in ("forearm", "torso"):
+            pts = sorted((float(r["depth_mm"]), float(r["mean_deg"]), float(r["max_deg"])) for r in rows
+                         if r["estimator"] == est and r["anatomy"] == anatomy and int(r["n"]) > 0)
+            if not pts:
+                continue
+            x, mean, top = zip(*pts)
+            c, ls = colours[est], styles[anatomy]
+            ax.plot(x, mean, ls, color=c, lw=1.6, marker="o", ms=3, label="%s estimator, %s" % (est, anatomy))
+            ax.plot(x, top, ls, color=c, lw=0.8, alpha=0.4)
+    ax.plot([], [], color="0.5", lw=0.8, alpha=0.5, label="lighter: the max")
+    ax.set_yscale("log")
+    ax.set_xlabel("indentation depth at the tip [mm]")
+    ax.set_ylabel("normal error [deg]")
+    radius = float(rows[0]["radius_mm"]) if rows else float("nan")
+    ax.set_title("Normal error against the indentation depth (the dimple fading over %.0f mm)" % radius)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
 
 
 if __name__ == "__main__":

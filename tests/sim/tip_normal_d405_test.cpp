@@ -16,9 +16,7 @@
 #include <asee/pipeline/perception_pipeline.hpp>
 #include <gtest/gtest.h>
 
-#include "sim/calibration_error.hpp"
-#include "sim/depth_camera.hpp"
-#include "sim/scenes.hpp"
+#include "sim/pressed_frame.hpp"
 
 #include <cstdio>
 #include <cstdlib>
@@ -36,34 +34,25 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * kDegPerRad<double>;
 }
 
-// One frame pair in cam1 coordinates: `build` adds the skin through the point `depth` above the
-// tip (world_T_probe moved back along the axis) and returns its normal there (probe frame); the
-// probe presses it into a dimple down to the tip. The pipeline gets the calibrated rig.
+// One pressed frame (sim/pressed_frame.hpp: the skin `build` adds, dimpled down to the tip, the
+// calibration error seeded by the frame) scored by the pipeline's default estimator; 180 deg when
+// it gives no normal.
 template <class Build>
 double error_deg(Build build, const Indent& in, std::uint64_t seed, NormalEstimate* out = nullptr) {
-  const Eigen::Isometry3d cam1_T_cam2 = asee2::cam1_T_cam2<double>(), cam1_T_probe = asee2::cam1_T_probe<double>();
-  sim::Scene scene;
-  const Eigen::Vector3d truth = build(scene, cam1_T_probe * Eigen::Translation3d(0.0, 0.0, -in.depth));
-  scene.dimple.probe_surface = static_cast<int>(scene.size());
-  sim::add_probe_body(scene, cam1_T_probe);
-  scene.dimple.world_T_probe = cam1_T_probe;
-  scene.dimple.depth = std::getenv("ASEE_SIM_RIGID_SKIN") ? 0.0 : in.depth;  // to take the parts apart
-  scene.dimple.radius = in.radius;
-  sim::DepthCamera cam;  // D405 at 848x480, stereo noise
-  std::mt19937_64 rng(seed);
-  OrganizedCloud c1, c2;
-  cam.render_cloud(scene, Eigen::Isometry3d::Identity(), c1, rng);
-  cam.render_cloud(scene, cam1_T_cam2, c2, rng);
-  sim::CalibrationErrorSettings ce;
-  ce.seed = seed;
-  ce.enabled = !std::getenv("ASEE_SIM_EXACT_CALIBRATION");
-  const sim::CalibratedRig cal = sim::calibrated_rig(cam1_T_cam2, cam1_T_probe, Eigen::Isometry3d::Identity(), ce);
+  sim::PressRig rig;  // D405 at 848x480, stereo noise
+  rig.calibration.enabled = !std::getenv("ASEE_SIM_EXACT_CALIBRATION");
+  sim::Press press;
+  press.depth = in.depth;
+  press.radius = in.radius;
+  press.dimple = !std::getenv("ASEE_SIM_RIGID_SKIN");  // to take the parts apart
+  sim::PressedFrame f;
+  sim::render_pressed(build, press, rig, seed, f);
   PerceptionPipeline<> p;
-  p.set_rig(cal.cam1_T_cam2.cast<float>(), cal.cam1_T_probe.cast<float>());
-  const NormalEstimate e = p.process(c1, c2).estimate;
+  p.set_rig(f.calibrated.cam1_T_cam2.cast<float>(), f.calibrated.cam1_T_probe.cast<float>());
+  const NormalEstimate e = p.process(f.cam1, f.cam2).estimate;
   if (out) *out = e;
   if (!e.valid()) return 180.0;
-  return angle_deg(e.normal_probe.cast<double>(), truth);
+  return angle_deg(e.normal_probe.cast<double>(), f.truth_probe);
 }
 
 struct Stats {
@@ -81,9 +70,10 @@ struct Stats {
 TEST(TipNormalOnD405Frames, ForearmOffTheRidge) {
   Stats s;
   std::uint64_t seed = 200;
-  for (double off_cm : {0.0, 0.5, 1.0, 1.5}) {
+  for (double off : sim::kForearmOffsets) {
+    const double off_cm = off * 100.0;
     for (const Indent& in : kIndents) {
-      auto build = [&](sim::Scene& sc, const Eigen::Isometry3d& T) { return sim::add_forearm(sc, T, off_cm * 0.01); };
+      auto build = [&](sim::Scene& sc, const Eigen::Isometry3d& T) { return sim::add_forearm(sc, T, off); };
       NormalEstimate e;
       const double err = error_deg(build, in, ++seed, &e);
       EXPECT_TRUE(e.valid()) << to_string(e.status);
@@ -101,11 +91,13 @@ TEST(TipNormalOnD405Frames, TorsoTargets) {
   Stats s;
   std::uint64_t seed = 300;
   int k = 0;
-  for (double elevation : {0.45, 0.15, -0.15, -0.45}) {
-    for (double azimuth : {0.0, 0.7, 1.25}) {
+  for (double elevation : sim::kTorsoElevations) {
+    for (double azimuth : sim::kTorsoAzimuths) {
       for (int rep = 0; rep < 2; ++rep) {
         const Indent& in = kIndents[(k++) % 5];
-        auto build = [&](sim::Scene& sc, const Eigen::Isometry3d& T) { return sim::add_torso(sc, T, azimuth, elevation, 0.15); };
+        auto build = [&](sim::Scene& sc, const Eigen::Isometry3d& T) {
+          return sim::add_torso(sc, T, azimuth, elevation, sim::kTorsoProbeTilt);
+        };
         NormalEstimate e;
         const double err = error_deg(build, in, ++seed, &e);
         EXPECT_TRUE(e.valid()) << to_string(e.status);
