@@ -175,6 +175,13 @@ int main(int argc, char** argv) {
                                         app::fmt(rs.calibration.rotation_deg, 2) + " deg")
                                            .c_str()
                                      : "none");
+  // The part of A1's residual no estimator can see (sim/calibration_error.hpp).
+  const sim::CalibratedRig calibrated = sim::calibrated_rig(rs.cam1_T_cam2, rs.cam1_T_probe, rs.flange_T_probe, rs.calibration);
+  const double probe_axis_error_deg = sim::z_axis_angle_deg(rs.cam1_T_probe, calibrated.cam1_T_probe);
+  if (rs.calibration.enabled)
+    std::printf("sim: the believed probe axis is %.2f deg off the true one (cam1_T_probe's error): a floor under A1's "
+                "residual that nothing the cameras see reveals\n",
+                probe_axis_error_deg);
 
   const app::A1Result a1 = app::run_a1(rs, a1s, setup, progress, out_dir + "/a1_normal_error.csv");
   const app::A2Result a2 = app::run_a2(rs, setup, progress, out_dir + "/a2_targets.csv");
@@ -281,6 +288,7 @@ int main(int argc, char** argv) {
     put(o, "indentation_radius_m", rs.skin_deforms ? rs.indentation_radius : 0.0);
     put(o, "calibration_error_m", rs.calibration.enabled ? rs.calibration.translation : 0.0);
     put(o, "calibration_error_deg", rs.calibration.enabled ? rs.calibration.rotation_deg : 0.0);
+    put(o, "probe_axis_error_deg", probe_axis_error_deg);  // believed vs true probe axis
     o["ideal"] = ideal;
     j["sim"] = std::move(o);
     if (!all_numbers) {

@@ -9,6 +9,8 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <random>
 
@@ -64,6 +66,15 @@ inline CalibratedRig calibrated_rig(const Eigen::Isometry3d& cam1_T_cam2, const 
   r.flange_T_probe = flange_T_probe * Eigen::Translation3d(0.0, 0.0, length);
   r.force_zero_offset = coin(rng) ? e.force_offset : -e.force_offset;
   return r;
+}
+
+/// The angle between the axes z of two frames given in a common one [deg]: for the true and the
+/// calibrated cam1_T_probe, how far the probe axis the pipeline believes in is off the true one.
+/// Aligning the believed axis with the normal leaves the true axis off by this much, and nothing
+/// the cameras see can reveal it: a floor under A1's residual.
+inline double z_axis_angle_deg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  const double c = a.linear().col(2).dot(b.linear().col(2));
+  return std::acos(std::clamp(c, -1.0, 1.0)) * 57.29577951308232;
 }
 
 }  // namespace asee::sim
