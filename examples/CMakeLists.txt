@@ -14,6 +14,7 @@ function(asee_add_example name)
 endfunction()
 
 asee_add_example(asee_demo asee_demo.cpp)
+target_link_libraries(asee_demo PRIVATE CLI11::CLI11)
 asee_add_example(asee_reference_app asee_reference_app.cpp)
 target_compile_definitions(asee_reference_app PRIVATE ASEE_PLOT_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/plot_figures.py")
 find_package(Threads REQUIRED)

@@ -5,21 +5,19 @@
 #include <asee/pipeline/perception_pipeline.hpp>
 
 #include "sim/depth_camera.hpp"
+#include "tool_cli.hpp"
 
 #include <cstdio>
-#include <cstdlib>
 
 int main(int argc, char** argv) {
   using namespace asee;
   double tilt_deg = 20.0;
-  if (argc > 1) {
-    char* end = nullptr;
-    tilt_deg = std::strtod(argv[1], &end);
-    if (end == argv[1] || *end != '\0' || !(tilt_deg >= 0.0 && tilt_deg <= 60.0)) {
-      std::fprintf(stderr, "asee_demo: tilt must be a number of degrees in [0, 60], got '%s'\n", argv[1]);
-      return 1;
-    }
-  }
+  CLI::App cl{"asee_demo: the perception stages on one synthetic frame pair of the simulated rig", "asee_demo"};
+  tool::configure(cl);
+  cl.add_option("TILT_DEG", tilt_deg, "tilt of the plane's normal off the probe axis [deg]")
+      ->check(tool::number_in(0, 60))
+      ->capture_default_str();
+  tool::parse(cl, argc, argv);
   // Ground truth: a plane through the probe tip whose normal is tilted about probe x.
   const Eigen::Isometry3d cam1_T_probe = asee2::cam1_T_probe<double>();
   const Eigen::Vector3d truth_probe =

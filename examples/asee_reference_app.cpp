@@ -29,14 +29,6 @@ constexpr const char* kTool = "asee_reference_app";
 
 [[noreturn]] void bad(const std::string& what) { asee::tool::fail(kTool, what); }
 
-/// "cartesian" or "joint" to the robot interface the 1 kHz stream feeds; false for anything else.
-bool parse_command_path(const char* s, asee::CommandPath& p) {
-  if (std::strcmp(s, "cartesian") == 0) p = asee::CommandPath::kCartesianVelocity;
-  else if (std::strcmp(s, "joint") == 0) p = asee::CommandPath::kJointVelocity;
-  else return false;
-  return true;
-}
-
 /// Sets obj[key] = v when v is finite; false (nothing written) otherwise.
 bool put(nlohmann::ordered_json& obj, const char* key, double v) {
   if (!std::isfinite(v)) return false;

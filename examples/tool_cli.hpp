@@ -76,15 +76,19 @@ inline void configure(CLI::App& app) {
   app.allow_extras();
 }
 
+/// The first argument the parse left over, named ("unknown option '--x'", "unexpected argument
+/// 'x'"), or "" when there is none.
+inline std::string unparsed(const CLI::App& app) {
+  const std::vector<std::string> rest = app.remaining();
+  if (rest.empty()) return {};
+  const std::string& a = rest.front();
+  return (a.size() > 1 && a[0] == '-' ? "unknown option '" : "unexpected argument '") + a + "'";
+}
+
 /// Parses argv: returns normally on success; exits 0 after --help, 1 after one stderr line.
 inline void parse(CLI::App& app, int argc, char** argv) {
   const std::string tool = app.get_name();
-  auto unknown = [&]() -> std::string {
-    const std::vector<std::string> rest = app.remaining();
-    if (rest.empty()) return {};
-    const std::string& a = rest.front();
-    return (a.size() > 1 && a[0] == '-' ? "unknown option '" : "unexpected argument '") + a + "'";
-  };
+  auto unknown = [&app] { return unparsed(app); };
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {

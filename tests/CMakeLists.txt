@@ -108,15 +108,16 @@ if(ASEE_BUILD_EXAMPLES)
 endif()
 
 # Packaging as a consumer sees it: install to a temporary prefix, then build and run
-# tests/consumer with find_package(asee CONFIG REQUIRED): asee::asee, asee::parallel, asee::io;
-# then again without nlohmann_json (asee::asee still there, COMPONENTS io refused).
+# tests/consumer with find_package(asee CONFIG REQUIRED): asee::asee, asee::parallel, asee::io, and
+# with PCL asee::pcl (every stage one by one on PCL clouds with holes = the pipeline); then again
+# without nlohmann_json (asee::asee still there, COMPONENTS io refused).
 if(NOT ASEE_LIBRARY_TESTS_ONLY)
 add_test(NAME package.find_package_consumer
   COMMAND ${CMAKE_COMMAND}
     -DASEE_BINARY_DIR=${PROJECT_BINARY_DIR}
     -DASEE_CONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DASEE_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_test
-    -DASEE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+    -DASEE_CXX_COMPILER=${CMAKE_CXX_COMPILER} -DASEE_CONSUMER_PCL=${PCL_FOUND}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT 600 COST 200)
 endif()
@@ -255,7 +256,8 @@ else()
   # The sweep and the arm-model tests are compiled once; each robot's binary adds its release's
   # oracle and rate_limiting.cpp, and the tests pick the robot from the linked release.
   add_library(asee_safety_common OBJECT safety/sweep.cpp safety/arm_model_test.cpp)
-  target_link_libraries(asee_safety_common PRIVATE asee::asee asee_project_flags GTest::gtest)
+  find_package(CLI11 2.1 CONFIG REQUIRED)
+  target_link_libraries(asee_safety_common PRIVATE asee::asee asee_sim asee_project_flags GTest::gtest CLI11::CLI11)
   target_include_directories(asee_safety_common PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_include_directories(asee_safety_common SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
   # asee_add_safety(<robot> <rate_limiting.cpp> <include dir> <oracle source>)

@@ -21,7 +21,7 @@ if(ASEE_FRANKA_FOUND)
   find_package(Threads REQUIRED)
   add_executable(asee_franka asee_franka.cpp)
   target_include_directories(asee_franka PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(asee_franka PRIVATE asee::asee asee_project_flags Franka::Franka Threads::Threads)
+  target_link_libraries(asee_franka PRIVATE asee::asee asee_sim asee_project_flags Franka::Franka Threads::Threads CLI11::CLI11)
 
   if(ASEE_BUILD_TESTS AND NOT ASEE_ENABLE_SANITIZERS)
     # Every test that listens on or connects to the robot's port 1337 on 127.0.0.1 takes this lock.
@@ -30,8 +30,8 @@ if(ASEE_FRANKA_FOUND)
     add_executable(asee_franka_unit_test test/unit_test.cpp)
     target_include_directories(asee_franka_unit_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
     target_compile_definitions(asee_franka_unit_test PRIVATE ASEE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    target_link_libraries(asee_franka_unit_test PRIVATE asee::asee asee_project_flags Franka::Franka Threads::Threads
-                          GTest::gtest GTest::gtest_main)
+    target_link_libraries(asee_franka_unit_test PRIVATE asee::asee asee_sim asee_project_flags Franka::Franka Threads::Threads
+                          CLI11::CLI11 GTest::gtest GTest::gtest_main)
     gtest_discover_tests(asee_franka_unit_test TEST_PREFIX "franka.unit." DISCOVERY_MODE PRE_TEST
                          DISCOVERY_TIMEOUT 60)
 
@@ -40,11 +40,11 @@ if(ASEE_FRANKA_FOUND)
       "help|--help|"
       "no_ip|--cam1,@CLOUD@|--ip ADDRESS is required"
       "no_capture|--ip,127.0.0.1|--cam1 FILE is required"
-      "bad_robot|--ip,127.0.0.1,--cam1,@CLOUD@,--robot,ur5|--robot must be 'panda' or 'fr3', got 'ur5'"
-      "bad_path|--ip,127.0.0.1,--cam1,@CLOUD@,--path,torque|--path must be 'cartesian' or 'joint', got 'torque'"
-      "missing_value|--ip|missing value after '--ip'"
-      "unknown_flag|--ip,127.0.0.1,--cam1,@CLOUD@,--speed,2|unknown flag '--speed'"
-      "bad_number|--ip,127.0.0.1,--cam1,@CLOUD@,--max-travel,1e9|--max-travel expects a number in"
+      "bad_robot|--ip,127.0.0.1,--cam1,@CLOUD@,--robot,ur5|--robot: must be 'panda' or 'fr3', got 'ur5'"
+      "bad_path|--ip,127.0.0.1,--cam1,@CLOUD@,--path,torque|--path: must be 'cartesian' or 'joint', got 'torque'"
+      "missing_value|--ip|--ip: 1 required"
+      "unknown_flag|--ip,127.0.0.1,--cam1,@CLOUD@,--speed,2|unknown option '--speed'"
+      "bad_number|--ip,127.0.0.1,--cam1,@CLOUD@,--max-travel,1e9|--max-travel: expects a number in"
       "cam2_count|--ip,127.0.0.1,--cam1,@CLOUD@,--cam1,@CLOUD@,--cam2,@CLOUD@|--cam2 given 1 times, --cam1 2 times"
       "missing_capture|--ip,127.0.0.1,--cam1,/nonexistent/cam1.pcd|/nonexistent/cam1.pcd: "
       "no_robot|--ip,127.0.0.1,--cam1,@CLOUD@|franka::Exception: ")

@@ -3,9 +3,11 @@
 #   -DASEE_CONSUMER_EXPECT_IO=ON   asee::io must be there (nlohmann_json installed)
 #   -DASEE_CONSUMER_EXPECT_IO=OFF  asee::io must not be (configure with
 #                                  -DCMAKE_DISABLE_FIND_PACKAGE_nlohmann_json=ON): asee::asee alone
+#   -DASEE_CONSUMER_PCL=ON         also consumer_pcl_stages through COMPONENTS pcl (needs PCL)
 cmake_minimum_required(VERSION 3.16)
 project(asee_consumer LANGUAGES CXX)
 option(ASEE_CONSUMER_EXPECT_IO "asee::io must be provided" ON)
+option(ASEE_CONSUMER_PCL "build consumer_pcl_stages with asee::pcl" OFF)
 find_package(asee 0.1 CONFIG REQUIRED)
 add_executable(consumer_app main.cpp)
 target_link_libraries(consumer_app PRIVATE asee::asee)
@@ -24,4 +26,11 @@ elseif(TARGET asee::io)
 endif()
 if(NOT TARGET asee::asee OR NOT TARGET asee::parallel)
   message(FATAL_ERROR "consumer: asee::asee or asee::parallel missing")
+endif()
+# Every perception stage one by one on PCL clouds with holes, through the installed asee::pcl.
+if(ASEE_CONSUMER_PCL)
+  set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)  # PCL's config would pull in VTK, which asee::pcl never uses
+  find_package(asee 0.1 CONFIG REQUIRED COMPONENTS pcl)
+  add_executable(consumer_pcl_stages pcl_stages.cpp)
+  target_link_libraries(consumer_pcl_stages PRIVATE asee::pcl)
 endif()

@@ -26,10 +26,13 @@ else()
 endif()
 run_step("configure" ${CMAKE_COMMAND} -S "${ASEE_CONSUMER_SOURCE}" -B "${build}"
   -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_COMPILER=${ASEE_CXX_COMPILER} -DCMAKE_BUILD_TYPE=Debug
-  -DASEE_CONSUMER_EXPECT_IO=${expect_io})
+  -DASEE_CONSUMER_EXPECT_IO=${expect_io} -DASEE_CONSUMER_PCL=${ASEE_CONSUMER_PCL})
 run_step("build" ${CMAKE_COMMAND} --build "${build}" --parallel 2)
 run_step("run" "${build}/consumer_app")
 run_step("run parallel" "${build}/consumer_parallel")
+if(ASEE_CONSUMER_PCL)
+  run_step("run pcl stages" "${build}/consumer_pcl_stages")
+endif()
 if(expect_io)
   run_step("run io" "${build}/consumer_io")
   # A consumer without nlohmann_json still gets asee::asee and asee::parallel, and no asee::io

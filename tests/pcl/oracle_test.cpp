@@ -112,6 +112,22 @@ TEST(PclOracle, StatisticalOutlierRemovalSameIndices) {
   }
 }
 
+TEST(PclOracle, StatisticalOutlierRemovalSkipsHolesAsPclDoes) {
+  pcl::VoxelGrid<pcl::PointXYZ> vg;
+  vg.setInputCloud(rig_cloud(8));
+  vg.setLeafSize(0.003f, 0.003f, 0.003f);
+  Cloud::Ptr vox(new Cloud);
+  vg.filter(*vox);
+  // Every 17th point a hole, as an organized cloud has them (is_dense false, as PCL requires).
+  Cloud::Ptr holes(new Cloud);
+  for (std::size_t i = 0; i < vox->size(); ++i) {
+    if (i % 17 == 3) holes->push_back(pcl::PointXYZ(NAN, NAN, NAN));
+    holes->push_back((*vox)[i]);
+  }
+  holes->is_dense = false;
+  expect_same_sor(holes, 50, "rig voxels with holes");
+}
+
 TEST(PclOracle, NormalEstimationSameNormalsUpToSign) {
   const Cloud::Ptr organized = rig_cloud(7);
   pcl::VoxelGrid<pcl::PointXYZ> vg;
@@ -130,8 +146,11 @@ TEST(PclOracle, NormalEstimationSameNormalsUpToSign) {
   ours.settings.radius = radius;
   ours.settings.min_neighbours = 3;  // as PCL
   std::vector<Eigen::Vector3f> got;
-  ours.apply(as_vectors(*vox), got);
+  std::vector<float> curvature;
+  ours.apply(as_vectors(*vox), got, curvature);
   ASSERT_EQ(got.size(), ref.size());
+  ASSERT_EQ(curvature.size(), ref.size());
+  double worst_curvature = 0.0;
   std::size_t compared = 0;
   for (std::size_t i = 0; i < ref.size(); ++i) {
     const Eigen::Vector3f r = ref[i].getNormalVector3fMap();
@@ -148,7 +167,16 @@ TEST(PclOracle, NormalEstimationSameNormalsUpToSign) {
     // covariance limits agreement on well-conditioned patches to ~1e-3 rad.
     const double e = std::min((got[i] - r).norm(), (got[i] + r).norm());
     EXPECT_LT(e, 2e-3) << i;
+    // Curvature, PCL's lambda_0 / trace: PCL shifts the points by one of them before its float
+    // covariance (computeMeanAndCovarianceMatrix), so the two agree to float rounding (< 1e-6
+    // measured here); 1e-5 leaves room for an ill-conditioned patch's smallest eigenvalue.
+    const double dc = std::abs(static_cast<double>(curvature[i]) - ref[i].curvature);
+    worst_curvature = std::max(worst_curvature, dc);
+    EXPECT_LT(dc, 1e-5) << i << ": " << curvature[i] << " vs PCL's " << ref[i].curvature;
     ++compared;
   }
   EXPECT_GT(compared, ref.size() * 9 / 10);
+  std::ostringstream worst;
+  worst << worst_curvature;
+  RecordProperty("worst_curvature_difference", worst.str());
 }

@@ -145,6 +145,15 @@ TEST(StatisticalOutlierRemoval, SmallAndBadInputs) {
   EXPECT_EQ(sor.apply(one, kept).status, Status::kTooFewPoints);
   EXPECT_EQ(sor.apply(few, kept).status, Status::kOk);  // k clamps to n - 1
   EXPECT_EQ(kept.size(), 3u);                             // the far point goes
-  few.push_back({NAN, 0, 0});
-  EXPECT_EQ(sor.apply(few, kept).status, Status::kNonFiniteInput);
+  // A hole is skipped as PCL skips it: in no statistic, nobody's neighbour, and kept; the
+  // finite points are judged exactly as without it.
+  few.insert(few.begin() + 1, Eigen::Vector3f(NAN, 0, 0));
+  ASSERT_EQ(sor.apply(few, kept).status, Status::kOk);
+  EXPECT_EQ(kept, (std::vector<std::uint32_t>{0, 1, 2, 3}));  // the far point (now 4) goes
+  EXPECT_EQ(sor.mean_distances().size(), few.size());
+  EXPECT_EQ(sor.mean_distances()[1], 0.0f);
+  std::vector<Eigen::Vector3f> holes(3, Eigen::Vector3f(NAN, NAN, NAN));
+  EXPECT_EQ(sor.apply(holes, kept).status, Status::kEmptyInput);  // no finite point
+  holes.push_back({0, 0, 0});
+  EXPECT_EQ(sor.apply(holes, kept).status, Status::kTooFewPoints);
 }

@@ -158,6 +158,30 @@ TEST(RoiNormal, InvalidStatusesNeverInventANormal) {
   EXPECT_EQ(roi.apply(far).status, Status::kInvalidArgument);
 }
 
+TEST(PerceptionPipeline, TheFirstFailingStageNamesTheCause) {
+  sim::Scene scene;
+  test::add_plane_under_tip(scene, test::tilted_normal_probe(10, {1, 0, 0}));
+  OrganizedCloud c1, c2, none;
+  test::render_pair(scene, c1, c2, 7, 424, 240);
+  PerceptionPipeline<> p;
+  ASSERT_EQ(p.process(c1, c2).estimate.status, Status::kOk);
+  EXPECT_EQ(p.process(c1, none).estimate.status, Status::kOk) << "a dropped camera is tolerated";
+  EXPECT_EQ(p.process(none, none).estimate.status, Status::kEmptyInput);  // fusion: nothing from either
+  // A bad setting of an early stage is reported as itself, not as the empty cloud it leaves.
+  p.crop.settings.z_min = 1.0f;
+  p.crop.settings.z_max = 0.5f;
+  EXPECT_EQ(p.process(c1, c2).estimate.status, Status::kInvalidArgument);
+  p.crop.settings = PerceptionPipeline<>().crop.settings;
+  p.downsample.settings.max_points = 0;
+  EXPECT_EQ(p.process(c1, c2).estimate.status, Status::kInvalidArgument);
+  p.downsample.settings = PerceptionPipeline<>().downsample.settings;
+  p.voxel_grid.settings.leaf = -1.0f;
+  EXPECT_EQ(p.process(c1, c2).estimate.status, Status::kInvalidArgument);
+  p.voxel_grid.settings = PerceptionPipeline<>().voxel_grid.settings;
+  EXPECT_EQ(p.process(c1, c2).estimate.status, Status::kOk);
+  EXPECT_EQ(p.process(c1, c2).estimate.normal_probe.allFinite(), true);
+}
+
 TEST(OrganizedRoiNormal, ImageSpaceFastPathOnTiltedPlanes) {
   const test::RigFrames rig;
   OrganizedRoiNormal org;

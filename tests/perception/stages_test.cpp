@@ -226,3 +226,18 @@ TEST(RoiPrecrop, PipelineExtentIsTheEstimatorsRoiPlusMarginPlusItsReach) {
   std::vector<Eigen::Vector3f> c1 = {{0.0f, 0.05f, 0.18f}, {0.01f, 0.05f, 0.18f}}, c2 = c1;
   EXPECT_EQ(p.process(c1, c2).estimate.status, Status::kInvalidArgument);
 }
+
+// The stage contract (asee/pipeline/stage_contract.hpp) accepts the library's stages in their
+// slots and refuses a stage of the wrong shape, so a slot filled wrongly fails to compile with
+// the slot's message.
+TEST(StageContract, AcceptsEachStageInItsSlotAndRefusesOthers) {
+  namespace c = asee::contract;
+  static_assert(c::is_crop<asee::ZCrop, asee::OrganizedCloud> && c::is_crop<asee::ZCrop, std::vector<Eigen::Vector3f>>);
+  static_assert(c::is_sampler<asee::Downsample> && c::is_exclusion<asee::ProbeExclusion>);
+  static_assert(c::is_fusion<asee::Fusion, asee::OrganizedCloud, asee::OrganizedCloud>);
+  static_assert(c::is_voxel_grid<asee::VoxelGrid> && c::is_estimator<asee::NormalEstimator>);
+  static_assert(!c::is_outlier<asee::Downsample> && !c::is_sampler<asee::StatisticalOutlierRemoval>);
+  static_assert(!c::is_exclusion<asee::Downsample> && !c::is_estimator<asee::Downsample>);
+  EXPECT_TRUE(c::is_outlier<asee::StatisticalOutlierRemoval>);
+  EXPECT_FALSE(c::is_outlier<asee::ProbeExclusion>);
+}

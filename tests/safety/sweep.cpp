@@ -16,11 +16,12 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "tool_cli.hpp"
 
 #include "safety/sweep_scenario.hpp"
 
@@ -291,32 +292,16 @@ int main(int argc, char** argv) {
   if (const char* e = std::getenv("ASEE_SWEEP_RUNS")) {
     if (std::atoi(e) > 0) g_opt.runs = std::atoi(e);
   }
-  for (int i = 1; i < argc; ++i) {
-    const auto value = [&](const char* flag) -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "asee_safety: %s needs a value\n", flag);
-        std::exit(1);
-      }
-      return argv[++i];
-    };
-    if (std::strcmp(argv[i], "--runs") == 0) {
-      g_opt.runs = std::atoi(value("--runs"));
-    } else if (std::strcmp(argv[i], "--run") == 0) {
-      g_opt.only = std::atoi(value("--run"));
-      g_opt.runs = std::max(g_opt.runs, g_opt.only + 1);
-    } else if (std::strcmp(argv[i], "--list") == 0) {
-      g_opt.list = true;
-    } else if (std::strcmp(argv[i], "--table") == 0) {
-      g_opt.table = value("--table");
-    } else {
-      std::fprintf(stderr, "asee_safety: unknown argument '%s'\n", argv[i]);
-      return 1;
-    }
-  }
-  if (g_opt.runs <= 0) {
-    std::fprintf(stderr, "asee_safety: --runs must be > 0\n");
-    return 1;
-  }
+  // What GoogleTest left of the command line (CLI11 and the tools' contract: examples/tool_cli.hpp).
+  namespace cli = asee::tool;
+  CLI::App app{"asee_safety: the robot-limit sweep on the test-side arm", "asee_safety"};
+  cli::configure(app);
+  app.add_option("--runs", g_opt.runs, "seeded start poses")->check(cli::number_in(1, 1e6, true))->capture_default_str();
+  app.add_option("--run", g_opt.only, "only this run, described")->check(cli::number_in(0, 1e6, true));
+  app.add_flag("--list", g_opt.list, "describe every run");
+  app.add_option("--table", g_opt.table, "write the README's table to FILE instead of testing")->type_name("FILE");
+  cli::parse(app, argc, argv);
+  if (g_opt.only >= 0) g_opt.runs = std::max(g_opt.runs, g_opt.only + 1);
   if (!g_opt.table.empty()) return write_table(g_opt.table);
   return RUN_ALL_TESTS();
 }

@@ -2,12 +2,12 @@
 // Command line of asee_franka. parse_options() never exits: it returns a one-line error.
 #pragma once
 
-#include <cstdlib>
 #include <string>
 #include <vector>
 
 #include "asee/control/joint_space_shaper.hpp"
 #include "asee/robot/robot_model.hpp"
+#include "tool_cli.hpp"
 
 namespace asee_franka {
 
@@ -43,68 +43,43 @@ struct Options {
   double max_rest_force = 1.0;  ///< [N]
 };
 
-namespace detail {
-inline bool parse_number(const std::string& flag, const char* s, double lo, double hi, double& v, std::string& error) {
-  char* end = nullptr;
-  v = std::strtod(s, &end);
-  if (end == s || *end != '\0' || !(v >= lo && v <= hi)) {
-    error = flag + " expects a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + s + "'";
+/// Fills `o` from argv (CLI11, with the tools' validators: examples/tool_cli.hpp); false with a
+/// one-line `error` on the first bad argument. An unknown option is named before anything it may
+/// have caused (a typo in --cam1 would otherwise read as "--cam1 FILE is required").
+inline bool parse_options(int argc, const char* const* argv, Options& o, std::string& error) {
+  namespace cli = asee::tool;
+  o = Options{};
+  CLI::App app{"asee_franka", "asee_franka"};
+  cli::configure(app);
+  app.add_option("--ip", o.ip);
+  app.add_option_function<std::string>("--robot", [&o](const std::string& v) { asee::parse_robot_kind(v.c_str(), o.robot); })
+      ->check(cli::one_of(&asee::parse_robot_kind, "'panda' or 'fr3'"));
+  app.add_option_function<std::string>("--path", [&o](const std::string& v) { asee::parse_command_path(v.c_str(), o.path); })
+      ->check(cli::one_of(&asee::parse_command_path, "'cartesian' or 'joint'"));
+  app.add_option("--cam1", o.cam1)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_option("--cam2", o.cam2)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_option("--rig", o.rig);
+  app.add_option("--replay-rate", o.replay_rate)->check(cli::number_in(1.0, 90.0));
+  app.add_option("--max-travel", o.max_travel)->check(cli::number_in(0.005, 0.5));
+  app.add_option("--max-rest-force", o.max_rest_force)->check(cli::number_in(0.0, 5.0));
+  auto unknown = [&app]() -> std::string {
+    const std::string u = cli::unparsed(app);
+    return u.empty() ? u : u + " (see --help)";
+  };
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    o.help = true;
+    return true;
+  } catch (const CLI::ParseError& e) {
+    error = unknown();
+    if (error.empty()) error = std::string(e.what()) + " (see --help)";
+    for (char& c : error)
+      if (c == '\n' || c == '\r') c = ' ';
     return false;
   }
-  return true;
-}
-}  // namespace detail
-
-/// Fills `o` from argv; false with a one-line `error` on the first bad argument.
-inline bool parse_options(int argc, const char* const* argv, Options& o, std::string& error) {
-  o = Options{};
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      o.help = true;
-      return true;
-    }
-    if (a.rfind("--", 0) != 0) {
-      error = "unexpected argument '" + a + "' (see --help)";
-      return false;
-    }
-    if (i + 1 >= argc) {
-      error = "missing value after '" + a + "' (see --help)";
-      return false;
-    }
-    const char* v = argv[++i];
-    if (a == "--ip") {
-      o.ip = v;
-    } else if (a == "--robot") {
-      if (!asee::parse_robot_kind(v, o.robot)) {
-        error = "--robot must be 'panda' or 'fr3', got '" + std::string(v) + "'";
-        return false;
-      }
-    } else if (a == "--path") {
-      const std::string p = v;
-      if (p == "cartesian") o.path = asee::CommandPath::kCartesianVelocity;
-      else if (p == "joint") o.path = asee::CommandPath::kJointVelocity;
-      else {
-        error = "--path must be 'cartesian' or 'joint', got '" + p + "'";
-        return false;
-      }
-    } else if (a == "--cam1") {
-      o.cam1.push_back(v);
-    } else if (a == "--cam2") {
-      o.cam2.push_back(v);
-    } else if (a == "--rig") {
-      o.rig = v;
-    } else if (a == "--replay-rate") {
-      if (!detail::parse_number(a, v, 1.0, 90.0, o.replay_rate, error)) return false;
-    } else if (a == "--max-travel") {
-      if (!detail::parse_number(a, v, 0.005, 0.5, o.max_travel, error)) return false;
-    } else if (a == "--max-rest-force") {
-      if (!detail::parse_number(a, v, 0.0, 5.0, o.max_rest_force, error)) return false;
-    } else {
-      error = "unknown flag '" + a + "' (see --help)";
-      return false;
-    }
-  }
+  error = unknown();
+  if (!error.empty()) return false;
   if (o.ip.empty()) {
     error = "--ip ADDRESS is required (see --help)";
     return false;

@@ -137,11 +137,11 @@ TEST(Options, BadCommandLinesNameTheProblem) {
   const std::vector<std::pair<std::vector<const char*>, std::string>> cases = {
       {{"--cam1", "a.npy"}, "--ip ADDRESS is required"},
       {{"--ip", "x"}, "--cam1 FILE is required"},
-      {{"--ip", "x", "--cam1", "a", "--robot", "ur5"}, "--robot must be 'panda' or 'fr3', got 'ur5'"},
-      {{"--ip", "x", "--cam1", "a", "--path", "pose"}, "--path must be 'cartesian' or 'joint', got 'pose'"},
-      {{"--ip"}, "missing value after '--ip'"},
+      {{"--ip", "x", "--cam1", "a", "--robot", "ur5"}, "--robot: must be 'panda' or 'fr3', got 'ur5'"},
+      {{"--ip", "x", "--cam1", "a", "--path", "pose"}, "--path: must be 'cartesian' or 'joint', got 'pose'"},
+      {{"--ip"}, "--ip: 1 required"},
       {{"--ip", "x", "stray"}, "unexpected argument 'stray'"},
-      {{"--ip", "x", "--cam1", "a", "--replay-rate", "0"}, "--replay-rate expects a number in"},
+      {{"--ip", "x", "--cam1", "a", "--replay-rate", "0"}, "--replay-rate: expects a number in"},
       {{"--ip", "x", "--cam1", "a", "--cam2", "b", "--cam2", "c"}, "--cam2 given 2 times, --cam1 1 times"},
   };
   for (const auto& c : cases) {

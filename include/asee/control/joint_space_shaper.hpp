@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string_view>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -37,6 +38,21 @@ enum class CommandPath : std::uint8_t {
 
 constexpr const char* to_string(CommandPath p) {
   return p == CommandPath::kJointVelocity ? "joint_velocity" : "cartesian_velocity";
+}
+
+/// "cartesian" or "joint" (as the tools and the ROS parameters spell it) to a CommandPath; false
+/// (p unchanged) for anything else.
+inline bool parse_command_path(const char* s, CommandPath& p) {
+  if (s == nullptr) return false;
+  const std::string_view v(s);
+  if (v == "cartesian") {
+    p = CommandPath::kCartesianVelocity;
+  } else if (v == "joint") {
+    p = CommandPath::kJointVelocity;
+  } else {
+    return false;
+  }
+  return true;
 }
 
 /// Settings of JointSpaceShaper. Library choices, each with its reason.

@@ -5,7 +5,7 @@
 // differ in its last float bits (each part starts its selection from its own first guess, which
 // moves the split between the summed and the sorted roots) and so may decide a point lying
 // within that rounding of the threshold. The helper thread starts on the first apply().
-// Plug it into the pipeline as its Outlier policy (asee/parallel/parallel_pipeline.hpp).
+// Plug it into the pipeline as its Outlier stage (asee/parallel/parallel_pipeline.hpp).
 #pragma once
 
 #include "asee/parallel/worker_thread.hpp"
@@ -15,27 +15,27 @@
 
 namespace asee {
 
-class ParallelStatisticalOutlierRemoval : public StatisticalOutlierRemoval {
+/// Execution policy of the outlier stage (see SerialExecution): part 1 on a WorkerThread started
+/// on the first run, part 0 on the caller's. A copy has no thread of its own until it first runs.
+class TwoThreadExecution {
  public:
-  ParallelStatisticalOutlierRemoval() = default;
-  // A copy has the same settings and its own helper thread (started on its first apply()).
-  ParallelStatisticalOutlierRemoval(const ParallelStatisticalOutlierRemoval& o) : StatisticalOutlierRemoval(o) {}
-  ParallelStatisticalOutlierRemoval& operator=(const ParallelStatisticalOutlierRemoval& o) {
-    StatisticalOutlierRemoval::operator=(o);
-    return *this;
-  }
-  ParallelStatisticalOutlierRemoval(ParallelStatisticalOutlierRemoval&&) = default;
-  ParallelStatisticalOutlierRemoval& operator=(ParallelStatisticalOutlierRemoval&&) = default;
+  static constexpr int parts = 2;
+  TwoThreadExecution() = default;
+  TwoThreadExecution(const TwoThreadExecution&) {}
+  TwoThreadExecution& operator=(const TwoThreadExecution&) { return *this; }
+  TwoThreadExecution(TwoThreadExecution&&) = default;
+  TwoThreadExecution& operator=(TwoThreadExecution&&) = default;
 
-  /// As StatisticalOutlierRemoval::apply, on two threads.
-  StageResult apply(const std::vector<Eigen::Vector3f>& points, std::vector<std::uint32_t>& kept) {
+  template <class Part>
+  void run(Part& part) {
     if (!worker_) worker_ = std::make_unique<WorkerThread>();
-    WorkerThread& w = *worker_;
-    return apply_in_parts(points, kept, 2, [&w](auto& part) { w.run(part); });
+    worker_->run(part);
   }
 
  private:
   std::unique_ptr<WorkerThread> worker_;
 };
+
+using ParallelStatisticalOutlierRemoval = BasicStatisticalOutlierRemoval<TwoThreadExecution>;
 
 }  // namespace asee

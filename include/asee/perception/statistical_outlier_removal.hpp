@@ -3,7 +3,8 @@
 // d_i = mean distance from point i to its k nearest neighbours (itself excluded); with the
 // sample mean mu and sample standard deviation sigma of all d_i, keep the points with
 // d_i <= mu + std_mul * sigma. Exact kNN on a uniform grid; candidates of a cell are gathered
-// once for all the points in it.
+// once for all the points in it. How its cells are run is a policy: SerialExecution here,
+// TwoThreadExecution in asee/parallel (the same kept points, but for last-bit rounding).
 #pragma once
 
 #include "asee/core/stage_result.hpp"
@@ -18,49 +19,63 @@
 
 namespace asee {
 
-class StatisticalOutlierRemoval {
+/// Execution policy of the outlier stage. A policy has `static constexpr int parts` (1 or 2) and
+/// `run(part)`, which must call part(p) once for every p < parts, in any order or at once (each
+/// part has its own selection state and writes its own points' distances), and allocate nothing
+/// in steady state. This one runs the single part on the caller's thread.
+struct SerialExecution {
+  static constexpr int parts = 1;
+  template <class Part>
+  void run(Part& part) {
+    part(0);
+  }
+};
+
+template <class Execution = SerialExecution>
+class BasicStatisticalOutlierRemoval {
+  static_assert(Execution::parts >= 1 && Execution::parts <= 2, "an execution policy runs 1 or 2 parts");
+
  public:
   struct Settings {
     std::size_t k = 50;   ///< neighbours per point [points] (the PCL chain of the paper's setup)
     double std_mul = 1.0;  ///< threshold in standard deviations [1]
   } settings;
 
-  /// Filters `points` (finite, e.g. the voxel grid's output) into `kept` (indices into points).
-  /// With fewer than k + 1 points, each point uses all the others.
+  /// Filters `points` into `kept` (indices into points). With fewer than k + 1 finite points,
+  /// each point uses all the others. Non-finite points (an organized cloud's holes) are skipped
+  /// as pcl::StatisticalOutlierRemoval skips them: nobody's neighbour, in no statistic, and kept
+  /// (PCL gives them distance 0).
   StageResult apply(const std::vector<Eigen::Vector3f>& points, std::vector<std::uint32_t>& kept) {
-    return apply_in_parts(points, kept, 1, [](auto& part) { part(0); });
+    return apply_in_parts(points, kept, Execution::parts, [this](auto& part) { execution.run(part); });
   }
+
+  /// How the cells are run (its own state, e.g. a helper thread).
+  Execution execution;
 
   /// The last call's per-point mean neighbour distance [m] and threshold [m].
   const std::vector<float>& mean_distances() const { return mean_dist_; }
   double threshold() const { return threshold_; }
 
- protected:
+ private:
   static constexpr int kMaxParts = 2;
 
-  // apply() with the cells split into `parts` (1 or 2) runs of about equal point counts;
-  // run(part) must call part(p) once for every p < parts, in any order or at once (each part
-  // has its own selection state and writes its own points' distances).
+  // apply() with the cells split into `parts` (1 or 2) runs of about equal point counts, run as
+  // the execution policy says.
   template <class Run>
-  StageResult apply_in_parts(const std::vector<Eigen::Vector3f>& points, std::vector<std::uint32_t>& kept, int parts,
+  StageResult apply_in_parts(const std::vector<Eigen::Vector3f>& input, std::vector<std::uint32_t>& kept, int parts,
                              Run&& run) {
     kept.clear();
     StageResult r;
-    const std::size_t n = points.size();
-    r.points_in = n;
+    r.points_in = input.size();
     if (settings.k == 0 || !std::isfinite(settings.std_mul)) {
       r.status = Status::kInvalidArgument;
       return r;
     }
+    const std::vector<Eigen::Vector3f>& points = finite_points(input);  // input itself when all are
+    const std::size_t n = points.size();
     if (n < 2) {
       r.status = n == 0 ? Status::kEmptyInput : Status::kTooFewPoints;
       return r;
-    }
-    for (const auto& p : points) {
-      if (!p.allFinite()) {
-        r.status = Status::kNonFiniteInput;
-        return r;
-      }
     }
     const std::size_t kk = std::min(settings.k, n - 1);  // neighbours besides the point itself
     const Status gs = grid_.build(points, cell_for(points, kk));
@@ -102,16 +117,45 @@ class StatisticalOutlierRemoval {
     const double mean = sum / static_cast<double>(n);
     const double var = std::max(0.0, (sq - sum * sum / static_cast<double>(n)) / static_cast<double>(n - 1));
     threshold_ = mean + settings.std_mul * std::sqrt(var);
-    kept.reserve(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!(static_cast<double>(mean_dist_[i]) > threshold_)) kept.push_back(static_cast<std::uint32_t>(i));
+    kept.reserve(input.size());
+    if (&points == &input) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!(static_cast<double>(mean_dist_[i]) > threshold_)) kept.push_back(static_cast<std::uint32_t>(i));
+      }
+    } else {
+      // Back to the input's indices; mean_dist_ too (0 at a hole, as PCL's distances). Moving
+      // from the back is safe: finite_ids_[j] >= j.
+      mean_dist_.resize(input.size());
+      for (std::size_t j = n; j-- > 0;) mean_dist_[finite_ids_[j]] = mean_dist_[j];
+      for (std::size_t i = 0, j = 0; i < input.size(); ++i) {
+        const bool hole = j == n || finite_ids_[j] != i;
+        if (hole) mean_dist_[i] = 0.0f;
+        if (hole || !(static_cast<double>(mean_dist_[i]) > threshold_)) kept.push_back(static_cast<std::uint32_t>(i));
+        j += !hole;
+      }
     }
     r.points_out = kept.size();
     r.status = kept.empty() ? Status::kEmptyInput : Status::kOk;
     return r;
   }
 
- private:
+  // The finite points of `input`: input itself when it has no hole, else a compacted copy in
+  // finite_ with their input indices in finite_ids_ (both keep their capacity across frames).
+  const std::vector<Eigen::Vector3f>& finite_points(const std::vector<Eigen::Vector3f>& input) {
+    std::size_t i = 0;
+    while (i < input.size() && input[i].allFinite()) ++i;
+    if (i == input.size()) return input;
+    finite_.assign(input.begin(), input.begin() + static_cast<std::ptrdiff_t>(i));
+    finite_ids_.resize(i);
+    for (std::size_t j = 0; j < i; ++j) finite_ids_[j] = static_cast<std::uint32_t>(j);
+    for (; i < input.size(); ++i) {
+      if (!input[i].allFinite()) continue;
+      finite_.push_back(input[i]);
+      finite_ids_.push_back(static_cast<std::uint32_t>(i));
+    }
+    return finite_;
+  }
+
   // Cell edge: about the k-th neighbour distance seen in the last frame (the 3 x 3 x 3 block
   // around a point's cell then holds its k nearest unless the point sits near its cell's face;
   // append_closer_outside covers those), or an estimate from the x-y footprint on the first
@@ -296,8 +340,13 @@ class StatisticalOutlierRemoval {
   };
   Part part_[kMaxParts];
   std::vector<float> mean_dist_;
+  std::vector<Eigen::Vector3f> finite_;
+  std::vector<std::uint32_t> finite_ids_;
   double last_mean_dk_ = 0.0;
   double threshold_ = 0.0;
 };
+
+/// The stage as the paper's chain runs it: one thread.
+using StatisticalOutlierRemoval = BasicStatisticalOutlierRemoval<>;
 
 }  // namespace asee

@@ -33,144 +33,26 @@ class VoxelGrid {
   StageResult apply(const Cloud& cloud, std::vector<Eigen::Vector3f>& out) {
     out.clear();
     StageResult r;
-    const std::size_t n = cloud_size(cloud);
-    r.points_in = n;
+    r.points_in = cloud_size(cloud);
     if (!(settings.leaf > 0.0f) || !std::isfinite(settings.leaf)) {
       r.status = Status::kInvalidArgument;
       return r;
     }
     const float inv = 1.0f / settings.leaf;  // as pcl: inverse_leaf_size_ = 1 / leaf_size_ (float)
-    // Pass 1: bounds. floor(p * inv) is monotonic in p, so the voxel bounds are the voxels of the
-    // bounds (PCL's min_b_, max_b_) and one range check covers every point. A larger box (the
-    // finite coordinates of a partly NaN point) changes no output: the key order is the
-    // lexicographic (k, j, i) order for any box that holds the points.
-    // Branch-free min/max first ("v < lo ? v : lo" passes NaN over); an infinite coordinate
-    // shows in the result, and only then are the bounds redone over the finite points.
-    constexpr float kInf = std::numeric_limits<float>::infinity();
-    float lx = kInf, ly = kInf, lz = kInf, hx = -kInf, hy = -kInf, hz = -kInf;  // scalars stay in registers
-    std::size_t i0 = 0;
-#ifdef ASEE_SSE2
-    const FloatXyz xyz = cloud_xyz(cloud);
-    i0 = bounds_sse2(xyz, n, lx, ly, lz, hx, hy, hz);
-#endif
-    for (std::size_t i = i0; i < n; ++i) {
-      const Eigen::Vector3f p = cloud_point(cloud, i);
-      const float x = p.x(), y = p.y(), z = p.z();
-      lx = x < lx ? x : lx;
-      ly = y < ly ? y : ly;
-      lz = z < lz ? z : lz;
-      hx = x > hx ? x : hx;
-      hy = y > hy ? y : hy;
-      hz = z > hz ? z : hz;
-    }
-    Eigen::Array3f pmin(lx, ly, lz), pmax(hx, hy, hz);
-    if (!(pmin.allFinite() && pmax.allFinite())) {
-      pmin.setConstant(kInf);
-      pmax.setConstant(-kInf);
-      for (std::size_t i = 0; i < n; ++i) {
-        const Eigen::Vector3f p = cloud_point(cloud, i);
-        if (!finite_xyz(p)) continue;
-        pmin = pmin.min(p.array());
-        pmax = pmax.max(p.array());
-      }
-      if (!(pmin.allFinite() && pmax.allFinite())) {
-        r.status = Status::kEmptyInput;  // no finite point
-        return r;
-      }
-    }
-    constexpr float kMaxCoord = 2.0e9f;  // |floor(p/leaf)| must fit in int32 like PCL's
-    const Eigen::Array3f fmin = (pmin * inv).floor(), fmax = (pmax * inv).floor();
-    if (!((fmin.abs() < kMaxCoord).all() && (fmax.abs() < kMaxCoord).all())) {
-      r.status = Status::kInvalidArgument;  // coordinates too large for this leaf
-      return r;
-    }
-    const Eigen::Array3i lo = fmin.cast<int>();
-    const std::uint64_t nx = static_cast<std::uint64_t>(static_cast<std::int64_t>(fmax.x()) - lo.x() + 1);
-    const std::uint64_t ny = static_cast<std::uint64_t>(static_cast<std::int64_t>(fmax.y()) - lo.y() + 1);
-    const std::uint64_t nz = static_cast<std::uint64_t>(static_cast<std::int64_t>(fmax.z()) - lo.z() + 1);
-    if (nx > (1ull << 21) || ny > (1ull << 21) || nz > (1ull << 21) || nx * ny > (1ull << 42) ||
-        (nx * ny) * nz > (1ull << 62)) {
-      r.status = Status::kInvalidArgument;  // leaf far too small for the extent
-      return r;
-    }
-    // Pass 2: linear keys (PCL's order, i + j nx + k nx ny). Grids of up to kDenseCells cells
-    // map each key to its voxel's accumulator through a dense table (reset after use, so it
-    // costs nothing per frame beyond the voxels touched); larger grids sort (key, point) pairs.
-    const std::uint64_t cells = nx * ny * nz;
-    const KeyMap key_of{inv, lo.x(), lo.y(), lo.z(), nx, ny};
-    std::size_t m = 0;  // voxels (dense) or points (sorted)
-    if (cells <= kDenseCells) {
-      if (slot_.size() < cells) slot_.resize(cells, kEmpty);  // grows with the extent only
-      grow(key_, n);
-      grow(sum_, n);
-      grow(count_, n);
-      grow(key32_, n);
-      // The keys first, four points at a time where the coordinates are floats in memory
-      // (kNoKey marks a non-finite point), then the voxels in point order.
-      std::uint32_t* K = key32_.data();
-      std::size_t i1 = 0;
-#ifdef ASEE_SSE2
-      i1 = dense_keys_sse2(xyz, n, key_of, K);
-#endif
-      for (std::size_t i = i1; i < n; ++i) {
-        const Eigen::Vector3f p = cloud_point(cloud, i);
-        K[i] = finite_xyz(p) ? static_cast<std::uint32_t>(key_of(p)) : kNoKey;
-      }
-      for (std::size_t i = 0; i < n; ++i) {
-        const std::uint32_t key = K[i];
-        if (key == kNoKey) continue;
-        const Eigen::Vector3f p = cloud_point(cloud, i);
-        std::uint32_t s = slot_[key];
-        if (s == kEmpty) {
-          s = static_cast<std::uint32_t>(m++);
-          slot_[key] = s;
-          key_[s] = key;
-          sum_[s] = p;
-          count_[s] = 1;
-        } else {
-          sum_[s] += p;
-          ++count_[s];
-        }
-      }
-      grow(index_, m);
-      for (std::size_t j = 0; j < m; ++j) {
-        index_[j] = static_cast<std::uint32_t>(j);
-        slot_[key_[j]] = kEmpty;
-      }
-    } else {
-      grow(key_, n);
-      grow(index_, n);
-      for (std::size_t i = 0; i < n; ++i) {
-        const Eigen::Vector3f p = cloud_point(cloud, i);
-        if (!finite_xyz(p)) continue;
-        key_[m] = key_of(p);
-        index_[m++] = static_cast<std::uint32_t>(i);
-      }
-    }
+    Eigen::Array3f pmin, pmax;
+    KeyMap key_of{};
+    std::uint64_t cells = 0;
+    r.status = bounds(cloud, pmin, pmax);
+    if (r.status == Status::kOk) r.status = grid(pmin, pmax, inv, key_of, cells);
+    if (r.status != Status::kOk) return r;
+    const bool dense = cells <= kDenseCells;
+    const std::size_t m = dense ? accumulate_dense(cloud, key_of, cells) : key_points(cloud, key_of);
     if (m == 0) {
       r.status = Status::kEmptyInput;  // finite bounds, but no point finite in all three
       return r;
     }
     radix_sort(m, cells - 1);
-    // Pass 3: centroids in key order (runs of equal keys when sorted point by point).
-    out.reserve(m);
-    const bool dense = cells <= kDenseCells;
-    std::size_t j = 0;
-    while (j < m) {
-      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-      std::size_t count = 0, e = j;
-      for (; e < m && key_[e] == key_[j]; ++e) {
-        if (dense) {
-          sum += sum_[index_[e]];
-          count += count_[index_[e]];
-        } else {
-          sum += cloud_point(cloud, index_[e]);
-          ++count;
-        }
-      }
-      if (count >= settings.min_points_per_voxel) out.push_back(sum / static_cast<float>(count));
-      j = e;
-    }
+    centroids(cloud, m, dense, out);
     r.points_out = out.size();
     r.status = out.empty() ? Status::kEmptyInput : Status::kOk;
     return r;
@@ -188,6 +70,164 @@ class VoxelGrid {
   }
 
  private:
+  // Linear voxel key of a point relative to the minimum voxel (lo) [1].
+  struct KeyMap {
+    float inv;
+    int lx, ly, lz;
+    std::uint64_t nx, ny;
+    ASEE_INLINE std::uint64_t operator()(const Eigen::Vector3f& p) const {
+      const auto kx = static_cast<std::uint64_t>(floor_int(p.x() * inv) - lx);
+      const auto ky = static_cast<std::uint64_t>(floor_int(p.y() * inv) - ly);
+      const auto kz = static_cast<std::uint64_t>(floor_int(p.z() * inv) - lz);
+      return kx + (ky + kz * ny) * nx;
+    }
+  };
+
+  // Pass 1: bounds. floor(p * inv) is monotonic in p, so the voxel bounds are the voxels of the
+  // bounds (PCL's min_b_, max_b_) and one range check covers every point. A larger box (the
+  // finite coordinates of a partly NaN point) changes no output: the key order is the
+  // lexicographic (k, j, i) order for any box that holds the points.
+  // Branch-free min/max first ("v < lo ? v : lo" passes NaN over); an infinite coordinate
+  // shows in the result, and only then are the bounds redone over the finite points.
+  template <class Cloud>
+  static Status bounds(const Cloud& cloud, Eigen::Array3f& pmin, Eigen::Array3f& pmax) {
+    const std::size_t n = cloud_size(cloud);
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    float lx = kInf, ly = kInf, lz = kInf, hx = -kInf, hy = -kInf, hz = -kInf;  // scalars stay in registers
+    std::size_t i0 = 0;
+#ifdef ASEE_SSE2
+    i0 = bounds_sse2(cloud_xyz(cloud), n, lx, ly, lz, hx, hy, hz);
+#endif
+    for (std::size_t i = i0; i < n; ++i) {
+      const Eigen::Vector3f p = cloud_point(cloud, i);
+      const float x = p.x(), y = p.y(), z = p.z();
+      lx = x < lx ? x : lx;
+      ly = y < ly ? y : ly;
+      lz = z < lz ? z : lz;
+      hx = x > hx ? x : hx;
+      hy = y > hy ? y : hy;
+      hz = z > hz ? z : hz;
+    }
+    pmin = Eigen::Array3f(lx, ly, lz);
+    pmax = Eigen::Array3f(hx, hy, hz);
+    if (pmin.allFinite() && pmax.allFinite()) return Status::kOk;
+    pmin.setConstant(kInf);
+    pmax.setConstant(-kInf);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3f p = cloud_point(cloud, i);
+      if (!finite_xyz(p)) continue;
+      pmin = pmin.min(p.array());
+      pmax = pmax.max(p.array());
+    }
+    return pmin.allFinite() && pmax.allFinite() ? Status::kOk : Status::kEmptyInput;  // else no finite point
+  }
+
+  // The grid over the bounds: the key map and the number of cells, or kInvalidArgument when the
+  // coordinates or the cell count do not fit PCL's int32 voxel indices.
+  static Status grid(const Eigen::Array3f& pmin, const Eigen::Array3f& pmax, float inv, KeyMap& key_of,
+                     std::uint64_t& cells) {
+    constexpr float kMaxCoord = 2.0e9f;  // |floor(p/leaf)| must fit in int32 like PCL's
+    const Eigen::Array3f fmin = (pmin * inv).floor(), fmax = (pmax * inv).floor();
+    if (!((fmin.abs() < kMaxCoord).all() && (fmax.abs() < kMaxCoord).all())) return Status::kInvalidArgument;
+    const Eigen::Array3i lo = fmin.cast<int>();
+    const std::uint64_t nx = static_cast<std::uint64_t>(static_cast<std::int64_t>(fmax.x()) - lo.x() + 1);
+    const std::uint64_t ny = static_cast<std::uint64_t>(static_cast<std::int64_t>(fmax.y()) - lo.y() + 1);
+    const std::uint64_t nz = static_cast<std::uint64_t>(static_cast<std::int64_t>(fmax.z()) - lo.z() + 1);
+    if (nx > (1ull << 21) || ny > (1ull << 21) || nz > (1ull << 21) || nx * ny > (1ull << 42) ||
+        (nx * ny) * nz > (1ull << 62)) {
+      return Status::kInvalidArgument;  // leaf far too small for the extent
+    }
+    key_of = KeyMap{inv, lo.x(), lo.y(), lo.z(), nx, ny};
+    cells = nx * ny * nz;
+    return Status::kOk;
+  }
+
+  // Pass 2, grids of up to kDenseCells cells: linear keys (PCL's order, i + j nx + k nx ny), and
+  // each point summed into its voxel through a dense key -> voxel table (reset after use, so it
+  // costs nothing per frame beyond the voxels touched). Returns the voxels; key_ and index_ then
+  // hold each voxel's key and accumulator.
+  template <class Cloud>
+  std::size_t accumulate_dense(const Cloud& cloud, const KeyMap& key_of, std::uint64_t cells) {
+    const std::size_t n = cloud_size(cloud);
+    if (slot_.size() < cells) slot_.resize(cells, kEmpty);  // grows with the extent only
+    grow(key_, n);
+    grow(sum_, n);
+    grow(count_, n);
+    grow(key32_, n);
+    // The keys first, four points at a time where the coordinates are floats in memory
+    // (kNoKey marks a non-finite point), then the voxels in point order.
+    std::uint32_t* K = key32_.data();
+    std::size_t i1 = 0;
+#ifdef ASEE_SSE2
+    i1 = dense_keys_sse2(cloud_xyz(cloud), n, key_of, K);
+#endif
+    for (std::size_t i = i1; i < n; ++i) {
+      const Eigen::Vector3f p = cloud_point(cloud, i);
+      K[i] = finite_xyz(p) ? static_cast<std::uint32_t>(key_of(p)) : kNoKey;
+    }
+    std::size_t m = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t key = K[i];
+      if (key == kNoKey) continue;
+      const Eigen::Vector3f p = cloud_point(cloud, i);
+      std::uint32_t s = slot_[key];
+      if (s == kEmpty) {
+        s = static_cast<std::uint32_t>(m++);
+        slot_[key] = s;
+        key_[s] = key;
+        sum_[s] = p;
+        count_[s] = 1;
+      } else {
+        sum_[s] += p;
+        ++count_[s];
+      }
+    }
+    grow(index_, m);
+    for (std::size_t j = 0; j < m; ++j) {
+      index_[j] = static_cast<std::uint32_t>(j);
+      slot_[key_[j]] = kEmpty;
+    }
+    return m;
+  }
+
+  // Pass 2, larger grids: (key, point) pairs of the finite points, to be sorted. Returns them.
+  template <class Cloud>
+  std::size_t key_points(const Cloud& cloud, const KeyMap& key_of) {
+    const std::size_t n = cloud_size(cloud);
+    grow(key_, n);
+    grow(index_, n);
+    std::size_t m = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3f p = cloud_point(cloud, i);
+      if (!finite_xyz(p)) continue;
+      key_[m] = key_of(p);
+      index_[m++] = static_cast<std::uint32_t>(i);
+    }
+    return m;
+  }
+
+  // Pass 3: centroids in key order (runs of equal keys when sorted point by point).
+  template <class Cloud>
+  void centroids(const Cloud& cloud, std::size_t m, bool dense, std::vector<Eigen::Vector3f>& out) const {
+    out.reserve(m);
+    std::size_t j = 0;
+    while (j < m) {
+      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+      std::size_t count = 0, e = j;
+      for (; e < m && key_[e] == key_[j]; ++e) {
+        if (dense) {
+          sum += sum_[index_[e]];
+          count += count_[index_[e]];
+        } else {
+          sum += cloud_point(cloud, index_[e]);
+          ++count;
+        }
+      }
+      if (count >= settings.min_points_per_voxel) out.push_back(sum / static_cast<float>(count));
+      j = e;
+    }
+  }
+
   void radix_sort(std::size_t m, std::uint64_t max_key) {
     constexpr int kBits = 11;
     constexpr std::size_t kBuckets = std::size_t{1} << kBits;
@@ -209,18 +249,6 @@ class VoxelGrid {
     }
   }
 
-  // Linear voxel key of a point relative to the minimum voxel (lo) [1].
-  struct KeyMap {
-    float inv;
-    int lx, ly, lz;
-    std::uint64_t nx, ny;
-    ASEE_INLINE std::uint64_t operator()(const Eigen::Vector3f& p) const {
-      const auto kx = static_cast<std::uint64_t>(floor_int(p.x() * inv) - lx);
-      const auto ky = static_cast<std::uint64_t>(floor_int(p.y() * inv) - ly);
-      const auto kz = static_cast<std::uint64_t>(floor_int(p.z() * inv) - lz);
-      return kx + (ky + kz * ny) * nx;
-    }
-  };
 
 #ifdef ASEE_SSE2
   // Points i..i+3 of the cloud's float coordinates as x, y, z lanes.

@@ -18,6 +18,7 @@
 #include "asee/perception/statistical_outlier_removal.hpp"
 #include "asee/perception/voxel_grid.hpp"
 #include "asee/perception/z_crop.hpp"
+#include "asee/pipeline/stage_contract.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -54,6 +55,14 @@ struct PerceptionResult {
 template <class Crop = ZCrop, class Sampler = Downsample, class Fuse = Fusion, class Exclude = ProbeExclusion,
           class Voxel = VoxelGrid, class Outlier = StatisticalOutlierRemoval, class Estimator = NormalEstimator>
 class PerceptionPipeline {
+  // Each slot's shape (asee/pipeline/stage_contract.hpp); crop and fusion are checked in
+  // process(), against the cloud types it is given.
+  static_assert(contract::is_sampler<Sampler>, "Sampler: StageResult apply(const Indices&, Indices&)");
+  static_assert(contract::is_exclusion<Exclude>, "Exclude: StageResult apply(FusedCloud&[, const Eigen::Vector2f&])");
+  static_assert(contract::is_voxel_grid<Voxel>, "Voxel: StageResult apply(const FusedCloud&, Points&)");
+  static_assert(contract::is_outlier<Outlier>, "Outlier: StageResult apply(const Points&, Indices& kept)");
+  static_assert(contract::is_estimator<Estimator>, "Estimator: NormalEstimate apply(const Points&)");
+
  public:
   Crop crop;
   Sampler downsample;
@@ -114,6 +123,10 @@ class PerceptionPipeline {
   /// own camera's frame. The returned reference stays valid until the next call.
   template <class Cloud1, class Cloud2>
   const PerceptionResult& process(const Cloud1& cam1, const Cloud2& cam2) {
+    static_assert(contract::is_crop<Crop, Cloud1> && contract::is_crop<Crop, Cloud2>,
+                  "Crop: StageResult apply(const Cloud&, Indices& kept) for both clouds");
+    static_assert(contract::is_fusion<Fuse, Cloud1, Cloud2>,
+                  "Fuse: StageResult apply(cloud1, const Indices&, cloud2, const Indices&, FusedCloud&)");
     using clock = std::chrono::steady_clock;
     PerceptionResult& r = result_;
     r = PerceptionResult{};
@@ -143,17 +156,17 @@ class PerceptionPipeline {
     for (std::size_t i = 0; i < kept_.size(); ++i) filtered_[i] = voxels_[kept_[i]];
     r.counts.after_outlier_removal = filtered_.size();
     const auto t6 = clock::now();
-    // The first failing stage names the cause; the estimator never sees a failed cloud.
+    // One rule: in stage order, the first status other than kOk names the frame's cause, and the
+    // estimator never sees a failed cloud. Tolerated by design: a camera with no points at the
+    // per-camera stages (a dropped camera; fusion says kEmptyInput when both are), and outlier
+    // removal's kTooFewPoints (no voxels to judge: the estimator then has nothing, kEmptyInput).
     Status s = Status::kOk;
-    for (const StageResult* sr : {&f, &e, &v}) {
-      if (sr->status != Status::kOk) {
-        s = sr->status;
-        break;
-      }
-    }
-    if (s == Status::kOk && o.status != Status::kOk && o.status != Status::kTooFewPoints) s = o.status;
-    if (s == Status::kOk && (c1.status == Status::kInvalidArgument || c2.status == Status::kInvalidArgument))
-      s = Status::kInvalidArgument;
+    const auto fold = [&s](const StageResult& sr, Status tolerated) {
+      if (s == Status::kOk && sr.status != Status::kOk && sr.status != tolerated) s = sr.status;
+    };
+    for (const StageResult* sr : {&c1, &c2, &d1, &d2}) fold(*sr, Status::kEmptyInput);
+    for (const StageResult* sr : {&f, &e, &v}) fold(*sr, Status::kOk);
+    fold(o, Status::kTooFewPoints);
     if (s == Status::kOk && !filtered_.empty()) {
       r.estimate = estimator.apply(filtered_);
       z_.resize(filtered_.size());
