@@ -166,6 +166,30 @@ TEST(JointGuard, SlowsNearTheElbowSingularityAndStopsAtIt) {
   EXPECT_EQ(last_scale, 0.0);
 }
 
+// Leaving a singular neighbourhood the twist is not slowed (the joint speeds fall as
+// 1 / sigma_min by themselves); approaching it, it is, down to the stop.
+TEST(JointGuard, SlowsOnlyWhileSigmaFalls) {
+  const asee::RobotModel m = asee::panda_model();
+  asee::JointGuardSettings s;
+  V7 q = ready_pose();
+  q(3) = -0.52;  // near the stretched elbow: sigma_min below the threshold
+  const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
+  V6 V;
+  V << 0.002, 0.001, -0.003, 0.02, -0.01, 0.03;  // small: no velocity bound binds
+  V7 qd;
+  V6 Vo;
+  asee::JointGuardReport falling, rising;
+  EXPECT_EQ(asee::guard_tip_twist(m, s, J, q, V, false, qd, Vo, falling, false), Status::kNearSingular);
+  EXPECT_EQ(asee::guard_tip_twist(m, s, J, q, V, false, qd, Vo, rising, true), Status::kNearSingular);
+  ASSERT_LT(falling.sigma_min, s.singular_threshold);
+  ASSERT_GT(falling.sigma_min, s.singular_stop);
+  EXPECT_NEAR(falling.scale, asee::singular_slowdown(s, falling.sigma_min), 1e-12);
+  EXPECT_LT(falling.scale, 1.0);
+  EXPECT_EQ(rising.scale, 1.0);
+  EXPECT_TRUE(rising.near_singular) << "still reported";
+  EXPECT_LT((Vo - V).norm(), 1e-15);
+}
+
 // ---- the 1 kHz shaper -----------------------------------------------------------------------
 // Random target steps at the control rate; the robot executes the Cartesian command with its
 // own inverse. Its joint velocity, acceleration and jerk (finite differences at 1 ms, as
@@ -327,6 +351,23 @@ TEST(ProbeControllerContract, ZeroNormalDoesNotFeedTheWatchdog) {
       EXPECT_EQ(o.twist_body(3), 0.0);
       EXPECT_EQ(o.twist_body(4), 0.0);
     }
+  }
+}
+
+// The skin pushes along its normal and the sensor reads the part along probe z: tilted 40 deg,
+// F_z = 0.9 cap is a contact force of 0.9 / cos 40 deg = 1.17 caps.
+TEST(ProbeControllerContract, TheCapJudgesTheForceAlongTheNormal) {
+  const asee::SafetySettings sf;
+  const double tilt = 40.0 * asee::kRadPerDeg<double>;
+  for (double t : {0.0, tilt}) {
+    MountedController c;
+    In in = scanning();
+    in.normal_probe = Eigen::Vector3d(std::sin(t), 0.0, std::cos(t));
+    in.force_z = 0.9 * sf.force_cap;
+    Out o;
+    const Status st = c.update(in, o);
+    EXPECT_NEAR(o.force_normal, in.force_z / std::cos(t), 1e-9);
+    EXPECT_EQ(st == Status::kForceCapExceeded, t > 0.0) << asee::to_string(st);
   }
 }
 

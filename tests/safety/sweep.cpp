@@ -56,11 +56,13 @@ struct Summary {
   int joint_limit_runs = 0, near_singular_runs = 0, nonfinite_runs = 0, unsettled = 0, no_contact = 0;
   int over_cap_runs = 0, reflex_run_count = 0;
   int unsettled_singular = 0;  // of `unsettled`: runs that met kNearSingular
+  int unreachable = 0;         // unsettled runs whose task the ideal arm cannot do either
+  int settled_runs = 0;
   int table_runs = 0;
   long table_samples = 0;
   std::array<int, static_cast<int>(Family::kFamilies)> family_runs{}, family_limit{}, family_singular{};
   std::vector<std::string> failures;
-  std::vector<std::string> excused;  // joint-limit runs that did not settle: listed, not hidden
+  std::vector<std::string> excused;  // runs whose task the ideal arm cannot do, unsettled: listed, not hidden
   double wall = 0;  // [s]
 
   long reflexes() const {
@@ -97,7 +99,13 @@ std::string describe(const RunResult& r, const SweepSettings& s) {
     why += " force above the cap";
   if (r.output_nonfinite) why += " non-finite output";
   if (!r.configured) why += " controller settings rejected";
-  if (!r.settled(s)) why += r.hit_joint_limit ? " not settled (joint limit)" : " not settled";
+  if (!r.settled(s)) {
+    why += r.hit_joint_limit ? " not settled (joint limit)" : " not settled";
+    char w[160];
+    std::snprintf(w, sizeof w, "; ideal arm: %s (sigma_min %.4f%s%s)", r.reach.reachable ? "reachable" : "unreachable",
+                  r.reach.sigma_min, *r.reach.why ? ", " : "", r.reach.why);
+    why += w;
+  }
   std::snprintf(b, sizeof b,
                 "run %d seed 0x%016llx family %s q0 %s: scanning from %.3f s, contact at %.3f s, max force %.3f N at "
                 "t=%.3f s, settle %.3f s, final angle %.3f deg, final force %.3f N, sigma_min0 %.4f, joint_limit %s%s, "
@@ -140,7 +148,10 @@ Summary sweep(CommandKind path) {
     take(sum.jerk, r.arm.worst_jerk_ratio, i, r.arm.worst_jerk_joint);
     take(sum.cart, r.arm.worst_cart_ratio, i, -1, r.arm.worst_cart_what);
     take(sum.force, r.max_force, i);
-    if (r.settled(s)) take(sum.settle, r.settle_time, i);  // the slowest of the runs that settled
+    if (r.settled(s)) {
+      take(sum.settle, r.settle_time, i);  // the slowest of the runs that settled
+      ++sum.settled_runs;
+    }
     if (r.max_force > cap) ++sum.over_cap_runs;
     if (r.arm.reflexes() > 0) ++sum.reflex_run_count;
     if (r.arm.table_count > 0) {
@@ -158,7 +169,8 @@ Summary sweep(CommandKind path) {
     }
     if (r.output_nonfinite) ++sum.nonfinite_runs;
     if (r.contact_time < 0) ++sum.no_contact;
-    const bool unsettled = !r.settled(s) && !r.hit_joint_limit;
+    if (!r.settled(s) && !r.reach.reachable) ++sum.unreachable;
+    const bool unsettled = !r.settled(s) && r.reach.reachable;
     if (unsettled) ++sum.unsettled;
     if (unsettled && r.hit_near_singular) ++sum.unsettled_singular;
     const bool failed = r.arm.reflexes() > 0 || r.max_force > cap || r.output_nonfinite || unsettled || !r.configured;
@@ -195,9 +207,10 @@ void print(const Summary& s) {
   std::printf("  worst true force %.3f N (run %d), %d runs over the cap; slowest settle of the settled runs %.3f s "
               "(run %d); runs without contact %d\n",
               s.force.value, s.force.run, s.over_cap_runs, s.settle.value, s.settle.run, s.no_contact);
-  std::printf("  runs with kJointLimit %d, with kNearSingular %d, with a non-finite output %d; unsettled without "
-              "kJointLimit %d (%d of them with kNearSingular)\n",
-              s.joint_limit_runs, s.near_singular_runs, s.nonfinite_runs, s.unsettled, s.unsettled_singular);
+  std::printf("  runs with kJointLimit %d, with kNearSingular %d, with a non-finite output %d; settled %d; unsettled "
+              "with a reachable task %d (%d of them with kNearSingular); unsettled, the task unreachable %d\n",
+              s.joint_limit_runs, s.near_singular_runs, s.nonfinite_runs, s.settled_runs, s.unsettled,
+              s.unsettled_singular, s.unreachable);
   for (int f = 0; f < static_cast<int>(Family::kFamilies); ++f)
     std::printf("  family %-11s %3d runs, %3d kJointLimit, %3d kNearSingular\n", family_name(static_cast<Family>(f)),
                 s.family_runs[f], s.family_limit[f], s.family_singular[f]);
@@ -206,18 +219,18 @@ void print(const Summary& s) {
                 "samples in %d runs, worst ratio %s (run %d)\n",
                 asee_test::franka_oracle::version(), s.table_samples, s.table_runs, ratio_text(s.table, true).c_str(),
                 s.table.run);
-  for (const std::string& e : s.excused) std::printf("  excused (joint limit): %s\n", e.c_str());
+  for (const std::string& e : s.excused) std::printf("  excused (unreachable): %s\n", e.c_str());
   for (const std::string& f : s.failures) std::printf("  FAILED %s\n", f.c_str());
   std::fflush(stdout);
 }
 
 // The goal is every line below: no reflex, the true force never above the cap, every command
-// finite, and every run that never met kJointLimit settled within 1 deg. Not all of it holds
-// yet (docs/safety_table.md): runs that start near a singularity stop short of it and do not
-// settle, and on the FR3 one run per path passes the cap. Those goals are asserted with
-// ASEE_SWEEP_STRICT=1 (the table target reports them always); the ctests assert what holds
-// today, so that it cannot regress: for both arms no reflex and a finite command everywhere,
-// and for the Panda no force above the cap either.
+// finite, and every run whose task the ideal arm can do (safety/reachability.hpp) settled
+// within 1 deg. Not all of it holds yet (docs/safety_table.md): a few reachable runs stall at a
+// soft joint limit or in a singular neighbourhood the ideal arm's path avoids. That goal is
+// asserted with ASEE_SWEEP_STRICT=1 (the table target reports it always); the ctests assert
+// what holds today, so that it cannot regress: no reflex, no force above the cap and a finite
+// command everywhere, for both arms and both paths.
 bool strict() {
   const char* e = std::getenv("ASEE_SWEEP_STRICT");
   return e != nullptr && std::string(e) == "1";
@@ -231,11 +244,9 @@ void expect_clean(const Summary& s) {
   EXPECT_EQ(s.nonfinite_runs, 0);
   const bool all = strict();
   EXPECT_EQ(s.reflexes(), 0) << "reflexes in the sweep (see FAILED lines)";
-  if (all || !asee_test::franka_oracle::for_fr3()) {
-    EXPECT_LE(s.force.value, cap) << "true force above the controller's cap, run " << s.force.run;
-  }
+  EXPECT_LE(s.force.value, cap) << "true force above the controller's cap, run " << s.force.run;
   if (all) {
-    EXPECT_EQ(s.unsettled, 0) << "runs without a joint-limit status that did not settle within 1 deg";
+    EXPECT_EQ(s.unsettled, 0) << "runs whose task the ideal arm can do that did not settle within 1 deg";
     for (const std::string& f : s.failures) ADD_FAILURE() << f;
   } else if (!s.failures.empty()) {
     std::printf("  NOT MET (reported, asserted only with ASEE_SWEEP_STRICT=1): %zu failing runs above\n",
@@ -260,11 +271,12 @@ std::string table_row(const Summary& s) {
   const std::string table = asee_test::franka_oracle::has_velocity_table()
                                 ? std::to_string(s.table_runs) + " (" + ratio_text(s.table, true) + ")"
                                 : std::string("-");
-  std::snprintf(b, sizeof b, "| %s | %s | %d | %ld in %d runs | %s | %s | %s | %s | %.2f | %d | %.2f | %d (%d) | %d | %d | %s |",
+  std::snprintf(b, sizeof b,
+                "| %s | %s | %d | %ld in %d runs | %s | %s | %s | %s | %.2f | %d | %.2f | %d | %d (%d) | %d | %d | %d | %s |",
                 s.robot.c_str(), s.path.c_str(), s.runs, s.reflexes(), s.reflex_run_count, ratio_text(s.vel, true).c_str(),
                 ratio_text(s.acc, true).c_str(), ratio_text(s.jerk, true).c_str(), ratio_text(s.cart, false).c_str(),
-                s.force.value, s.over_cap_runs, s.settle.value, s.unsettled, s.unsettled_singular, s.joint_limit_runs,
-                s.near_singular_runs, table.c_str());
+                s.force.value, s.over_cap_runs, s.settle.value, s.settled_runs, s.unsettled, s.unsettled_singular,
+                s.unreachable, s.joint_limit_runs, s.near_singular_runs, table.c_str());
   return b;
 }
 

@@ -23,6 +23,7 @@
 #include "asee/core/asee2_rig.hpp"
 #include "asee/robot/robot_model.hpp"
 #include "safety/arm_model.hpp"
+#include "safety/reachability.hpp"
 
 namespace asee_test::safety {
 
@@ -146,6 +147,7 @@ struct RunResult {
   long control_frames = 0;
   int first_reflex_kind = -1;       ///< earliest reflex of the run
   long first_reflex_step = -1;
+  Reach reach{};                    ///< the task on an ideal arm (computed for unsettled runs only)
 
   bool settled(const SweepSettings& s) const { return settle_time <= s.duration - s.settle_hold; }
 };
@@ -160,6 +162,26 @@ inline asee::ProbeControllerSettings<double> controller_settings(const asee::Rob
   c.flange_T_probe = asee::asee2::flange_T_probe<double>();
   c.force.d_threshold = asee::asee2::cam1_T_probe<double>().translation().z();
   return c;
+}
+
+/// Run i's task on the ideal arm (safety/reachability.hpp): the landing to the holding depth,
+/// then the scenario's slide and twist at the controller's joystick scaling.
+inline Reach reach_task(const asee::RobotModel& m, const Vector7& q0, const Eigen::Isometry3d& T0, const SkinPlane& skin,
+                        const SweepSettings& s) {
+  const asee::ProbeControllerSettings<double> c = controller_settings(m);
+  asee::JoystickAxes<double> slide, twist;
+  slide.x = s.joy_x;
+  slide.y = s.joy_y;
+  twist.twist = s.joy_twist;
+  Eigen::Vector3d vs, vt;
+  asee::joystick_to_velocity(slide, c.teleop, vs);
+  asee::joystick_to_velocity(twist, c.teleop, vt);
+  const double press = s.clearance + c.force.force_ref / s.stiffness;
+  const auto poses = task_poses(T0, skin.normal_in, press, vs.head<2>() * (s.twist_begin - s.slide_begin),
+                                vt.z() * (s.rest_begin - s.twist_begin));
+  KdlArm ideal(asee::asee2::flange_T_probe<double>());
+  const std::vector<double> durations = {s.slide_begin, s.twist_begin - s.slide_begin, s.rest_begin - s.twist_begin};
+  return reach_path(ideal, m, q0, poses, durations, c.joint_guard.limit_margin, c.joint_guard.singular_threshold);
 }
 
 /// One run. `trace`, if given, gets one CSV line per 1 ms step (see the header line).
@@ -278,6 +300,7 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
     }
   }
   r.arm = arm.report();
+  if (!r.settled(s)) r.reach = reach_task(m, r.start.q, T0, skin, s);
   for (int kind = 0; kind < kReflexKinds; ++kind) {
     const long st = r.arm.first[kind].step;
     if (r.arm.count[kind] > 0 && (r.first_reflex_step < 0 || st < r.first_reflex_step)) {

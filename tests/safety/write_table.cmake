@@ -38,8 +38,8 @@ per robot and command path: anywhere in the workspace, within 5 deg of the elbow
 wrist singularities, and within 5 deg of joint limits. Each run: the probe 30 deg off the skin
 normal and 1 cm above a 1 N/mm skin plane, landing, holding 3.5 N, a joystick slide and twist, 7 s.
 
-| robot | path | poses | reflexes (samples) | worst joint velocity / limit | worst joint acceleration / limit | worst joint jerk / limit | worst Cartesian / limit | worst true force [N] | runs over the 10 N cap | slowest settle [s] | unsettled without kJointLimit (with kNearSingular) | runs at kJointLimit | runs at kNearSingular | runs outside libfranka 0.21.2's FR3 velocity table |
-|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|
+| robot | path | poses | reflexes (samples) | worst joint velocity / limit | worst joint acceleration / limit | worst joint jerk / limit | worst Cartesian / limit | worst true force [N] | runs over the 10 N cap | slowest settle [s] | settled | unsettled, task reachable (with kNearSingular) | unsettled, task unreachable | runs at kJointLimit | runs at kNearSingular | runs outside libfranka 0.21.2's FR3 velocity table |
+|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|
 ${_rows}
 - **reflexes**: samples, over all runs, at which the arm model saw a joint position, velocity
   (FR3: position-dependent), acceleration or jerk outside RobotModel's limits (finite differences
@@ -52,8 +52,17 @@ ${_rows}
   (the robot checks no Cartesian limit there).
 - **settle**: the last time the probe axis was more than 1 deg off the skin normal; a run
   settles when that is by 6 s (held for the last second of the run). The slowest of the runs
-  that settled; every run that never met kJointLimit must settle, and the next column counts
-  those that did not.
+  that settled.
+- **task reachable**: an ideal arm, without the library (tests/safety/reachability.hpp), moves
+  the probe along the task's path (landing onto the normal to the holding depth, then the slide
+  and the twist, on the scenario's schedule) by KDL's undamped minimum-norm inverse, the robot's
+  own for a Cartesian command. The task is reachable when no joint passes the robot's speed
+  limit or goes deeper into its 0.05 rad soft band, and sigma_min stays at or above 0.03 m/rad
+  (the guard's threshold) or, from a start below it, its start value. Every run with a
+  reachable task must settle: the column counts those that did not. The next column counts
+  the unsettled runs whose task the ideal arm cannot do either: the starts are drawn uniformly
+  over the joint ranges and beside singularities and limits, and most of those tasks run into
+  a soft limit or a singular neighbourhood.
 - **kJointLimit / kNearSingular**: runs in which the shaper or the controller returned that
   status at least once (the task stopped at a soft joint limit / slowed near a singularity).
 - **libfranka 0.21.2's FR3 table**: `computeUpper/LowerLimitsJointVelocity` of that release

@@ -82,6 +82,15 @@ inline double singular_slowdown(const JointGuardSettings& s, double sigma_min) {
   return sigma_min / s.singular_threshold * (sigma_min - s.singular_stop) / (s.singular_threshold - s.singular_stop);
 }
 
+/// The slowdown the guard applies: singular_slowdown while sigma_min falls (or holds), 1 while
+/// it rises. Leaving a singular neighbourhood the joint speeds fall as 1 / sigma_min by
+/// themselves, and the velocity bounds still hold them; slowing there too left the arm creeping
+/// where it started (tests/safety sweep: starts within 5 deg of a singularity never reached
+/// the skin). The caller judges the trend from sigma_min of its previous call.
+inline double singular_factor(const JointGuardSettings& s, double sigma_min, bool sigma_rising) {
+  return sigma_rising ? 1.0 : singular_slowdown(s, sigma_min);
+}
+
 /// Largest s in [0, 1] with lo <= s x + n <= hi (n already inside the bounds).
 template <class Scalar>
 Scalar scale_into_bounds(const Eigen::Matrix<Scalar, 7, 1>& x, const Eigen::Matrix<Scalar, 7, 1>& n,
@@ -98,12 +107,14 @@ Scalar scale_into_bounds(const Eigen::Matrix<Scalar, 7, 1>& x, const Eigen::Matr
 /// linear first, [m/s; rad/s]) at joint positions q, with J_tip the geometric Jacobian of the
 /// tip (linear first). Writes the scaled twist V_out = scale V_tip and the joint velocities
 /// qdot = scale J^+ V_tip (+ the bounded null-space joint-centering term when `nullspace`).
+/// `sigma_rising`: sigma_min has risen since the caller's previous call (singular_factor).
 /// Returns kOk, kNearSingular (slowed or stopped), kJointLimit (a joint at its soft limit
 /// would go further: the task stops there), or kNonFiniteInput (all zero).
 template <class Scalar>
 Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const Eigen::Matrix<Scalar, 6, 7>& J_tip,
                        const Eigen::Matrix<Scalar, 7, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& V_tip, bool nullspace,
-                       Eigen::Matrix<Scalar, 7, 1>& qdot, Eigen::Matrix<Scalar, 6, 1>& V_out, JointGuardReport& rep) {
+                       Eigen::Matrix<Scalar, 7, 1>& qdot, Eigen::Matrix<Scalar, 6, 1>& V_out, JointGuardReport& rep,
+                       bool sigma_rising = false) {
   using Vector7 = Eigen::Matrix<Scalar, 7, 1>;
   using std::sqrt;
   qdot.setZero();
@@ -152,7 +163,7 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
   }
   if (rep.sigma_min < s.singular_threshold) {
     rep.near_singular = true;
-    const Scalar r = Scalar(singular_slowdown(s, rep.sigma_min));
+    const Scalar r = Scalar(singular_factor(s, rep.sigma_min, sigma_rising));
     if (r < scale) scale = r;
   }
   rep.scale = double(scale);

@@ -13,8 +13,10 @@
 // Fixed-size Eigen only: step() makes no heap allocation.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string_view>
 
 #include <Eigen/Cholesky>
@@ -78,6 +80,10 @@ struct JointShaperSettings {
   /// The line is kept inside the guard's bounds at the measured q, so a joint braking toward
   /// its soft limit is never held back by the others.
   double sync_fraction = 0.9;
+  /// Share of each joint's room (sync_fraction of its acceleration, per period) that J^+(q)
+  /// changing under the twist line may take before the line slows [-], in (0, 1]; the line's
+  /// own steps keep the rest (limit_for_drift).
+  double drift_fraction = 0.5;
   double period = 0.001;  ///< [s] (libfranka: 1 ms)
   JointGuardSettings guard{};
 };
@@ -112,7 +118,7 @@ class JointSpaceShaper {
   Status configure(const RobotModel& m, const JointShaperSettings& s, const Iso& flange_T_probe) {
     const auto in01 = [](double f) { return std::isfinite(f) && f > 0.0 && f <= 1.0; };
     if (!(in01(s.joint_fraction) && in01(s.cartesian_fraction) && in01(s.cartesian_velocity_fraction) &&
-          in01(s.guard.velocity_fraction) && in01(s.sync_fraction)) ||
+          in01(s.guard.velocity_fraction) && in01(s.sync_fraction) && in01(s.drift_fraction)) ||
         !(std::isfinite(s.period) && s.period > 0.0))
       return Status::kInvalidArgument;
     // Reach bound r_i: every DH offset beyond joint i, the flange and the probe.
@@ -155,6 +161,9 @@ class JointSpaceShaper {
     V_line_.setZero();
     twist_line_valid_ = false;
     joint_target_ = false;
+    r_line_ = 1;
+    sigma_prev_ = -1.0;
+    sigma_rising_ = false;
   }
 
   /// New target: probe-tip velocity in the base frame [v; omega] [m/s; rad/s], e.g.
@@ -204,13 +213,19 @@ class JointSpaceShaper {
         limit_cartesian_velocity(V);
         Vector6 V_out;
         st = guard_tip_twist(model_, settings_.guard, J_, q, V, settings_.path == CommandPath::kJointVelocity,
-                             qd_target, V_out, out.guard);
+                             qd_target, V_out, out.guard, sigma_rising_);
         on_line = out.guard.sigma_min > settings_.guard.singular_stop && V_out.allFinite();
         if (on_line) on_line = twist_line_step(V_out, qd_target, out.guard, lo, hi);
         if (!on_line) twist_line_valid_ = false;
+        sigma_rising_ = sigma_prev_ >= 0.0 && out.guard.sigma_min > sigma_prev_;
+        sigma_prev_ = out.guard.sigma_min;
       }
-      if (!on_line) joint_line_step(qd_target);
-      line_ = line_.cwiseMax(lo).cwiseMin(hi);
+      // The joint-space line is clamped into the bounds; the twist line is already inside them
+      // but while it brakes as one (brake_share), and clamping a joint would bend its twist.
+      if (!on_line) {
+        joint_line_step(qd_target);
+        line_ = line_.cwiseMax(lo).cwiseMin(hi);
+      }
     } else {
       st = Status::kNonFiniteInput;
       twist_line_valid_ = false;
@@ -257,9 +272,10 @@ class JointSpaceShaper {
   /// as fast as every joint can follow at sync_fraction of its acceleration limit; the joint
   /// target is r J^+(q) V_line plus the guard's null-space term at the measured q, so the tip
   /// twist J q_dot stays on the line even while J changes under a lagging target. r is the
-  /// guard's slowdown near a singularity (singular_slowdown, <= 1), applied to the
-  /// output each period and not stored, so the joints near a singularity are as slow as the
-  /// guard makes them. False (nothing changed) when J J^T cannot be inverted.
+  /// guard's slowdown near a singularity (singular_factor, <= 1), applied to the output each
+  /// period and not stored in the line, so the joints near a singularity are as slow as the
+  /// guard makes them; it follows the guard's factor no faster than the joints' room allows.
+  /// False (nothing changed) when J J^T cannot be inverted.
   bool twist_line_step(const Vector6& V_out, const Vector7& qd_guard, const JointGuardReport& rep, const Vector7& lo,
                        const Vector7& hi) {
     using std::abs;
@@ -267,19 +283,40 @@ class JointSpaceShaper {
     const Eigen::LDLT<Eigen::Matrix<Scalar, 6, 6>> ldlt(A);
     if (ldlt.info() != Eigen::Success) return false;
     const auto pinv = [&](const Vector6& x) -> Vector7 { return J_.transpose() * ldlt.solve(x); };
-    const Scalar r = Scalar(singular_slowdown(settings_.guard, rep.sigma_min));
-    if (!(r > Scalar(0))) return false;
+    const Scalar r_guard = Scalar(singular_factor(settings_.guard, rep.sigma_min, sigma_rising_));
+    if (!(r_guard > Scalar(0))) return false;
+    const bool held = twist_line_valid_;  // the line was followed last period
+    // The slowdown moves the joint image by (r - r_prev) / r_prev of the line: no more per period
+    // than every joint's room, so a jump of the factor (sigma_min turning) does not bend the twist.
+    Scalar r = r_guard;
+    if (held) {
+      Scalar c = std::numeric_limits<Scalar>::infinity();
+      for (int i = 0; i < 7; ++i)
+        if (abs(line_(i)) > Scalar(0))
+          c = std::min(c, Scalar(settings_.sync_fraction * lim_[i].max_acc * settings_.period) / abs(line_(i)));
+      r = std::min(std::max(r_guard, r_line_ * (Scalar(1) - std::min(c, Scalar(1)))), r_line_ * (Scalar(1) + c));
+    }
     if (!twist_line_valid_) {  // start from the stream's current tip twist
       V_line_ = (J_ * line_) / r;
       twist_line_valid_ = true;
     }
     const Vector7 n = qd_guard - pinv(V_out);  // the guard's null-space term (0 on the Cartesian path)
-    const Vector6 dV = V_out / r - V_line_;    // the guard's twist before its slowdown
+    Vector6 target = V_out / r_guard;          // the guard's twist before its slowdown
+    // Drift: what J^+(q), r and n changing under the held line ask of the joints this period.
+    Vector7 room, drift = Vector7::Zero();
+    for (int i = 0; i < 7; ++i) room(i) = Scalar(settings_.sync_fraction * lim_[i].max_acc * settings_.period);
+    if (held) {
+      const Vector7 image = r * pinv(V_line_);
+      drift = image + n - line_;
+      limit_for_drift(drift, room, image, r, pinv, target);
+    }
+    const Vector6 dV = target - V_line_;
     const Vector7 dq = r * pinv(dV);
     Scalar f = 1;
     for (int i = 0; i < 7; ++i) {
-      const Scalar room = Scalar(settings_.sync_fraction * lim_[i].max_acc * settings_.period);
-      if (abs(dq(i)) * f > room) f = room / abs(dq(i));
+      // The line's own step gets the room the drift leaves (at least 1 - drift_fraction of it).
+      const Scalar left = std::max(room(i) - abs(drift(i)), Scalar(1.0 - settings_.drift_fraction) * room(i));
+      if (abs(dq(i)) * f > left) f = left / abs(dq(i));
     }
     // The tip's own acceleration limits, on the line's step.
     const Scalar T = Scalar(settings_.period);
@@ -288,16 +325,60 @@ class JointSpaceShaper {
     if (da * f > Scalar(rot_acc_) * T) f = Scalar(rot_acc_) * T / da;
     V_line_ += f * dV;
     Vector7 task = r * pinv(V_line_);
-    // Bounds tightened under the line (a joint braking toward its soft limit): scale the twist.
+    // Bounds tightened under the line (a joint braking toward its soft limit): scale the twist,
+    // but no faster than every joint can follow together (brake_share).
     const Scalar s = scale_into_bounds<Scalar>(task, n.cwiseMax(lo).cwiseMin(hi), lo, hi);
     if (s < Scalar(1)) {
-      V_line_ *= s;
-      task *= s;
+      const Scalar k = brake_share(s, task, n);
+      V_line_ *= k;
+      task *= k;
     }
     const Vector7 next = task + n;
     if (!(next.allFinite() && V_line_.allFinite())) return false;
     line_ = next;
+    r_line_ = r;
     return true;
+  }
+
+  /// Near a singularity J^+(q) turns fast and the joint image of a constant twist moves faster
+  /// than the joints may accelerate: they lag the line, and J q_dot leaves it (tests/safety
+  /// sweep, FR3 joint path near the wrist: the tip at 0.16 m/s into the skin while the law
+  /// asked 4 mm/s, 17.9 N against the 10 N cap). The drift grows as the square of the speed,
+  /// so when it passes drift_fraction of a joint's room the target is scaled to
+  /// sqrt(drift_fraction / ratio) of the line's current speed (in joint-image terms).
+  template <class Pinv>
+  void limit_for_drift(const Vector7& drift, const Vector7& room, const Vector7& image, Scalar r, const Pinv& pinv,
+                       Vector6& target) const {
+    using std::abs;
+    using std::sqrt;
+    Scalar ratio = 0;
+    for (int i = 0; i < 7; ++i) ratio = std::max(ratio, abs(drift(i)) / room(i));
+    const Scalar share = Scalar(settings_.drift_fraction);
+    if (!(ratio > share)) return;
+    const Scalar speed = image.cwiseAbs().maxCoeff(), want = (r * pinv(target)).cwiseAbs().maxCoeff();
+    const Scalar allowed = sqrt(share / ratio) * speed;
+    if (want > allowed && want > Scalar(0)) target *= allowed / want;
+  }
+
+  /// The share k in [s, 1] of the line to keep this period: the smallest with |k task_i + n_i -
+  /// line_i| <= sync_fraction max_acc_i T for every joint, so the whole line slows as one and the
+  /// tip twist keeps its direction. A cut to s at once (a joint at its soft limit
+  /// that the twist turns outward, whose bound is 0 there) left each joint's AxisShaper braking on
+  /// its own, and the tip translated into the skin while the probe turned (tests/safety sweep,
+  /// FR3: 13.8 N against the 10 N cap). The joint at the limit moves on meanwhile by at most
+  /// |task_i| times the braking time, well inside limit_margin. When no k keeps every joint in
+  /// its room, the largest lower bound (the hardest cut any joint allows).
+  Scalar brake_share(Scalar s, const Vector7& task, const Vector7& n) const {
+    using std::abs;
+    Scalar k_lo = s;
+    for (int i = 0; i < 7; ++i) {
+      if (!(abs(task(i)) > Scalar(0))) continue;
+      const Scalar room = Scalar(settings_.sync_fraction * lim_[i].max_acc * settings_.period);
+      const Scalar b = n(i) - line_(i);
+      const Scalar k1 = (-room - b) / task(i), k2 = (room - b) / task(i);
+      k_lo = std::max(k_lo, std::min(k1, k2));
+    }
+    return std::min(k_lo, Scalar(1));
   }
 
   void limit_cartesian_velocity(Vector6& V) const {
@@ -322,6 +403,9 @@ class JointSpaceShaper {
   Vector6 V_line_ = Vector6::Zero();  // the twist line [m/s; rad/s]
   bool twist_line_valid_ = false;
   bool joint_target_ = false;
+  Scalar r_line_ = 1;          // the slowdown the line's joint image carries
+  double sigma_prev_ = -1.0;   // sigma_min of the previous period [m/rad] (-1: none)
+  bool sigma_rising_ = false;  // ... and whether it rose into this one
 };
 
 }  // namespace asee

@@ -5,6 +5,7 @@
 // Fixed-size Eigen types only: update() makes no heap allocation.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -91,6 +92,9 @@ struct ControlOutput {
   Scalar sigma_min = 0;
   /// The force sensor's zero offset subtracted from force_z (the tare) [N].
   Scalar force_offset = 0;
+  /// The contact force the cap judges [N]: the tared F_z over cos of the probe's tilt to the
+  /// smoothed normal (safety.hpp, force_cap), NaN when the reading is stale.
+  Scalar force_normal = std::numeric_limits<Scalar>::quiet_NaN();
 };
 
 /// Settings of ProbeController; each member documents its own defaults.
@@ -199,6 +203,9 @@ class ProbeController {
     force_.reset();
     tare_.reset();
     last_normal_time_ = std::numeric_limits<Scalar>::quiet_NaN();
+    sigma_prev_ = -1.0;
+    sigma_rising_ = false;
+    cos_tilt_ = 1;
   }
 
   /// One control cycle: `in` as documented on ControlInput; writes every field of `out`
@@ -238,6 +245,7 @@ class ProbeController {
       Vector3 n;
       bool sat = false;
       if (average_.value(n) == Status::kOk) {
+        cos_tilt_ = n.z() / n.norm();
         if (orientation_.update(n, in.dt, omega_xy, &sat) != Status::kOk) omega_xy.setZero();  // eq. (2)
       } else {
         orientation_.reset();
@@ -263,10 +271,14 @@ class ProbeController {
     out.force_offset = tare_.offset();
     out.flags.tare_rejected = tare_.rejected();
     const Scalar force_z = in.force_z - tare_.offset();
+    // The skin pushes along its normal; the sensor reads that force's part along probe z,
+    // F_z = F cos(tilt). The cap judges F itself, with the last smoothed normal's tilt (no
+    // larger than 60 deg, kMinCapCos, beyond which the division would only amplify noise).
+    if (force_ok) out.force_normal = force_z / std::max(cos_tilt_, Scalar(kMinCapCos));
     if (!force_ok) {
       out.flags.force_stale = true;
       force_.set_previous(Scalar(0));
-    } else if (force_z > Scalar(sf.force_cap)) {
+    } else if (out.force_normal > Scalar(sf.force_cap)) {
       out.flags.force_cap = true;
       v_z = -Scalar(sf.retract_speed);  // retract along -z
       omega_xy.setZero();               // orientation control pauses
@@ -301,8 +313,12 @@ class ProbeController {
     Vector6 tip_cart, tip_joint;
     JointGuardReport rc, rj;
     const RobotModel& rm = settings_.robot;
-    const Status gc = guard_tip_twist(rm, settings_.joint_guard, J, in.q, tip, false, qdot_cart, tip_cart, rc);
-    const Status gj = guard_tip_twist(rm, settings_.joint_guard, J, in.q, tip, true, qdot_joint, tip_joint, rj);
+    const Status gc =
+        guard_tip_twist(rm, settings_.joint_guard, J, in.q, tip, false, qdot_cart, tip_cart, rc, sigma_rising_);
+    const Status gj =
+        guard_tip_twist(rm, settings_.joint_guard, J, in.q, tip, true, qdot_joint, tip_joint, rj, sigma_rising_);
+    sigma_rising_ = sigma_prev_ >= 0.0 && rc.sigma_min > sigma_prev_;  // singular_factor: for the next frame
+    sigma_prev_ = rc.sigma_min;
     if (gc == Status::kNonFiniteInput || gj == Status::kNonFiniteInput) return fail(out, Status::kDegenerate);
     out.sigma_min = Scalar(rc.sigma_min);
     out.flags.near_singular = rc.near_singular;
@@ -353,6 +369,10 @@ class ProbeController {
   ForceTare<Scalar> tare_{};
   PandaKinematics<Scalar> kin_{};
   Scalar last_normal_time_ = std::numeric_limits<Scalar>::quiet_NaN();
+  static constexpr double kMinCapCos = 0.5;  // cos of 60 deg
+  Scalar cos_tilt_ = 1;        // cos of the probe's tilt to the last smoothed normal [-]
+  double sigma_prev_ = -1.0;   // sigma_min of the previous frame [m/rad] (-1: none)
+  bool sigma_rising_ = false;  // ... and whether it rose into this one (singular_factor)
 };
 
 }  // namespace asee

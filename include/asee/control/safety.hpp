@@ -12,8 +12,9 @@ namespace asee {
 
 /// Settings of the safety layer.
 struct SafetySettings {
-  /// Force cap [N]: above it the probe retracts along -z and orientation control pauses.
-  /// Library choice (about 3x the paper's 3.5 N reference).
+  /// Force cap [N] on the contact force F = F_z / cos(tilt), the probe's tilt to the smoothed
+  /// normal (at most 60 deg counted): above it the probe retracts along -z and orientation
+  /// control pauses. Library choice (about 3x the paper's 3.5 N reference).
   double force_cap = 10.0;
   /// Retraction speed along -z while above the cap [m/s]. Library choice.
   double retract_speed = 0.01;
