@@ -70,7 +70,7 @@ if(ASEE_FRANKA_FOUND)
     if(ASEE_FRANKA_FROM_VENDOR)
       find_package(Poco REQUIRED COMPONENTS Net Foundation)
       add_executable(asee_franka_mock_test test/franka_mock_test.cpp "${ASEE_FRANKA_SOURCE_DIR}/test/mock_server.cpp")
-      target_include_directories(asee_franka_mock_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+      target_include_directories(asee_franka_mock_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} "${PROJECT_SOURCE_DIR}/tests")
       target_include_directories(asee_franka_mock_test SYSTEM PRIVATE "${ASEE_FRANKA_SOURCE_DIR}/test"
                                  "${ASEE_FRANKA_SOURCE_DIR}/common/include")
       target_link_libraries(asee_franka_mock_test PRIVATE asee::asee asee_project_flags Franka::Franka Poco::Net

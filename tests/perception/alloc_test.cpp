@@ -7,6 +7,9 @@
 #include <asee/pipeline/pipeline.hpp>
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <thread>
+
 #include "support/counting_new.hpp"
 #include "support/rig_scenes.hpp"
 
@@ -111,4 +114,39 @@ TEST(Allocations, ControlCycleAllocatesNothingAtAll) {
   }
   EXPECT_TRUE(out.qdot.allFinite());
   EXPECT_EQ(allocs, 0);
+}
+
+// The counters themselves: each sees an allocation it should, the per-thread one only its own
+// thread's (the franka callback's count relies on it).
+TEST(Allocations, TheCountersAreLive) {
+  // Through a volatile pointer: a new/delete pair may be elided otherwise.
+  const auto allocate = [] {
+    int* volatile p = new int(1);
+    delete p;
+  };
+  {
+    Counting c;
+    allocate();
+    EXPECT_EQ(c.count(), 1);
+  }
+  // Another thread allocates while this one counts, then this one allocates once.
+  std::atomic<int> phase{0};
+  std::thread other([&] {
+    while (phase.load() != 1) std::this_thread::yield();
+    allocate();
+    phase = 2;
+  });
+  long seen_other = -1, seen_own = -1;
+  asee_test::g_thread_allocations = 0;
+  {
+    asee_test::CountingThisThread here;
+    phase = 1;
+    while (phase.load() != 2) std::this_thread::yield();
+    seen_other = asee_test::g_thread_allocations.load();
+    allocate();
+    seen_own = asee_test::g_thread_allocations.load();
+  }
+  other.join();
+  EXPECT_EQ(seen_other, 0) << "another thread's allocation was counted";
+  EXPECT_EQ(seen_own, 1);
 }

@@ -39,24 +39,8 @@
 #include "asee_franka/prepare_robot.hpp"
 #include "asee_franka/scan_loop.hpp"
 #include "mock_server.h"
+#include "support/counting_new.hpp"  // the callback's allocations, its thread only
 #include "test/mock_robot.hpp"
-
-// ---- allocation counter for the callback (this binary only) ---------------------------------
-namespace {
-thread_local bool t_count_allocations = false;
-std::atomic<long> g_callback_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  if (t_count_allocations) g_callback_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -294,9 +278,10 @@ void run_scan(CommandPath path, RunRecord& rec) {
         if (cartesian) {
           robot.control([&](const franka::RobotState& s, franka::Duration d) {
             const std::size_t slot = operator_and_record(s);
-            t_count_allocations = true;
-            const franka::CartesianVelocities c = loop.cartesian(s, d);
-            t_count_allocations = false;
+            const franka::CartesianVelocities c = [&] {
+              asee_test::CountingThisThread count;
+              return loop.cartesian(s, d);
+            }();
             check_command<6>(c.O_dP_EE, s, rec, slot);
             if (!start_sent)
               for (double v : c.O_dP_EE) rec.max_idle_command = std::max(rec.max_idle_command, std::fabs(v));
@@ -305,9 +290,10 @@ void run_scan(CommandPath path, RunRecord& rec) {
         } else {
           robot.control([&](const franka::RobotState& s, franka::Duration d) {
             const std::size_t slot = operator_and_record(s);
-            t_count_allocations = true;
-            const franka::JointVelocities c = loop.joint(s, d);
-            t_count_allocations = false;
+            const franka::JointVelocities c = [&] {
+              asee_test::CountingThisThread count;
+              return loop.joint(s, d);
+            }();
             check_command<7>(c.dq, s, rec, slot);
             if (!start_sent)
               for (double v : c.dq) rec.max_idle_command = std::max(rec.max_idle_command, std::fabs(v));
@@ -325,7 +311,7 @@ void run_scan(CommandPath path, RunRecord& rec) {
       server.ignoreUdpBuffer();  // finish commands sent after the server's last state
     }  // the robot disconnects
   }    // the server thread ends: everything it recorded is visible
-  rec.allocations = g_callback_allocations.exchange(0);
+  rec.allocations = asee_test::g_thread_allocations.exchange(0);
 }
 
 void expect_scan(const char* name, const RunRecord& r, int n) {

@@ -31,18 +31,12 @@ struct FrameTimings {
   double control = 0.0;     ///< [s]
 };
 
-struct FrameOutput {
+/// One frame's result: the workflow's output (state, fault, the controller's output and the
+/// command to stream: command_tip_base [v; w] in the base frame, command_qdot [rad/s]), which
+/// Workflow::step writes in place, plus the perception result and the frame's timings.
+struct FrameOutput : WorkflowOutput {
   const PerceptionResult* perception = nullptr;  ///< normal estimate, stage counts and timings
-  ControlOutput<double> control{};               ///< body/space twists [v; w], qdot, flags
-  Status control_status = Status::kOk;
-  WorkflowState state = WorkflowState::kHome;
-  FaultCause fault = FaultCause::kNone;
   FrameTimings timings{};
-  /// The twist to stream at 1 kHz through a JointSpaceShaper: probe-tip velocity in the
-  /// base frame, [v; w] (libfranka's O_dP_EE with the tip as end effector). Zero unless moving.
-  Eigen::Matrix<double, 6, 1> command_tip_base = Eigen::Matrix<double, 6, 1>::Zero();
-  /// Joint velocities of the same command [rad/s] (eq. 5), for joint-velocity control.
-  Eigen::Matrix<double, 7, 1> command_qdot = Eigen::Matrix<double, 7, 1>::Zero();
 };
 
 template <class Perception = PerceptionPipeline<>, class Controller = ProbeController<double>>
@@ -117,13 +111,7 @@ class Pipeline {
     if (!(ci.dt > 0.0)) ci.dt = nominal_dt_;  // first frame, or a clock that did not advance
     last_now_ = std::isfinite(in.now) && (!std::isfinite(last_now_) || in.now > last_now_) ? in.now : last_now_;
 
-    workflow.step(controller, ci, in.request, wf_);
-    out.control = wf_.control;
-    out.control_status = wf_.control_status;
-    out.state = wf_.state;
-    out.fault = wf_.fault;
-    out.command_tip_base = wf_.command_tip_base;
-    out.command_qdot = wf_.command_qdot;
+    workflow.step(controller, ci, in.request, static_cast<WorkflowOutput&>(out));
     const auto t2 = clock::now();
     out.timings.control = std::chrono::duration<double>(t2 - t1).count();
     return out;
@@ -142,7 +130,6 @@ class Pipeline {
   }
 
   FrameOutput out_;
-  WorkflowOutput wf_;
   double last_now_ = std::numeric_limits<double>::quiet_NaN();
   double nominal_dt_ = 1.0 / 30.0;
 };
