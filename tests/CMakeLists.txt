@@ -184,9 +184,9 @@ if(PCL_FOUND AND ASEE_PCL_IO_LIBRARY)
   # asee::io against pcl::io on the fuzz seeds, the real files and hostile files, each read in a
   # forked child (docs/io.md: why the tools keep asee::io). Not in the sanitizer pass: it measures
   # PCL, and its children cap their address space, which ASan's shadow memory does not fit.
+  # In asee_io_test's unity TU, which parses PCL's headers already.
   if(NOT ASEE_ENABLE_SANITIZERS)
-    asee_add_test(asee_pcl_readers_test PCL PREFIX "pcl_readers." SOURCES io/pcl_readers_test.cpp
-                  LIBS asee::io ${ASEE_PCL_IO_LIBRARY})
+    target_sources(asee_io_test PRIVATE io/pcl_readers_test.cpp)
   endif()
 else()
   message(STATUS "asee: PCL io not found; asee_io_test runs without the PCL oracle tests")

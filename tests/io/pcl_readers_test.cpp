@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Why the tools read PCD/PLY with asee::io and not pcl::io: both readers, each in a forked child
 // (a crash is a signal, a hang an alarm), on the readers' fuzz seeds, the real files in
-// ASEE_DATA_DIR and hostile files made here. Measure.* prints the table of docs/io.md; Hostile.*
-// fails if our reader ever accepts a hostile file, and records what PCL 1.13 does with it.
-// ASEE_PCL_HOSTILE_DIR=<dir> also writes the hostile files there (for an ASan build of PCL's side).
+// ASEE_DATA_DIR and hostile files made here. PclReaders.Measure* prints the table of
+// docs/io.md; PclReaders.OursRefuses* fails if our reader ever accepts a hostile file, and
+// records what PCL 1.13 does with it. ASEE_PCL_HOSTILE_DIR=<dir> also writes the hostile files
+// there (for an ASan build of PCL's side).
 #include <asee/io/cloud_file.hpp>
 
 #include "io/io_test_util.hpp"
@@ -365,7 +366,7 @@ void print_header(const char* last) {
 }
 
 // ---- the tests ------------------------------------------------------------------------------
-TEST(Measure, CorpusAndRealData) {
+TEST(PclReaders, MeasureCorpusAndRealData) {
   const Files files;
   std::cout << "PCL " << PCL_VERSION_PRETTY << "\n";
   print_header("xyz agree");
@@ -413,7 +414,7 @@ void keep_copy(const Hostile& h) {
 //   pcd_huge_points_binary,           throw std::bad_alloc (they ask for 48 GB before looking at
 //   ply_huge_vertex_count             the file's size; a tool without a try block terminates)
 // PCL refuses the other hostile files with an error, as asee::io does.
-TEST(Hostile, OursRefusesEveryHostileFile) {
+TEST(PclReaders, OursRefusesEveryHostileFile) {
   const Files files;
   print_header("PCL's xyz = the points the file holds");
   for (const Hostile& h : hostile_files()) {
