@@ -89,16 +89,16 @@ int main(int argc, char** argv) {
   if (!(p.crop.settings.z_min < p.crop.settings.z_max)) cli::fail(kTool, "--z-min must be below --z-max");
 
   io::RigConfig rig;
-  if (const io::ReadResult r = io::read_rig_json_file(rig_path, rig); !r.ok) cli::fail(kTool, rig_path + ": " + r.error);
+  if (const io::ReadResult r = io::read_rig_json_file(rig_path, rig); !r.ok) cli::fail(kTool, r.error);  // it names the file
   p.set_rig(rig.cam1_T_cam2, rig.cam1_T_probe);
   if (rig.probe_box_min && rig.probe_box_max) {
     p.probe_exclusion.settings.box_min_probe = *rig.probe_box_min;
     p.probe_exclusion.settings.box_max_probe = *rig.probe_box_max;
   }
   io::CloudData c1, c2;
-  if (const io::ReadResult r = io::read_cloud_file(cam1_path, c1); !r.ok) cli::fail(kTool, cam1_path + ": " + r.error);
+  if (const io::ReadResult r = io::read_cloud_file(cam1_path, c1); !r.ok) cli::fail(kTool, r.error);
   if (!cam2_path.empty()) {
-    if (const io::ReadResult r = io::read_cloud_file(cam2_path, c2); !r.ok) cli::fail(kTool, cam2_path + ": " + r.error);
+    if (const io::ReadResult r = io::read_cloud_file(cam2_path, c2); !r.ok) cli::fail(kTool, r.error);
   }
   std::printf("asee_normal %s: cam1 %s (%zu x %zu), cam2 %s (%zu x %zu), estimator '%s'\n", ASEE_VERSION_STRING,
               cam1_path.c_str(), c1.width, c1.height, cam2_path.empty() ? "-" : cam2_path.c_str(), c2.width, c2.height,

@@ -47,12 +47,12 @@ class ReplayPerception {
     }
     for (std::size_t i = 0; i < cam1.size(); ++i) {
       if (const asee::io::ReadResult r = asee::io::read_cloud_file(cam1[i], cam1_[i]); !r.ok) {
-        error = cam1[i] + ": " + r.error;
+        error = r.error;  // it names the file
         return false;
       }
       if (i < cam2.size()) {
         if (const asee::io::ReadResult r = asee::io::read_cloud_file(cam2[i], cam2_[i]); !r.ok) {
-          error = cam2[i] + ": " + r.error;
+          error = r.error;
           return false;
         }
       }
