@@ -9,6 +9,7 @@
 #include "app/experiment_force.hpp"
 #include "app/experiment_indentation.hpp"
 #include "app/experiment_static.hpp"
+#include "app/goals.hpp"
 #include "app/report.hpp"
 #include "app/soak.hpp"
 #include "tool_cli.hpp"
@@ -184,21 +185,42 @@ int main(int argc, char** argv) {
 
   // ---- the table --------------------------------------------------------------------------
   auto ms = [](const MeanStd& m, int d) { return m.status == Status::kOk ? format_mean_std(m, d) : std::string("n/a"); };
+  const app::GoalLimits& g = app::kGoals;
+  app::Verdicts v;
+  const auto mean_of = [](const MeanStd& m) { return m.status == Status::kOk ? m.mean : NAN; };
+  const auto lim = [](const char* what, double limit, int digits) { return std::string(what) + app::fmt(limit, digits); };
   std::vector<app::Row> rows;
-  rows.push_back({"A1 residual error [deg]", "2.47 ± 1.25", ms(a1.residual_deg, 2), "mean <= 0.5",
-                  a1.ok && a1.residual_deg.mean <= 0.5});
-  rows.push_back({"A1 response time [s]", "3.34 ± 0.56", ms(a1.response_s, 2), "mean <= 1.0",
-                  a1.ok && a1.response_s.mean <= 1.0});
+  rows.push_back({"A1 residual error [deg]", "2.47 ± 1.25", ms(a1.residual_deg, 2), lim("mean <= ", g.a1_residual_deg, 1),
+                  v.at_most("a1_residual_deg", a1.ok ? a1.residual_deg.mean : NAN, g.a1_residual_deg)});
+  rows.push_back({"A1 response time [s]", "3.34 ± 0.56", ms(a1.response_s, 2), lim("mean <= ", g.a1_response_s, 1),
+                  v.at_most("a1_response_s", a1.ok ? a1.response_s.mean : NAN, g.a1_response_s)});
   const MeanStd& a2_used = method == NormalMethod::kPaper ? a2.paper_deg : a2.tip_deg;
-  rows.push_back({"A2 normal error, 12 targets [deg]", "12.19 ± 5.81", ms(a2_used, 2), "mean <= 2",
-                  a2_used.status == Status::kOk && a2_used.mean <= 2.0});
-  rows.push_back({"A3 Chamfer distance [mm]", "7.5", app::fmt(a3.chamfer.distance * 1e3, 3), "<= 1",
-                  a3.chamfer.status == Status::kOk && a3.chamfer.distance * 1e3 <= 1.0});
-  rows.push_back({"Force error, true [N]", "0.041 ± 0.215", ms(force.error_true_n, 3), "abs(mean) <= 0.05, std <= 0.15",
-                  force.error_true_n.status == Status::kOk && std::fabs(force.error_true_n.mean) <= 0.05 &&
-                      force.error_true_n.std <= 0.15});
+  rows.push_back({"A2 normal error, 12 targets [deg]", "12.19 ± 5.81", ms(a2_used, 2), lim("mean <= ", g.a2_error_deg, 0),
+                  v.at_most("a2_error_deg", mean_of(a2_used), g.a2_error_deg)});
+  rows.push_back({"A3 Chamfer distance [mm]", "7.5", app::fmt(a3.chamfer.distance * 1e3, 3), lim("<= ", g.a3_chamfer_mm, 0),
+                  v.at_most("a3_chamfer_mm", a3.chamfer.status == Status::kOk ? a3.chamfer.distance * 1e3 : NAN,
+                            g.a3_chamfer_mm)});
+  {
+    const bool m1 = v.at_most("force_error_mean_abs_n", std::fabs(mean_of(force.error_true_n)), g.force_mean_n);
+    const bool m2 = v.at_most("force_error_std_n", force.error_true_n.status == Status::kOk ? force.error_true_n.std : NAN,
+                              g.force_std_n);
+    rows.push_back({"Force error, true [N]", "0.041 ± 0.215", ms(force.error_true_n, 3),
+                    lim("abs(mean) <= ", g.force_mean_n, 2) + lim(", std <= ", g.force_std_n, 2), m1 && m2});
+  }
   rows.push_back({"Force error, measured [N]", "0.041 ± 0.215", ms(force.error_measured_n, 3), "", true});
   rows.push_back({"Normal error during the scan [deg]", "-", ms(force.normal_error_deg, 2), "", true});
+  for (const char* anatomy : {"forearm", "torso"}) {
+    const bool forearm = std::string(anatomy) == "forearm";
+    const app::DepthRange d = app::tip_error_over(ind, anatomy, 2.0, 5.0);
+    const double lm = forearm ? g.forearm_indented_mean_deg : g.torso_indented_mean_deg;
+    const double lx = forearm ? g.forearm_indented_max_deg : g.torso_indented_max_deg;
+    const bool m1 = v.at_most(std::string(anatomy) + "_indented_mean_deg", d.mean_deg, lm);
+    const bool m2 = v.at_most(std::string(anatomy) + "_indented_max_deg", d.max_deg, lx);
+    rows.push_back({std::string(forearm ? "Forearm 0-1.5 cm" : "Torso 12 targets") +
+                        ", skin dimpled 2-5 mm, tip, mean / max [deg]",
+                    "-", app::fmt(d.mean_deg, 2) + " / " + app::fmt(d.max_deg, 2),
+                    lim("mean <= ", lm, 1) + lim(", max <= ", lx, 1), m1 && m2});
+  }
   std::printf("\n=== The paper's experiments, side by side (paper: real robot and phantoms; asee: this simulation)");
   app::print_table(rows);
 
@@ -208,8 +230,8 @@ int main(int argc, char** argv) {
       md.push_back({"Forearm " + app::fmt(est.offsets_cm[i], 2) + " cm off the ridge, paper / tip [deg]", "-",
                     app::fmt(est.paper_deg[i], 2) + " / " + app::fmt(est.tip_deg[i], 2), "", true});
     md.push_back({"Torso 12 targets, paper / tip [deg]", "-", ms(a2.paper_deg, 2) + " / " + ms(a2.tip_deg, 2), "", true});
-    md.push_back({"Forearm, tip estimator, 0-1.5 cm [deg]", "-", ms(est.tip_all, 2), "mean <= 3",
-                  est.tip_all.status == Status::kOk && est.tip_all.mean <= 3.0});
+    md.push_back({"Forearm, tip estimator, 0-1.5 cm [deg]", "-", ms(est.tip_all, 2), lim("mean <= ", g.forearm_tip_deg, 0),
+                  v.at_most("forearm_tip_deg", mean_of(est.tip_all), g.forearm_tip_deg)});
     app::write_markdown(md, out_dir + "/table.md",
                         "`asee_reference_app` at " + std::to_string(rs.width) + "x" + std::to_string(rs.height) +
                             ", seed " + std::to_string(rs.seed) + ", estimator '" + to_string(method) + "':");
@@ -221,8 +243,8 @@ int main(int argc, char** argv) {
                 app::pad(app::fmt(est.paper_deg[i], 2), 16).c_str(), app::fmt(est.tip_deg[i], 2).c_str());
   std::printf("%s%s%s\n", app::pad("torso, 12 targets (mean ± std)", 40).c_str(), app::pad(ms(a2.paper_deg, 2), 16).c_str(),
               ms(a2.tip_deg, 2).c_str());
-  std::printf("goal: tip <= 3 deg mean on the forearm: %s (%s)\n\n", ms(est.tip_all, 2).c_str(),
-              est.tip_all.status == Status::kOk && est.tip_all.mean <= 3.0 ? "met" : "NOT MET");
+  std::printf("goal: tip <= %s deg mean on the forearm: %s (%s)\n\n", app::fmt(g.forearm_tip_deg, 0).c_str(),
+              ms(est.tip_all, 2).c_str(), mean_of(est.tip_all) <= g.forearm_tip_deg ? "met" : "NOT MET");
   std::printf("=== Normal error against the indentation depth (beyond the paper): mean / max [deg]\n");
   std::printf("%s%s%s%s%s\n", app::pad("depth", 10).c_str(), app::pad("forearm tip", 16).c_str(),
               app::pad("forearm paper", 16).c_str(), app::pad("torso tip", 16).c_str(), "torso paper");
@@ -283,6 +305,16 @@ int main(int argc, char** argv) {
     put(o, "probe_axis_error_deg", probe_axis_error_deg);  // believed vs true probe axis
     o["ideal"] = ideal;
     j["sim"] = std::move(o);
+    o = {};
+    for (const app::Verdict& vd : v.all()) {
+      nlohmann::ordered_json e;
+      put(e, "value", vd.value);
+      put(e, "limit", vd.limit);
+      e["met"] = vd.met;
+      o[vd.key] = std::move(e);
+    }
+    j["goals"] = std::move(o);
+    j["goals_met"] = v.all_met();
     if (!all_numbers) {
       std::fprintf(stderr, "asee_reference_app: an experiment produced no result; %s not written\n", json_path.c_str());
       return 1;

@@ -39,6 +39,26 @@ struct IndentationResult {
   }
 };
 
+/// The tip estimator's error over the swept depths in [lo_mm, hi_mm] on one anatomy: the mean
+/// over all frames and the largest; NaN for both when a frame gave no normal.
+struct DepthRange {
+  double mean_deg = NAN, max_deg = NAN;
+};
+inline DepthRange tip_error_over(const IndentationResult& r, const char* anatomy, double lo_mm, double hi_mm) {
+  double sum = 0.0, mx = 0.0;
+  int n = 0;
+  for (const IndentationPoint& p : r.points) {
+    if (std::string(p.anatomy) != anatomy || std::string(p.estimator) != "tip") continue;
+    if (p.depth_mm < lo_mm - 1e-9 || p.depth_mm > hi_mm + 1e-9) continue;
+    if (p.invalid > 0 || p.n == 0) return {};
+    sum += p.mean_deg * p.n;
+    n += p.n;
+    mx = std::max(mx, p.max_deg);
+  }
+  if (n == 0) return {};
+  return {sum / n, mx};
+}
+
 inline IndentationPoint indentation_point(double depth_mm, const char* anatomy, const char* estimator,
                                           const std::vector<double>& deg, int invalid) {
   IndentationPoint p;

@@ -1,10 +1,9 @@
 # SPDX-License-Identifier: MIT
 # Runs asee_reference_app on its default scenes and checks its goals in its JSON
 # summary, and that the figures were written. Inputs: -DAPP=<binary> -DOUT=<dir>.
-# The goals are the ideal world's (--ideal: white k_z noise, rigid skin, exact calibration). In the
-# default D405-faithful world the calibration error the pipeline cannot know moves one of them,
-# A1's residual (0.52 deg: cam1_T_probe is 0.3 deg off, cam1_T_cam2 0.3 deg and 0.5 mm; README);
-# the force tare takes out the sensor's 0.1 N zero offset (true force mean -0.008 N).
+# It runs the ideal world (--ideal: white k_z noise, rigid skin, exact calibration). In the default
+# D405-faithful world the calibration error moves one goal, A1's residual (0.52 deg against 0.5;
+# README); the app's table and summary.json say so.
 file(REMOVE_RECURSE "${OUT}")
 execute_process(COMMAND "${APP}" --ideal --out "${OUT}" --json "${OUT}/summary.json" --quiet
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -17,27 +16,32 @@ function(get var)
   string(JSON v GET "${j}" ${ARGN})
   set(${var} "${v}" PARENT_SCOPE)
 endfunction()
-get(a1_res a1 residual_deg_mean)
-get(a1_resp a1 response_s_mean)
-get(a2 a2 error_deg_mean)
-get(a3 a3 chamfer_mm)
-get(fm force error_n_mean)
-get(fs force error_n_std)
-get(est estimators forearm_tip_deg_mean)
 set(failed "")
 macro(goal value op limit what)
   if(NOT (${value} ${op} ${limit}))
     string(APPEND failed "${what}; ")
   endif()
 endmacro()
-goal(${a1_res} LESS_EQUAL 0.5 "A1 residual ${a1_res} > 0.5 deg")
-goal(${a1_resp} LESS_EQUAL 1.0 "A1 response ${a1_resp} > 1.0 s")
-goal(${a2} LESS_EQUAL 2.0 "A2 ${a2} > 2 deg")
-goal(${a3} LESS_EQUAL 1.0 "A3 ${a3} > 1 mm")
-goal(${fm} LESS_EQUAL 0.05 "force mean ${fm} > 0.05 N")
-goal(${fm} GREATER_EQUAL -0.05 "force mean ${fm} < -0.05 N")
-goal(${fs} LESS_EQUAL 0.15 "force std ${fs} > 0.15 N")
-goal(${est} LESS_EQUAL 3.0 "forearm estimator ${est} > 3 deg")
+# The app's own verdicts (examples/app/goals.hpp holds the limits; none is typed here).
+string(JSON n_goals LENGTH "${j}" goals)
+goal(${n_goals} GREATER 0 "summary.json has no goals")
+set(verdicts "")
+math(EXPR last "${n_goals} - 1")
+foreach(i RANGE ${last})
+  string(JSON key MEMBER "${j}" goals ${i})
+  string(JSON met GET "${j}" goals ${key} met)
+  string(JSON value ERROR_VARIABLE no_value GET "${j}" goals ${key} value)
+  string(JSON limit GET "${j}" goals ${key} limit)
+  if(no_value)
+    set(value "not measured")
+  endif()
+  string(APPEND verdicts "${key} ${value} (<= ${limit}); ")
+  if(NOT met)
+    string(APPEND failed "${key} ${value} > ${limit}; ")
+  endif()
+endforeach()
+get(all_met goals_met)
+goal("${all_met}" STREQUAL "ON" "goals_met is ${all_met}")
 foreach(fig fig_a1_normal_error.png fig_force_profile.png fig_normal_vs_indentation.png a1_normal_error.csv
             force_profile.csv a2_targets.csv normal_vs_indentation.csv)
   if(NOT EXISTS "${OUT}/${fig}")
@@ -45,8 +49,7 @@ foreach(fig fig_a1_normal_error.png fig_force_profile.png fig_normal_vs_indentat
   endif()
 endforeach()
 # The indentation sweep: 13 depths x 2 anatomies x 2 estimators, every error a finite number over
-# frames that gave a normal; the tip estimator on the undented torso within the torso goal of
-# tests/sim/tip_normal_d405_test.cpp (1.2 deg mean, 2.5 deg max).
+# frames that gave a normal (its 2-5 mm goals are among the app's verdicts above).
 if(EXISTS "${OUT}/normal_vs_indentation.csv")
   file(STRINGS "${OUT}/normal_vs_indentation.csv" rows)
   list(POP_FRONT rows header)
@@ -63,18 +66,10 @@ if(EXISTS "${OUT}/normal_vs_indentation.csv")
     list(GET f 6 n)
     if(NOT mean MATCHES "${number}" OR NOT max MATCHES "${number}" OR NOT n GREATER 0)
       string(APPEND failed "indentation row '${row}' not finite; ")
-    elseif(depth EQUAL 0 AND anatomy STREQUAL "torso" AND estimator STREQUAL "tip")
-      goal(${mean} LESS_EQUAL 1.2 "torso tip at 0 mm ${mean} > 1.2 deg mean")
-      goal(${max} LESS_EQUAL 2.5 "torso tip at 0 mm ${max} > 2.5 deg max")
-      set(torso0 "${mean} / ${max}")
     endif()
   endforeach()
-  if(NOT DEFINED torso0)
-    string(APPEND failed "no torso tip row at 0 mm; ")
-  endif()
 endif()
 if(failed)
   message(FATAL_ERROR "reference app goals: ${failed}")
 endif()
-message("reference app goals met: A1 ${a1_res} deg / ${a1_resp} s, A2 ${a2} deg, A3 ${a3} mm, force ${fm} +- ${fs} N, "
-        "torso tip at 0 mm ${torso0} deg")
+message("reference app goals met: ${verdicts}")
