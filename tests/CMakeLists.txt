@@ -127,15 +127,17 @@ asee_add_test(asee_perception_test SOURCES perception/stages_test.cpp perception
                                    LIBS asee::parallel)
 target_link_libraries(asee_perception_test PRIVATE asee_sim)
 
-# The vectorised kernels against plain oracles, three times: as built (AVX-512/AVX2/SSE2 on
-# x86-64, whichever the CPU runs), without the AVX-512 kernels (the AVX2 ones, on a CPU that has
-# both) and with ASEE_NO_SIMD (the plain paths of every other target).
-asee_add_test(asee_simd_test PREFIX "simd." SOURCES perception/simd_paths_test.cpp)
+# The vectorised kernels against plain oracles (the stages, and each detail/ kernel against its
+# plain reference), three times: as built (AVX-512/AVX2/SSE2 on x86-64, whichever the CPU runs),
+# without the AVX-512 kernels (the AVX2 ones, on a CPU that has both) and with ASEE_NO_SIMD (the
+# plain paths of every other target).
+set(ASEE_SIMD_TEST_SOURCES perception/simd_paths_test.cpp perception/simd_kernels_test.cpp)
+asee_add_test(asee_simd_test PREFIX "simd." SOURCES ${ASEE_SIMD_TEST_SOURCES})
 if(NOT ASEE_LIBRARY_TESTS_ONLY)
-  asee_add_test(asee_simd_avx2_test PREFIX "simd_avx2." SOURCES perception/simd_paths_test.cpp)
+  asee_add_test(asee_simd_avx2_test PREFIX "simd_avx2." SOURCES ${ASEE_SIMD_TEST_SOURCES})
   target_compile_definitions(asee_simd_avx2_test PRIVATE ASEE_NO_AVX512_DISPATCH)
 endif()
-asee_add_test(asee_simd_plain_test PREFIX "simd_plain." SOURCES perception/simd_paths_test.cpp)
+asee_add_test(asee_simd_plain_test PREFIX "simd_plain." SOURCES ${ASEE_SIMD_TEST_SOURCES})
 target_compile_definitions(asee_simd_plain_test PRIVATE ASEE_NO_SIMD)
 
 # Counting global operator new: its own binary, so no other test's allocations interfere. Not in

@@ -6,11 +6,12 @@
 // Points are summed into their voxel through a dense key -> voxel table, and only the voxels are
 // ordered (LSD radix sort over preallocated buffers); a grid too large for the table sorts the
 // points instead. O(n), no allocation in steady state. Centroids are float sums like PCL's, in
-// another order (they agree to float rounding, < 1e-6 m).
+// another order (they agree to float rounding, < 1e-6 m). The bounds and key kernels and their
+// plain references: detail/voxel_grid_kernels.hpp.
 #pragma once
 
-#include "asee/core/simd.hpp"
 #include "asee/core/stage_result.hpp"
+#include "asee/perception/detail/voxel_grid_kernels.hpp"
 #include "asee/points/traits.hpp"
 
 #include <algorithm>
@@ -70,18 +71,7 @@ class VoxelGrid {
   }
 
  private:
-  // Linear voxel key of a point relative to the minimum voxel (lo) [1].
-  struct KeyMap {
-    float inv;
-    int lx, ly, lz;
-    std::uint64_t nx, ny;
-    ASEE_INLINE std::uint64_t operator()(const Eigen::Vector3f& p) const {
-      const auto kx = static_cast<std::uint64_t>(floor_int(p.x() * inv) - lx);
-      const auto ky = static_cast<std::uint64_t>(floor_int(p.y() * inv) - ly);
-      const auto kz = static_cast<std::uint64_t>(floor_int(p.z() * inv) - lz);
-      return kx + (ky + kz * ny) * nx;
-    }
-  };
+  using KeyMap = detail::VoxelKeyMap;  // linear voxel key relative to the minimum voxel
 
   // Pass 1: bounds. floor(p * inv) is monotonic in p, so the voxel bounds are the voxels of the
   // bounds (PCL's min_b_, max_b_) and one range check covers every point. A larger box (the
@@ -95,19 +85,9 @@ class VoxelGrid {
     constexpr float kInf = std::numeric_limits<float>::infinity();
     float lx = kInf, ly = kInf, lz = kInf, hx = -kInf, hy = -kInf, hz = -kInf;  // scalars stay in registers
     std::size_t i0 = 0;
-#ifdef ASEE_SSE2
-    i0 = bounds_sse2(cloud_xyz(cloud), n, lx, ly, lz, hx, hy, hz);
-#endif
-    for (std::size_t i = i0; i < n; ++i) {
-      const Eigen::Vector3f p = cloud_point(cloud, i);
-      const float x = p.x(), y = p.y(), z = p.z();
-      lx = x < lx ? x : lx;
-      ly = y < ly ? y : ly;
-      lz = z < lz ? z : lz;
-      hx = x > hx ? x : hx;
-      hy = y > hy ? y : hy;
-      hz = z > hz ? z : hz;
-    }
+    const FloatXyz f = cloud_xyz(cloud);
+    if (f.data != nullptr && f.stride >= 3) i0 = detail::voxel_bounds(f, n, lx, ly, lz, hx, hy, hz);
+    for (std::size_t i = i0; i < n; ++i) detail::voxel_bounds_step(cloud_point(cloud, i), lx, ly, lz, hx, hy, hz);
     pmin = Eigen::Array3f(lx, ly, lz);
     pmax = Eigen::Array3f(hx, hy, hz);
     if (pmin.allFinite() && pmax.allFinite()) return Status::kOk;
@@ -115,7 +95,7 @@ class VoxelGrid {
     pmax.setConstant(-kInf);
     for (std::size_t i = 0; i < n; ++i) {
       const Eigen::Vector3f p = cloud_point(cloud, i);
-      if (!finite_xyz(p)) continue;
+      if (!detail::finite_xyz(p)) continue;
       pmin = pmin.min(p.array());
       pmax = pmax.max(p.array());
     }
@@ -158,13 +138,9 @@ class VoxelGrid {
     // (kNoKey marks a non-finite point), then the voxels in point order.
     std::uint32_t* K = key32_.data();
     std::size_t i1 = 0;
-#ifdef ASEE_SSE2
-    i1 = dense_keys_sse2(cloud_xyz(cloud), n, key_of, K);
-#endif
-    for (std::size_t i = i1; i < n; ++i) {
-      const Eigen::Vector3f p = cloud_point(cloud, i);
-      K[i] = finite_xyz(p) ? static_cast<std::uint32_t>(key_of(p)) : kNoKey;
-    }
+    const FloatXyz f = cloud_xyz(cloud);
+    if (f.data != nullptr && f.stride >= 3) i1 = detail::voxel_dense_keys(f, n, key_of, K);
+    for (std::size_t i = i1; i < n; ++i) K[i] = detail::voxel_dense_key(key_of, cloud_point(cloud, i));
     std::size_t m = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const std::uint32_t key = K[i];
@@ -199,7 +175,7 @@ class VoxelGrid {
     std::size_t m = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const Eigen::Vector3f p = cloud_point(cloud, i);
-      if (!finite_xyz(p)) continue;
+      if (!detail::finite_xyz(p)) continue;
       key_[m] = key_of(p);
       index_[m++] = static_cast<std::uint32_t>(i);
     }
@@ -249,84 +225,6 @@ class VoxelGrid {
     }
   }
 
-
-#ifdef ASEE_SSE2
-  // Points i..i+3 of the cloud's float coordinates as x, y, z lanes.
-  ASEE_INLINE static void load4(const FloatXyz& f, std::size_t i, __m128& x, __m128& y, __m128& z) {
-    if (f.stride == 3) {
-      load_xyz4_packed(f.data + 3 * i, x, y, z);
-    } else {
-      load_xyz4_strided(f.data + f.stride * i, f.stride, x, y, z);
-    }
-  }
-
-  // Pass 1 four points at a time: min/max lanes with the scalar loop's NaN rule (minps keeps
-  // the accumulator when the point's coordinate is NaN). Returns the points done.
-  static std::size_t bounds_sse2(const FloatXyz& f, std::size_t n, float& lx, float& ly, float& lz, float& hx,
-                                 float& hy, float& hz) {
-    if (f.data == nullptr || f.stride < 3) return 0;
-    __m128 vlx = _mm_set1_ps(lx), vly = _mm_set1_ps(ly), vlz = _mm_set1_ps(lz);
-    __m128 vhx = _mm_set1_ps(hx), vhy = _mm_set1_ps(hy), vhz = _mm_set1_ps(hz);
-    std::size_t i = 0;
-    for (; i + 4 <= n; i += 4) {
-      __m128 x, y, z;
-      load4(f, i, x, y, z);
-      vlx = _mm_min_ps(x, vlx);
-      vly = _mm_min_ps(y, vly);
-      vlz = _mm_min_ps(z, vlz);
-      vhx = _mm_max_ps(x, vhx);
-      vhy = _mm_max_ps(y, vhy);
-      vhz = _mm_max_ps(z, vhz);
-    }
-    alignas(16) float l[6][4];
-    _mm_store_ps(l[0], vlx);
-    _mm_store_ps(l[1], vly);
-    _mm_store_ps(l[2], vlz);
-    _mm_store_ps(l[3], vhx);
-    _mm_store_ps(l[4], vhy);
-    _mm_store_ps(l[5], vhz);
-    for (int k = 0; k < 4; ++k) {
-      lx = std::min(lx, l[0][k]);
-      ly = std::min(ly, l[1][k]);
-      lz = std::min(lz, l[2][k]);
-      hx = std::max(hx, l[3][k]);
-      hy = std::max(hy, l[4][k]);
-      hz = std::max(hz, l[5][k]);
-    }
-    return i;
-  }
-
-  // Dense keys four points at a time, in float: every term is an integer below 2^24 (cells <=
-  // kDenseCells), so kx + (ky + kz ny) nx is exact and equals KeyMap's; floor(v) is
-  // trunc(v) - (v < trunc(v)) as in floor_int. Returns the points done.
-  static std::size_t dense_keys_sse2(const FloatXyz& f, std::size_t n, const KeyMap& km, std::uint32_t* K) {
-    if (f.data == nullptr || f.stride < 3) return 0;
-    const __m128 inv = _mm_set1_ps(km.inv), one = _mm_set1_ps(1.0f), zero = _mm_setzero_ps();
-    const __m128 lx = _mm_set1_ps(static_cast<float>(km.lx)), ly = _mm_set1_ps(static_cast<float>(km.ly));
-    const __m128 lz = _mm_set1_ps(static_cast<float>(km.lz));
-    const __m128 nx = _mm_set1_ps(static_cast<float>(km.nx)), ny = _mm_set1_ps(static_cast<float>(km.ny));
-    const auto floor4 = [one](__m128 v) {
-      const __m128 t = _mm_cvtepi32_ps(_mm_cvttps_epi32(v));
-      return _mm_sub_ps(t, _mm_and_ps(_mm_cmplt_ps(v, t), one));
-    };
-    std::size_t i = 0;
-    for (; i + 4 <= n; i += 4) {
-      __m128 x, y, z;
-      load4(f, i, x, y, z);
-      const __m128 finite = _mm_cmpeq_ps(
-          _mm_add_ps(_mm_add_ps(_mm_mul_ps(x, zero), _mm_mul_ps(y, zero)), _mm_mul_ps(z, zero)), zero);
-      const __m128 kx = _mm_sub_ps(floor4(_mm_mul_ps(x, inv)), lx);
-      const __m128 ky = _mm_sub_ps(floor4(_mm_mul_ps(y, inv)), ly);
-      const __m128 kz = _mm_sub_ps(floor4(_mm_mul_ps(z, inv)), lz);
-      const __m128i key = _mm_cvttps_epi32(_mm_add_ps(kx, _mm_mul_ps(_mm_add_ps(ky, _mm_mul_ps(kz, ny)), nx)));
-      const __m128i fin = _mm_castps_si128(finite);
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(K + i),
-                       _mm_or_si128(_mm_and_si128(fin, key), _mm_andnot_si128(fin, _mm_set1_epi32(-1))));
-    }
-    return i;
-  }
-#endif
-
   // Buffers only grow: shrinking and regrowing each frame would zero-fill them every time.
   template <class V>
   static void grow(V& v, std::size_t n) {
@@ -335,17 +233,7 @@ class VoxelGrid {
 
   static constexpr std::uint64_t kDenseCells = std::uint64_t{1} << 22;  // 16 MiB of slots at most
   static constexpr std::uint32_t kEmpty = 0xffffffffu;
-  static constexpr std::uint32_t kNoKey = 0xffffffffu;  // a non-finite point's key (keys < kDenseCells)
-
-  // floor for |v| < 2^31 without a libm call (SSE2 has no rounding instruction): exact, since a
-  // float of magnitude >= 2^24 is already an integer.
-  ASEE_INLINE static int floor_int(float v) {
-    const int i = static_cast<int>(v);
-    return i - (v < static_cast<float>(i));
-  }
-
-  // x * 0 is +-0 for finite x and NaN otherwise: one test for all three coordinates.
-  static bool finite_xyz(const Eigen::Vector3f& p) { return p.x() * 0.0f + p.y() * 0.0f + p.z() * 0.0f == 0.0f; }
+  static constexpr std::uint32_t kNoKey = detail::kVoxelNoKey;  // a non-finite point's key
 
   std::vector<Eigen::Vector3f> sum_;
   std::vector<std::uint32_t> count_, slot_;
