@@ -137,6 +137,12 @@ class KdlArm {
   KDL::Jacobian J_;
 };
 
+/// The rotation vector (axis times angle [rad]) of R.
+inline Eigen::Vector3d rotation_log(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
 /// Smallest singular value of the tip Jacobian [mixed m/rad, as asee's guard measures it].
 inline double sigma_min(const Matrix67& J) {
   Eigen::JacobiSVD<Matrix67> svd(J);

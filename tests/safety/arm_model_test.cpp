@@ -27,11 +27,6 @@ Vector7 random_q(const asee::RobotModel& m, std::mt19937_64& rng) {
   return q;
 }
 
-Eigen::Vector3d rotation_log(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.angle() * aa.axis();
-}
-
 TEST(ArmModel, OracleIsTheRightRelease) {
   // Each binary links one release; only 0.21.2 (the FR3's) has the position-dependent table.
   const std::string v = asee_test::franka_oracle::version();

@@ -38,8 +38,7 @@ namespace detail {
 inline Vector6 pose_error(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to) {
   Vector6 e;
   e.head<3>() = to.translation() - from.translation();
-  const Eigen::AngleAxisd aa(to.linear() * from.linear().transpose());
-  e.tail<3>() = aa.angle() * aa.axis();
+  e.tail<3>() = rotation_log(to.linear() * from.linear().transpose());
   return e;
 }
 

@@ -91,6 +91,21 @@ inline double singular_factor(const JointGuardSettings& s, double sigma_min, boo
   return sigma_rising ? 1.0 : singular_slowdown(s, sigma_min);
 }
 
+/// Whether sigma_min rose from one call of the guard to the next: push each call's sigma_min,
+/// pass rising() to the next (false until two values are in).
+class SigmaTrend {
+ public:
+  void push(double sigma_min) {
+    rising_ = prev_ >= 0.0 && sigma_min > prev_;
+    prev_ = sigma_min;
+  }
+  bool rising() const { return rising_; }
+
+ private:
+  double prev_ = -1.0;  // [m/rad] (-1: none yet)
+  bool rising_ = false;
+};
+
 /// Largest s in [0, 1] with lo <= s x + n <= hi (n already inside the bounds).
 template <class Scalar>
 Scalar scale_into_bounds(const Eigen::Matrix<Scalar, 7, 1>& x, const Eigen::Matrix<Scalar, 7, 1>& n,

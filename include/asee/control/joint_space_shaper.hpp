@@ -140,6 +140,7 @@ class JointSpaceShaper {
       // use joint_fraction of their own limit to follow it; the joint-space line keeps acc_cart.
       lim_[i].max_acc = s.joint_fraction * m.qddot_max[i];
       line_acc_[i] = std::fmin(lim_[i].max_acc, acc_cart);
+      room_(i) = Scalar(s.sync_fraction * lim_[i].max_acc * s.period);
       lim_[i].max_jerk = std::fmin(s.joint_fraction * m.qdddot_max[i], jerk_cart);
       axes_[i].configure(lim_[i], Scalar(s.period));
     }
@@ -162,8 +163,7 @@ class JointSpaceShaper {
     twist_line_valid_ = false;
     joint_target_ = false;
     r_line_ = 1;
-    sigma_prev_ = -1.0;
-    sigma_rising_ = false;
+    sigma_trend_ = SigmaTrend{};
   }
 
   /// New target: probe-tip velocity in the base frame [v; omega] [m/s; rad/s], e.g.
@@ -213,12 +213,11 @@ class JointSpaceShaper {
         limit_cartesian_velocity(V);
         Vector6 V_out;
         st = guard_tip_twist(model_, settings_.guard, J_, q, V, settings_.path == CommandPath::kJointVelocity,
-                             qd_target, V_out, out.guard, sigma_rising_);
+                             qd_target, V_out, out.guard, sigma_trend_.rising());
         on_line = out.guard.sigma_min > settings_.guard.singular_stop && V_out.allFinite();
         if (on_line) on_line = twist_line_step(V_out, qd_target, out.guard, lo, hi);
         if (!on_line) twist_line_valid_ = false;
-        sigma_rising_ = sigma_prev_ >= 0.0 && out.guard.sigma_min > sigma_prev_;
-        sigma_prev_ = out.guard.sigma_min;
+        sigma_trend_.push(out.guard.sigma_min);
       }
       // The joint-space line is clamped into the bounds; the twist line is already inside them
       // but while it brakes as one (brake_share), and clamping a joint would bend its twist.
@@ -283,7 +282,7 @@ class JointSpaceShaper {
     const Eigen::LDLT<Eigen::Matrix<Scalar, 6, 6>> ldlt(A);
     if (ldlt.info() != Eigen::Success) return false;
     const auto pinv = [&](const Vector6& x) -> Vector7 { return J_.transpose() * ldlt.solve(x); };
-    const Scalar r_guard = Scalar(singular_factor(settings_.guard, rep.sigma_min, sigma_rising_));
+    const Scalar r_guard = Scalar(singular_factor(settings_.guard, rep.sigma_min, sigma_trend_.rising()));
     if (!(r_guard > Scalar(0))) return false;
     const bool held = twist_line_valid_;  // the line was followed last period
     // The slowdown moves the joint image by (r - r_prev) / r_prev of the line: no more per period
@@ -293,7 +292,7 @@ class JointSpaceShaper {
       Scalar c = std::numeric_limits<Scalar>::infinity();
       for (int i = 0; i < 7; ++i)
         if (abs(line_(i)) > Scalar(0))
-          c = std::min(c, Scalar(settings_.sync_fraction * lim_[i].max_acc * settings_.period) / abs(line_(i)));
+          c = std::min(c, room_(i) / abs(line_(i)));
       r = std::min(std::max(r_guard, r_line_ * (Scalar(1) - std::min(c, Scalar(1)))), r_line_ * (Scalar(1) + c));
     }
     if (!twist_line_valid_) {  // start from the stream's current tip twist
@@ -303,19 +302,18 @@ class JointSpaceShaper {
     const Vector7 n = qd_guard - pinv(V_out);  // the guard's null-space term (0 on the Cartesian path)
     Vector6 target = V_out / r_guard;          // the guard's twist before its slowdown
     // Drift: what J^+(q), r and n changing under the held line ask of the joints this period.
-    Vector7 room, drift = Vector7::Zero();
-    for (int i = 0; i < 7; ++i) room(i) = Scalar(settings_.sync_fraction * lim_[i].max_acc * settings_.period);
+    Vector7 drift = Vector7::Zero();
     if (held) {
       const Vector7 image = r * pinv(V_line_);
       drift = image + n - line_;
-      limit_for_drift(drift, room, image, r, pinv, target);
+      limit_for_drift(drift, image, r, pinv, target);
     }
     const Vector6 dV = target - V_line_;
     const Vector7 dq = r * pinv(dV);
     Scalar f = 1;
     for (int i = 0; i < 7; ++i) {
       // The line's own step gets the room the drift leaves (at least 1 - drift_fraction of it).
-      const Scalar left = std::max(room(i) - abs(drift(i)), Scalar(1.0 - settings_.drift_fraction) * room(i));
+      const Scalar left = std::max(room_(i) - abs(drift(i)), Scalar(1.0 - settings_.drift_fraction) * room_(i));
       if (abs(dq(i)) * f > left) f = left / abs(dq(i));
     }
     // The tip's own acceleration limits, on the line's step.
@@ -347,12 +345,11 @@ class JointSpaceShaper {
   /// so when it passes drift_fraction of a joint's room the target is scaled to
   /// sqrt(drift_fraction / ratio) of the line's current speed (in joint-image terms).
   template <class Pinv>
-  void limit_for_drift(const Vector7& drift, const Vector7& room, const Vector7& image, Scalar r, const Pinv& pinv,
-                       Vector6& target) const {
+  void limit_for_drift(const Vector7& drift, const Vector7& image, Scalar r, const Pinv& pinv, Vector6& target) const {
     using std::abs;
     using std::sqrt;
     Scalar ratio = 0;
-    for (int i = 0; i < 7; ++i) ratio = std::max(ratio, abs(drift(i)) / room(i));
+    for (int i = 0; i < 7; ++i) ratio = std::max(ratio, abs(drift(i)) / room_(i));
     const Scalar share = Scalar(settings_.drift_fraction);
     if (!(ratio > share)) return;
     const Scalar speed = image.cwiseAbs().maxCoeff(), want = (r * pinv(target)).cwiseAbs().maxCoeff();
@@ -361,7 +358,7 @@ class JointSpaceShaper {
   }
 
   /// The share k in [s, 1] of the line to keep this period: the smallest with |k task_i + n_i -
-  /// line_i| <= sync_fraction max_acc_i T for every joint, so the whole line slows as one and the
+  /// line_i| <= room_i for every joint, so the whole line slows as one and the
   /// tip twist keeps its direction. A cut to s at once (a joint at its soft limit
   /// that the twist turns outward, whose bound is 0 there) left each joint's AxisShaper braking on
   /// its own, and the tip translated into the skin while the probe turned (tests/safety sweep,
@@ -373,9 +370,8 @@ class JointSpaceShaper {
     Scalar k_lo = s;
     for (int i = 0; i < 7; ++i) {
       if (!(abs(task(i)) > Scalar(0))) continue;
-      const Scalar room = Scalar(settings_.sync_fraction * lim_[i].max_acc * settings_.period);
       const Scalar b = n(i) - line_(i);
-      const Scalar k1 = (-room - b) / task(i), k2 = (room - b) / task(i);
+      const Scalar k1 = (-room_(i) - b) / task(i), k2 = (room_(i) - b) / task(i);
       k_lo = std::max(k_lo, std::min(k1, k2));
     }
     return std::min(k_lo, Scalar(1));
@@ -394,6 +390,7 @@ class JointSpaceShaper {
   PandaKinematics<Scalar> kin_{};
   AxisLimits lim_[7];
   double line_acc_[7] = {};        // joint-space line: acc_cart-bounded [rad/s^2]
+  Vector7 room_ = Vector7::Zero();  // twist line: sync_fraction max_acc T, per joint [rad/s]
   double lin_acc_ = 0, rot_acc_ = 0;  // twist line: the tip's [m/s^2], [rad/s^2]
   AxisShaper<Scalar> axes_[7];
   Eigen::Matrix<Scalar, 6, 7> J_ = Eigen::Matrix<Scalar, 6, 7>::Zero();
@@ -404,8 +401,7 @@ class JointSpaceShaper {
   bool twist_line_valid_ = false;
   bool joint_target_ = false;
   Scalar r_line_ = 1;          // the slowdown the line's joint image carries
-  double sigma_prev_ = -1.0;   // sigma_min of the previous period [m/rad] (-1: none)
-  bool sigma_rising_ = false;  // ... and whether it rose into this one
+  SigmaTrend sigma_trend_{};   // sigma_min over the periods (singular_factor)
 };
 
 }  // namespace asee

@@ -203,8 +203,7 @@ class ProbeController {
     force_.reset();
     tare_.reset();
     last_normal_time_ = std::numeric_limits<Scalar>::quiet_NaN();
-    sigma_prev_ = -1.0;
-    sigma_rising_ = false;
+    sigma_trend_ = SigmaTrend{};
     cos_tilt_ = 1;
   }
 
@@ -314,11 +313,10 @@ class ProbeController {
     JointGuardReport rc, rj;
     const RobotModel& rm = settings_.robot;
     const Status gc =
-        guard_tip_twist(rm, settings_.joint_guard, J, in.q, tip, false, qdot_cart, tip_cart, rc, sigma_rising_);
+        guard_tip_twist(rm, settings_.joint_guard, J, in.q, tip, false, qdot_cart, tip_cart, rc, sigma_trend_.rising());
     const Status gj =
-        guard_tip_twist(rm, settings_.joint_guard, J, in.q, tip, true, qdot_joint, tip_joint, rj, sigma_rising_);
-    sigma_rising_ = sigma_prev_ >= 0.0 && rc.sigma_min > sigma_prev_;  // singular_factor: for the next frame
-    sigma_prev_ = rc.sigma_min;
+        guard_tip_twist(rm, settings_.joint_guard, J, in.q, tip, true, qdot_joint, tip_joint, rj, sigma_trend_.rising());
+    sigma_trend_.push(rc.sigma_min);  // singular_factor: for the next frame
     if (gc == Status::kNonFiniteInput || gj == Status::kNonFiniteInput) return fail(out, Status::kDegenerate);
     out.sigma_min = Scalar(rc.sigma_min);
     out.flags.near_singular = rc.near_singular;
@@ -371,8 +369,7 @@ class ProbeController {
   Scalar last_normal_time_ = std::numeric_limits<Scalar>::quiet_NaN();
   static constexpr double kMinCapCos = 0.5;  // cos of 60 deg
   Scalar cos_tilt_ = 1;        // cos of the probe's tilt to the last smoothed normal [-]
-  double sigma_prev_ = -1.0;   // sigma_min of the previous frame [m/rad] (-1: none)
-  bool sigma_rising_ = false;  // ... and whether it rose into this one (singular_factor)
+  SigmaTrend sigma_trend_{};   // sigma_min over the frames (singular_factor)
 };
 
 }  // namespace asee
