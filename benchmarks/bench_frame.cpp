@@ -265,9 +265,9 @@ struct StageInputs {
     p.crop.apply(*f.cam2, i2);
     p.downsample.apply(i1, s1);
     p.downsample.apply(i2, s2);
-    p.fusion.apply(*f.cam1, s1, *f.cam2, s2, fused);
+    p.fusion.apply(*f.cam1, s1, *f.cam2, s2, p.rig().cam1_T_cam2, fused);
     excluded = fused;
-    p.probe_exclusion.apply(excluded);
+    p.probe_exclusion.apply(excluded, p.rig().cam1_T_probe);
     p.voxel_grid.apply(excluded, voxels);
     p.outlier_removal.apply(voxels, kept);
     for (auto i : kept) filtered.push_back(voxels[i]);
@@ -306,7 +306,7 @@ void BM_Stage_fusion(benchmark::State& state) {
   const Frame& f = frame();
   FusedCloud out;
   for (auto _ : state) {
-    s.p.fusion.apply(*f.cam1, s.s1, *f.cam2, s.s2, out);
+    s.p.fusion.apply(*f.cam1, s.s1, *f.cam2, s.s2, s.p.rig().cam1_T_cam2, out);
     benchmark::DoNotOptimize(out.points.data());
   }
 }
@@ -319,7 +319,7 @@ void BM_Stage_exclusion(benchmark::State& state) {
     state.PauseTiming();
     work = s.fused;
     state.ResumeTiming();
-    s.p.probe_exclusion.apply(work);
+    s.p.probe_exclusion.apply(work, s.p.rig().cam1_T_probe);
     benchmark::DoNotOptimize(work.points.data());
   }
 }
@@ -360,25 +360,25 @@ BENCHMARK(BM_Stage_sor_2threads)->Name("BM_Stage/g_outlier_removal_2threads")->U
 void BM_Stage_normal_paper(benchmark::State& state) {
   auto& s = stage_inputs();
   RoiNormal est;
-  est.settings.cam1_T_probe = asee2::cam1_T_probe<float>();
-  for (auto _ : state) benchmark::DoNotOptimize(est.apply(s.filtered).normal_probe.data());
+  const Eigen::Isometry3f cam1_T_probe = asee2::cam1_T_probe<float>();
+  for (auto _ : state) benchmark::DoNotOptimize(est.apply(s.filtered, cam1_T_probe).normal_probe.data());
 }
 BENCHMARK(BM_Stage_normal_paper)->Name("BM_Stage/h_normal_paper")->Unit(benchmark::kMicrosecond);
 
 void BM_Stage_normal_tip(benchmark::State& state) {
   auto& s = stage_inputs();
   TipSurfaceNormal est;
-  est.settings.cam1_T_probe = asee2::cam1_T_probe<float>();
-  for (auto _ : state) benchmark::DoNotOptimize(est.apply(s.filtered).normal_probe.data());
+  const Eigen::Isometry3f cam1_T_probe = asee2::cam1_T_probe<float>();
+  for (auto _ : state) benchmark::DoNotOptimize(est.apply(s.filtered, cam1_T_probe).normal_probe.data());
 }
 BENCHMARK(BM_Stage_normal_tip)->Name("BM_Stage/h_normal_tip")->Unit(benchmark::kMicrosecond);
 
 void BM_Stage_normal_organized(benchmark::State& state) {
   const Frame& f = frame();
   OrganizedRoiNormal est;
-  est.settings.cam1_T_probe = asee2::cam1_T_probe<float>();
-  est.settings.cam1_T_cam2 = asee2::cam1_T_cam2<float>();
-  for (auto _ : state) benchmark::DoNotOptimize(est.apply(*f.cam1, *f.cam2).normal_probe.data());
+  const Eigen::Isometry3f cam1_T_probe = asee2::cam1_T_probe<float>(), cam1_T_cam2 = asee2::cam1_T_cam2<float>();
+  for (auto _ : state)
+    benchmark::DoNotOptimize(est.apply(*f.cam1, *f.cam2, cam1_T_cam2, cam1_T_probe).normal_probe.data());
 }
 BENCHMARK(BM_Stage_normal_organized)->Name("BM_Stage/h_normal_organized_fast_path")->Unit(benchmark::kMicrosecond);
 
@@ -395,8 +395,8 @@ BENCHMARK(BM_Resolution)->Name("BM_Resolution/asee")->ArgNames({"w", "h"})->Args
 void BM_Roi(benchmark::State& state) {
   auto p = paper_pipeline();
   const float half = 0.005f * static_cast<float>(state.range(0));
-  p.estimator.paper.settings.roi.half_x = p.estimator.paper.settings.roi.half_y = half;
-  p.estimator.paper.settings.roi.min_points = 1;
+  p.estimator.settings.roi.half_x = p.estimator.settings.roi.half_y = half;
+  p.estimator.settings.roi.min_points = 1;
   const Frame& f = frame();
   run_frames(state, p, *f.cam1, *f.cam2);
 }

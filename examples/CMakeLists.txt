@@ -26,6 +26,21 @@ target_link_libraries(asee_handeye PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_
 asee_add_example(asee_normal asee_normal.cpp)
 target_link_libraries(asee_normal PRIVATE asee::io CLI11::CLI11)
 
+# asee_settings: every setting from its one description; docs/settings.md is its output.
+asee_add_example(asee_settings asee_settings.cpp)
+target_link_libraries(asee_settings PRIVATE CLI11::CLI11)
+set(_asee_settings_doc -DBIN=$<TARGET_FILE:asee_settings> -DDOC=${PROJECT_SOURCE_DIR}/docs/settings.md)
+add_custom_target(settings_doc
+  COMMAND ${CMAKE_COMMAND} ${_asee_settings_doc} -DMODE=write -P ${PROJECT_SOURCE_DIR}/cmake/settings_doc.cmake
+  DEPENDS asee_settings COMMENT "Writing docs/settings.md from the settings' description" VERBATIM)
+if(ASEE_BUILD_TESTS AND NOT ASEE_LIBRARY_TESTS_ONLY)
+  add_test(NAME docs.settings_current
+           COMMAND ${CMAKE_COMMAND} ${_asee_settings_doc} -DMODE=check -P ${PROJECT_SOURCE_DIR}/cmake/settings_doc.cmake)
+  # The launch file types the defaults for its users to edit; they must be the library's.
+  add_test(NAME docs.launch_defaults
+           COMMAND asee_settings --check-launch ${CMAKE_CURRENT_SOURCE_DIR}/ros/launch/asee.launch)
+endif()
+
 # ROS 1 nodes; built only when Debian's ROS packages are found (see examples/ros/CMakeLists.txt).
 add_subdirectory(ros)
 

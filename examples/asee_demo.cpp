@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
               pipeline.outlier_removal.settings.std_mul, c.after_outlier_removal);
   const NormalEstimate& e = r.estimate;
   std::printf("  h. ROI %.0fx%.0f cm normal (eq. 1): %zu in ROI, %zu local normals, spread %.2f deg\n",
-              2e2 * pipeline.estimator.paper.settings.roi.half_x, 2e2 * pipeline.estimator.paper.settings.roi.half_y,
+              2e2 * pipeline.estimator.settings.roi.half_x, 2e2 * pipeline.estimator.settings.roi.half_y,
               e.points_in_roi, e.points_used, e.spread_deg);
   std::printf("  i. status: %s\n", to_string(e.status));
   if (!e.valid()) return 2;

@@ -9,6 +9,7 @@
 #include <asee/io/cloud_file.hpp>
 #include <asee/io/rig_json.hpp>
 #include <asee/pipeline/perception_pipeline.hpp>
+#include <asee/pipeline/perception_settings.hpp>
 #include <asee/version.hpp>
 
 #include <nlohmann/json.hpp>
@@ -37,7 +38,6 @@ int main(int argc, char** argv) {
   namespace cli = asee::tool;
   std::string cam1_path, cam2_path, rig_path;
   PerceptionPipeline<> p;
-  double roi = 2.0 * static_cast<double>(p.estimator.paper.settings.roi.half_x);
 
   CLI::App app{"asee_normal: the perception pipeline on recorded captures: the probe normal from one or two clouds",
                kTool};
@@ -47,34 +47,8 @@ int main(int argc, char** argv) {
       ->required();
   app.add_option("--cam2", cam2_path, "camera 2's cloud, in camera 2's frame [m] (optional)")->type_name("FILE");
   app.add_option("--rig", rig_path, "the rig's transforms, JSON (see below)")->type_name("FILE")->required();
-  // Stage settings: the defaults shown are the library's (the paper's where it gives one).
-  const char* kStages = "Stage options";
-  auto number = [&](const char* name, auto& value, const char* what, double lo, double hi) {
-    using T = std::remove_reference_t<decltype(value)>;
-    app.add_option(name, value, what)->check(cli::number_in_for<T>(lo, hi))->capture_default_str()->group(kStages);
-  };
-  number("--z-min", p.crop.settings.z_min, "z-crop near limit [m]", -10, 10);
-  number("--z-max", p.crop.settings.z_max, "z-crop far limit [m]", -10, 10);
-  number("--max-points", p.downsample.settings.max_points, "downsample: points kept per camera [points]", 1, 1e8);
-  number("--seed", p.downsample.settings.seed, "downsample seed", 0, 1e15);
-  number("--leaf", p.voxel_grid.settings.leaf, "voxel grid edge [m]", 1e-5, 1);
-  number("--sor-k", p.outlier_removal.settings.k, "outlier removal: neighbours [points]", 1, 1000);
-  number("--sor-std", p.outlier_removal.settings.std_mul, "outlier removal: threshold in standard deviations [1]", -10,
-         100);
-  app.add_option_function<std::string>(
-         "--estimator", [&](const std::string& s) { parse_normal_method(s.c_str(), p.estimator.settings.method); },
-         "'tip' (surface fit at the tip) or 'paper' (ROI average, eq. 1)")
-      ->check(cli::one_of(&parse_normal_method, "'tip' or 'paper'"))
-      ->default_str(to_string(p.estimator.settings.method))
-      ->type_name("tip|paper")
-      ->group(kStages);
-  number("--roi", roi, "ROI side along probe x and y [m]", 1e-3, 2);
-  number("--normal-radius", p.estimator.paper.settings.local.radius,
-         "paper estimator: local-normal neighbourhood radius [m]", 1e-4, 1);
-  number("--min-points", p.estimator.paper.settings.roi.min_points,
-         "paper estimator: fewest local normals for a valid estimate [points]", 1, 1e8);
-  number("--fit-radius", p.estimator.tip.settings.fit_radius, "tip estimator: fit radius around the probe axis [m]",
-         1e-3, 1);
+  // Every perception setting, from its one description (asee/pipeline/perception_settings.hpp).
+  cli::add_settings(app, [&p](auto&& f) { visit_perception_settings(p, f); }, "Stage options");
   app.footer(
       "The rig JSON holds cam1_T_cam2 and cam1_T_probe (4x4 row-major nested lists) [m], optionally\n"
       "flange_T_probe, and probe_box_min / probe_box_max (3-vectors, probe frame) [m].\n"
@@ -84,17 +58,15 @@ int main(int argc, char** argv) {
       "Exit: 0 valid estimate, 2 invalid estimate, 1 bad input (one line on stderr).");
   cli::parse(app, argc, argv);
 
-  const float half = static_cast<float>(0.5 * roi);
-  for (RoiSettings* r : {&p.estimator.paper.settings.roi, &p.estimator.tip.settings.roi}) r->half_x = r->half_y = half;
-  if (!(p.crop.settings.z_min < p.crop.settings.z_max)) cli::fail(kTool, "--z-min must be below --z-max");
-
   io::RigConfig rig;
   if (const io::ReadResult r = io::read_rig_json_file(rig_path, rig); !r.ok) cli::fail(kTool, r.error);  // it names the file
-  p.set_rig(rig.cam1_T_cam2, rig.cam1_T_probe);
-  if (rig.probe_box_min && rig.probe_box_max) {
+  if (p.set_rig(rig.cam1_T_cam2, rig.cam1_T_probe) != Status::kOk) cli::fail(kTool, rig_path + ": the transforms are not rigid motions");
+  // The rig file's probe box, unless the command line gives one.
+  if (rig.probe_box_min && rig.probe_box_max && app.count("--box-min") + app.count("--box-max") == 0) {
     p.probe_exclusion.settings.box_min_probe = *rig.probe_box_min;
     p.probe_exclusion.settings.box_max_probe = *rig.probe_box_max;
   }
+  if (const std::string why = validate_perception(p); !why.empty()) cli::fail(kTool, why + " (see --help)");
   io::CloudData c1, c2;
   if (const io::ReadResult r = io::read_cloud_file(cam1_path, c1); !r.ok) cli::fail(kTool, r.error);
   if (!cam2_path.empty()) {

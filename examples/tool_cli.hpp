@@ -5,6 +5,8 @@
 // caused (a typo in --cam1 would otherwise read as "--cam1 is required").
 #pragma once
 
+#include <asee/core/setting.hpp>
+
 #include <CLI/CLI.hpp>
 
 #include <cerrno>
@@ -16,6 +18,8 @@
 #include <vector>
 
 namespace asee::tool {
+
+using asee::Range;
 
 /// Prints "<tool>: <what>" as one line on stderr and exits 1.
 [[noreturn]] inline void fail(const std::string& tool, std::string what) {
@@ -32,27 +36,33 @@ inline std::string show(double v) {
   return b;
 }
 
-/// Accepts a whole-token finite number in [lo, hi] (NaN and trailing text refused); with
+/// Accepts a whole-token finite number in `range` (NaN and trailing text refused); with
 /// `integer`, only whole numbers ("3", not "3.7" or "1e3").
-inline CLI::Validator number_in(double lo, double hi, bool integer = false) {
-  const std::string what = std::string(integer ? "an integer" : "a number") + " in [" + show(lo) + ", " + show(hi) + "]";
+inline CLI::Validator number_in(const Range& range, bool integer = false) {
+  const std::string where = "in " + to_string(range);
+  const std::string what = std::string(integer ? "an integer " : "a number ") + where;
   return CLI::Validator(
-      [lo, hi, integer, what](std::string& s) -> std::string {
+      [range, integer, what](std::string& s) -> std::string {
         errno = 0;
         char* end = nullptr;
         const double v = std::strtod(s.c_str(), &end);
         const bool whole = s.find_first_not_of("+-0123456789") == std::string::npos;
-        if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE || !(v >= lo && v <= hi) || (integer && !whole))
+        if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE || !range.contains(v) || (integer && !whole))
           return "expects " + what + ", got '" + s + "'";
         return {};
       },
-      what.substr(what.find("in [")), "number_in");
+      where, "number_in");
+}
+
+/// number_in over the closed interval [lo, hi].
+inline CLI::Validator number_in(double lo, double hi, bool integer = false) {
+  return number_in(Range::closed(lo, hi), integer);
 }
 
 /// number_in for an option of type T: integers for integral T.
 template <class T>
-CLI::Validator number_in_for(double lo, double hi) {
-  return number_in(lo, hi, std::is_integral_v<T>);
+CLI::Validator number_in_for(const Range& range) {
+  return number_in(range, std::is_integral_v<T>);
 }
 
 /// Accepts exactly the names `parse` accepts (the library's own parse_normal_method,
@@ -102,6 +112,52 @@ inline void parse(CLI::App& app, int argc, char** argv) {
     fail(tool, (u.empty() ? std::string(e.what()) : u) + " (see --help)");
   }
   if (const std::string u = unknown(); !u.empty()) fail(tool, u + " (see --help)");
+}
+
+/// One option per described setting that has a flag (core/setting.hpp), in `group`: --<flag>
+/// with the setting's text, unit, range and default. Numbers are checked against the range,
+/// names against the library's parser, switches take true/false, vectors as many numbers as
+/// they have components. `visit` is a settings visitor bound to the values the flags fill.
+template <class Visit>
+void add_settings(CLI::App& app, Visit&& visit, const std::string& group) {
+  visit([&app, &group](const SettingInfo& info, auto&& field) {
+    if (info.flag == nullptr) return;
+    const std::string flag = std::string("--") + info.flag;
+    const std::string unit = *info.unit ? std::string(" [") + info.unit + "]" : std::string();
+    const std::string text = std::string(info.what) + unit;
+    using T = std::remove_cv_t<std::remove_reference_t<decltype(field)>>;
+    if constexpr (std::is_same_v<T, bool>) {
+      app.add_option(flag, field, text)->type_name("true|false")->default_str(field ? "true" : "false")->group(group);
+    } else if constexpr (std::is_arithmetic_v<T>) {
+      app.add_option(flag, field, text)->check(number_in_for<T>(info.range))->capture_default_str()->group(group);
+    } else if constexpr (std::is_base_of_v<Eigen::DenseBase<T>, T>) {
+      auto* v = &field;
+      std::string def;
+      for (Eigen::Index i = 0; i < v->size(); ++i) def += (i ? " " : "") + show(static_cast<double>((*v)(i)));
+      app.add_option_function<std::vector<double>>(
+             flag,
+             [v, flag](const std::vector<double>& x) {
+               if (x.size() != static_cast<std::size_t>(v->size()))
+                 throw CLI::ValidationError(flag, "expects " + std::to_string(v->size()) + " numbers, got " +
+                                                      std::to_string(x.size()));
+               for (Eigen::Index i = 0; i < v->size(); ++i) (*v)(i) = static_cast<typename T::Scalar>(x[static_cast<std::size_t>(i)]);
+             },
+             text)
+          ->expected(static_cast<int>(T::SizeAtCompileTime))
+          ->check(number_in(info.range))
+          ->default_str(def)
+          ->type_name("X Y Z")
+          ->group(group);
+    } else {  // asee::Choice<E>
+      auto choice = field;
+      app.add_option_function<std::string>(
+             flag, [choice](const std::string& s) mutable { choice.parse(s.c_str(), choice.value); }, text)
+          ->check(one_of(choice.parse, choice.names))
+          ->default_str(choice.name(choice.value))
+          ->type_name("NAME")
+          ->group(group);
+    }
+  });
 }
 
 }  // namespace asee::tool

@@ -39,7 +39,7 @@ function(asee_add_test name)
   gtest_discover_tests(${name} ${_prefix_args} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 endfunction()
 
-asee_add_test(asee_core_test SOURCES core/traits_test.cpp)
+asee_add_test(asee_core_test SOURCES core/traits_test.cpp core/settings_test.cpp)
 set(_asee_control_sources control/laws_test.cpp control/kinematics_test.cpp control/shaper_test.cpp
   control/controller_test.cpp control/no_malloc_test.cpp control/joint_guard_test.cpp control/force_tare_test.cpp
   control/workflow_test.cpp)

@@ -10,8 +10,12 @@
 #include "app/closed_loop.hpp"
 #include "app/faults.hpp"
 #include "app/safety_monitor.hpp"
+#include "asee/pipeline/perception_settings.hpp"
 
+#include <algorithm>
 #include <memory>
+#include <stdexcept>
+#include <string>
 
 namespace asee::app {
 
@@ -70,8 +74,16 @@ class ScanSession {
   double t_contact = -1.0;  ///< first frame in scanning [s]
 
   explicit ScanSession(const ScanSessionSettings& s) : settings(s), rig(s.rig), faults(s.fault_seed) {
-    if (s.voxel_leaf > 0.0f) pipe.perception.voxel_grid.settings.leaf = s.voxel_leaf;
-    if (s.sor_k > 0) pipe.perception.outlier_removal.settings.k = s.sor_k;
+    PerceptionPipeline<>& pp = pipe.perception;
+    if (s.voxel_leaf > 0.0f) {
+      pp.voxel_grid.settings.leaf = s.voxel_leaf;
+      // The region must still reach across voxels: the default's 2.25 voxel edges.
+      float& reach = pp.estimator.tip.settings.connect_radius;
+      reach = std::max(reach, 2.25f * s.voxel_leaf);
+    }
+    if (s.sor_k > 0) pp.outlier_removal.settings.k = s.sor_k;
+    if (const std::string why = validate_perception(pp); !why.empty())
+      throw std::invalid_argument("scan session: " + why);
     const Eigen::Matrix<double, 7, 1> q0 = std::isfinite(s.q_start(0)) ? s.q_start : pipe.workflow.settings.q_home;
     Eigen::Isometry3d start;
     rig.kinematics().forward(q0, start);

@@ -46,6 +46,8 @@ if(ASEE_FRANKA_FOUND)
       "unknown_flag|--ip,127.0.0.1,--cam1,@CLOUD@,--speed,2|unknown option '--speed'"
       "bad_number|--ip,127.0.0.1,--cam1,@CLOUD@,--max-travel,1e9|--max-travel: expects a number in"
       "cam2_count|--ip,127.0.0.1,--cam1,@CLOUD@,--cam1,@CLOUD@,--cam2,@CLOUD@|--cam2 given 1 times, --cam1 2 times"
+      "force_over_cap|--ip,127.0.0.1,--cam1,@CLOUD@,--force-ref,12|force/force_ref must be below safety/force_cap"
+      "home_outside_fr3|--ip,127.0.0.1,--cam1,@CLOUD@,--robot,fr3,--q-home,0,0,0,-2,0,0.3,0|q_home: joint 6 lies outside"
       "missing_capture|--ip,127.0.0.1,--cam1,/nonexistent/cam1.pcd|cannot open '/nonexistent/cam1.pcd': "
       "no_robot|--ip,127.0.0.1,--cam1,@CLOUD@|franka::Exception: ")
     foreach(_case IN LISTS _asee_cli_cases)

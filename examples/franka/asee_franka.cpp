@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
   std::string error;
   if (!parse_options(argc, argv, opt, error)) fail(error);
   if (opt.help) {
-    std::fputs(kUsage, stdout);
+    std::fputs(opt.help_text.c_str(), stdout);
     return 0;
   }
   const asee::RobotModel model = asee::robot_model(opt.robot);
@@ -92,7 +92,8 @@ int main(int argc, char** argv) {
   // Perception thread: replayed captures (see the file comment of replay_perception.hpp).
   static PerceptionMailbox mailbox;
   ReplayPerception replay(mailbox, steady_seconds);
-  replay.pipeline.set_rig(cam1_T_cam2.cast<float>(), cam1_T_probe.cast<float>());
+  if (replay.pipeline.set_rig(cam1_T_cam2.cast<float>(), cam1_T_probe.cast<float>()) != asee::Status::kOk)
+    fail("the rig's transforms are not rigid motions");
   if (rig.probe_box_min && rig.probe_box_max) {
     replay.pipeline.probe_exclusion.settings.box_min_probe = *rig.probe_box_min;
     replay.pipeline.probe_exclusion.settings.box_max_probe = *rig.probe_box_max;
@@ -104,10 +105,10 @@ int main(int argc, char** argv) {
   if (pipeline.set_rig(cam1_T_cam2, cam1_T_probe, flange_T_probe) != asee::Status::kOk)
     fail("the rig's transforms give controller settings asee rejects");
   {
-    auto cs = pipeline.controller.settings();
+    asee::ProbeControllerSettings<double> cs = opt.controller;  // validated in parse_options
     cs.robot = model;  // the arm's limits bound every command of the laws
-    if (const char* why = asee::validate(cs)) fail(std::string("controller settings: ") + why);
-    pipeline.set_controller_settings(cs);
+    if (pipeline.set_controller_settings(cs) != asee::Status::kOk) fail("controller settings rejected with the rig's d~");
+    pipeline.workflow.settings = opt.workflow;
   }
   ScanLoopSettings ls;
   ls.path = opt.path;

@@ -11,9 +11,11 @@
 // [v; omega] [m/s; rad/s]. At home and in a fault every command is zero.
 #include "asee_ros/params.hpp"
 
+#include <asee/control/controller_settings.hpp>
 #include <asee/control/probe_controller.hpp>
 #include <asee/core/asee2_rig.hpp>
 #include <asee/pipeline/workflow.hpp>
+#include <asee/pipeline/workflow_settings.hpp>
 
 #include <geometry_msgs/TwistStamped.h>
 #include <geometry_msgs/Vector3Stamped.h>
@@ -34,7 +36,6 @@ namespace {
 
 using asee_ros::read_bool;
 using asee_ros::read_count;
-using asee_ros::read_list;
 using asee_ros::read_real;
 using asee_ros::read_string;
 using asee_ros::read_transform;
@@ -51,37 +52,12 @@ struct NodeParams {
   std::string probe_frame = "probe", base_frame = "base";
 };
 
-/// Library settings from ~params; names are the settings' member paths (see docs/ros.md).
+/// Library settings from ~params, named as their description names them (docs/settings.md).
 bool load(const ros::NodeHandle& p, Settings& s, asee::WorkflowSettings& w, NodeParams& np) {
   bool ok = true;
-  ok &= read_count(p, "moving_average/window", s.moving_average.window, 1);
-  ok &= read_real(p, "orientation/kp", s.orientation.kp);
-  ok &= read_real(p, "orientation/kd", s.orientation.kd);
-  ok &= read_real(p, "orientation/max_rate", s.orientation.max_rate);
-  ok &= read_real(p, "force/force_ref", s.force.force_ref);
-  ok &= read_real(p, "force/kp_landing", s.force.kp_landing);
-  ok &= read_real(p, "force/kp_scanning", s.force.kp_scanning);
-  ok &= read_real(p, "force/smoothing", s.force.smoothing);
-  ok &= read_real(p, "force/stage_hysteresis", s.force.stage_hysteresis);
-  ok &= read_real(p, "force/contact_force", s.force.contact_force);
-  ok &= read_real(p, "force/max_speed", s.force.max_speed);
-  ok &= read_real(p, "teleop/dead_zone", s.teleop.dead_zone);
-  ok &= read_real(p, "teleop/max_slide_speed", s.teleop.max_slide_speed);
-  ok &= read_real(p, "teleop/max_twist_rate", s.teleop.max_twist_rate);
-  ok &= read_real(p, "safety/force_cap", s.safety.force_cap);
-  ok &= read_real(p, "safety/retract_speed", s.safety.retract_speed);
-  ok &= read_real(p, "safety/max_linear_speed", s.safety.max_linear_speed);
-  ok &= read_real(p, "safety/max_angular_speed", s.safety.max_angular_speed);
-  ok &= read_real(p, "safety/normal_timeout", s.safety.normal_timeout);
-  ok &= read_real(p, "safety/force_timeout", s.safety.force_timeout);
-  ok &= read_real(p, "joint_guard/velocity_fraction", s.joint_guard.velocity_fraction);
-  ok &= read_real(p, "joint_guard/limit_margin", s.joint_guard.limit_margin);
-  ok &= read_real(p, "joint_guard/brake_acc", s.joint_guard.brake_acc);
-  ok &= read_real(p, "joint_guard/singular_threshold", s.joint_guard.singular_threshold);
-  ok &= read_real(p, "joint_guard/singular_stop", s.joint_guard.singular_stop);
-  ok &= read_real(p, "joint_guard/nullspace_gain", s.joint_guard.nullspace_gain);
-  ok &= read_real(p, "joint_guard/nullspace_max", s.joint_guard.nullspace_max);
-  ok &= read_bool(p, "teleop_only_when_scanning", s.teleop_only_when_scanning);
+  auto read = [&](const asee::SettingInfo& info, auto&& field) { ok &= asee_ros::read_setting(p, info, field); };
+  asee::visit_controller_settings(s, read);
+  asee::visit_workflow_settings(w, read);  // q_home: also the joint positions until the first joint_states
   ok &= read_transform(p, "flange_T_probe", s.flange_T_probe);
   // The landing threshold d~ of eq. (4) has one source, the rig: the tip's depth in cam1.
   Eigen::Isometry3d cam1_T_probe = asee::asee2::cam1_T_probe<double>();
@@ -98,18 +74,6 @@ bool load(const ros::NodeHandle& p, Settings& s, asee::WorkflowSettings& w, Node
   ok &= read_real(p, "rate_hz", np.rate_hz);
   if (!(np.rate_hz > 0.0 && np.rate_hz <= 1000.0)) {
     ROS_ERROR("param ~rate_hz: %g is not in (0, 1000]", np.rate_hz);
-    ok = false;
-  }
-  // The workflow's home; also the joint positions used until the first joint_states message.
-  std::vector<double> q_home(w.q_home.data(), w.q_home.data() + 7);
-  ok &= read_list(p, "q_home", 7, q_home);
-  for (int i = 0; i < 7; ++i) w.q_home(i) = q_home[static_cast<std::size_t>(i)];
-  ok &= read_real(p, "workflow/return_gain", w.return_gain);
-  ok &= read_real(p, "workflow/return_max_qdot", w.return_max_qdot);
-  ok &= read_real(p, "workflow/home_tolerance", w.home_tolerance);
-  ok &= read_real(p, "workflow/fault_force_lost", w.fault_force_lost);
-  if (!(w.return_gain > 0.0 && w.return_max_qdot > 0.0 && w.home_tolerance > 0.0 && w.fault_force_lost > 0.0)) {
-    ROS_ERROR("params ~workflow/*: return_gain, return_max_qdot, home_tolerance and fault_force_lost must be > 0");
     ok = false;
   }
   ok &= read_bool(p, "autostart", np.autostart);
@@ -319,8 +283,10 @@ int main(int argc, char** argv) {
   NodeParams np;
   bool ok = load(pnh, s, w, np);
   if (ok) {
-    if (const char* why = asee::validate(s)) {
-      ROS_ERROR("params: %s", why);
+    std::string why = asee::validate(s);
+    if (why.empty()) why = asee::validate_workflow(w, s.robot, s.joint_guard.limit_margin);
+    if (!why.empty()) {
+      ROS_ERROR("params: %s", why.c_str());
       ok = false;
     }
   }

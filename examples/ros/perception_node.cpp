@@ -9,6 +9,7 @@
 #include "asee_ros/point_cloud2_view.hpp"
 
 #include <asee/pipeline/perception_pipeline.hpp>
+#include <asee/pipeline/perception_settings.hpp>
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/Vector3Stamped.h>
@@ -32,7 +33,6 @@ using asee_ros::read_count;
 using asee_ros::read_real;
 using asee_ros::read_string;
 using asee_ros::read_transform;
-using asee_ros::read_vec3;
 
 /// Node-level parameters (not library settings).
 struct NodeParams {
@@ -41,45 +41,25 @@ struct NodeParams {
   double sync_max_interval = 0.02;  ///< largest stamp gap of a pair [s]; <= 0: no bound
 };
 
-/// Library settings from ~params; names are the settings' member paths (see docs/ros.md).
+/// Library settings from ~params, named as their description names them (docs/settings.md).
 bool load(const ros::NodeHandle& p, asee::PerceptionPipeline<>& pl, NodeParams& np) {
   bool ok = true;
-  Eigen::Isometry3f cam1_T_cam2 = pl.fusion.settings.cam1_T_cam2, cam1_T_probe = pl.estimator.settings.cam1_T_probe;
+  Eigen::Isometry3f cam1_T_cam2 = pl.rig().cam1_T_cam2, cam1_T_probe = pl.rig().cam1_T_probe;
   ok &= read_transform(p, "cam1_T_cam2", cam1_T_cam2);
   ok &= read_transform(p, "cam1_T_probe", cam1_T_probe);
-  pl.set_rig(cam1_T_cam2, cam1_T_probe);
-  ok &= read_real(p, "z_crop/z_min", pl.crop.settings.z_min);
-  ok &= read_real(p, "z_crop/z_max", pl.crop.settings.z_max);
-  ok &= read_count(p, "downsample/max_points", pl.downsample.settings.max_points, 1);
-  ok &= read_count(p, "downsample/seed", pl.downsample.settings.seed);
-  ok &= read_vec3(p, "probe_exclusion/box_min_probe", pl.probe_exclusion.settings.box_min_probe);
-  ok &= read_vec3(p, "probe_exclusion/box_max_probe", pl.probe_exclusion.settings.box_max_probe);
-  ok &= read_real(p, "voxel_grid/leaf", pl.voxel_grid.settings.leaf);
-  ok &= read_count(p, "voxel_grid/min_points_per_voxel", pl.voxel_grid.settings.min_points_per_voxel, 1);
-  ok &= read_count(p, "outlier_removal/k", pl.outlier_removal.settings.k, 1);
-  ok &= read_real(p, "outlier_removal/std_mul", pl.outlier_removal.settings.std_mul);
-  std::string method = asee::to_string(pl.estimator.settings.method);
-  ok &= read_string(p, "estimator/method", method);
-  if (!asee::parse_normal_method(method.c_str(), pl.estimator.settings.method)) {
-    ROS_ERROR("param ~estimator/method: '%s' is neither \"tip\" nor \"paper\"", method.c_str());
+  if (ok && pl.set_rig(cam1_T_cam2, cam1_T_probe) != asee::Status::kOk) {
+    ROS_ERROR("params ~cam1_T_cam2, ~cam1_T_probe: not rigid motions");
     ok = false;
   }
-  // The ROI is shared by both estimators.
-  asee::RoiSettings roi = pl.estimator.paper.settings.roi;
-  ok &= read_real(p, "roi/half_x", roi.half_x);
-  ok &= read_real(p, "roi/half_y", roi.half_y);
-  ok &= read_count(p, "roi/min_points", roi.min_points);
-  pl.estimator.paper.settings.roi = roi;
-  pl.estimator.tip.settings.roi = roi;
-  auto& t = pl.estimator.tip.settings;
-  ok &= read_real(p, "tip/seed_radius", t.seed_radius);
-  ok &= read_real(p, "tip/seed_fallback_radius", t.seed_fallback_radius);
-  ok &= read_real(p, "tip/connect_radius", t.connect_radius);
-  ok &= read_real(p, "tip/fit_radius", t.fit_radius);
-  ok &= read_real(p, "tip/fit_sigma", t.fit_sigma);
-  ok &= read_count(p, "tip/min_fit_points", t.min_fit_points);
-  ok &= read_real(p, "local/radius", pl.estimator.paper.settings.local.radius);
-  ok &= read_count(p, "local/min_neighbours", pl.estimator.paper.settings.local.min_neighbours);
+  asee::visit_perception_settings(pl, [&](const asee::SettingInfo& info, auto&& field) {
+    ok &= asee_ros::read_setting(p, info, field);
+  });
+  if (ok) {
+    if (const std::string why = asee::validate_perception(pl); !why.empty()) {
+      ROS_ERROR("params: %s", why.c_str());
+      ok = false;
+    }
+  }
   ok &= read_string(p, "probe_frame", np.probe_frame);
   ok &= read_count(p, "sync/queue_size", np.sync_queue_size, 1);
   ok &= read_real(p, "sync/max_interval", np.sync_max_interval);

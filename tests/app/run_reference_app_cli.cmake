@@ -21,8 +21,8 @@ set(cases
   "--estimator magic|--estimator: must be 'tip' or 'paper', got 'magic'"
   "--width 30|--width: expects an integer in \\[64, 1920\\], got '30'"
   "--phase nan|--phase: expects a number in \\[2, 30\\], got 'nan'"
-  "--seed -1|--seed: expects an integer in \\[0, 1e\\+09\\], got '-1'"
-  "--soak 0|--soak: expects a number in \\[1, 1e\\+06\\], got '0'"
+  "--seed -1|--seed: expects an integer in \\[0, 1000000000\\], got '-1'"
+  "--soak 0|--soak: expects a number in \\[1, 1000000\\], got '0'"
   "--bogus|unknown option '--bogus'"
   "--quiet --robot|--robot: 1 required"
   "stray|unexpected argument 'stray'")

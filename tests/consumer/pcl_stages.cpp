@@ -57,7 +57,7 @@ int main() {
 
   // The pipeline.
   asee::PerceptionPipeline<> pipe;
-  pipe.set_rig(cam1_T_cam2, cam1_T_probe);
+  if (pipe.set_rig(cam1_T_cam2, cam1_T_probe) != asee::Status::kOk) return fail("rig");
   const asee::NormalEstimate whole = pipe.process(c1, c2).estimate;
   if (!whole.valid()) return fail(asee::to_string(whole.status));
 
@@ -69,9 +69,6 @@ int main() {
   asee::VoxelGrid voxel_grid;
   asee::StatisticalOutlierRemoval outliers;
   asee::NormalEstimator estimator;
-  fusion.settings.cam1_T_cam2 = cam1_T_cam2;
-  exclusion.settings.cam1_T_probe = cam1_T_probe;
-  estimator.settings.cam1_T_probe = cam1_T_probe;
   std::vector<std::uint32_t> idx1, idx2, sel1, sel2, kept;
   asee::FusedCloud fused;
   std::vector<Eigen::Vector3f> voxels, filtered;
@@ -79,12 +76,12 @@ int main() {
     return fail("crop");
   if (downsample.apply(idx1, sel1).status != asee::Status::kOk || downsample.apply(idx2, sel2).status != asee::Status::kOk)
     return fail("downsample");
-  if (fusion.apply(c1, sel1, c2, sel2, fused).status != asee::Status::kOk) return fail("fusion");
-  if (exclusion.apply(fused).status != asee::Status::kOk) return fail("probe exclusion");
+  if (fusion.apply(c1, sel1, c2, sel2, cam1_T_cam2, fused).status != asee::Status::kOk) return fail("fusion");
+  if (exclusion.apply(fused, cam1_T_probe).status != asee::Status::kOk) return fail("probe exclusion");
   if (voxel_grid.apply(fused, voxels).status != asee::Status::kOk) return fail("voxel grid");
   if (outliers.apply(voxels, kept).status != asee::Status::kOk) return fail("outlier removal");
   for (std::uint32_t i : kept) filtered.push_back(voxels[i]);
-  const asee::NormalEstimate one_by_one = estimator.apply(filtered);
+  const asee::NormalEstimate one_by_one = estimator.apply(filtered, cam1_T_probe);
   if (!one_by_one.valid()) return fail(asee::to_string(one_by_one.status));
 
   if (one_by_one.normal_probe != whole.normal_probe || one_by_one.points_used != whole.points_used)

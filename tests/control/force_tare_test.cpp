@@ -146,12 +146,12 @@ TEST(ForceTareInController, ContactFromTheFirstCycleMeansNoTare) {
 TEST(ForceTareInController, SettingsAreValidated) {
   asee::ProbeControllerSettings<double> s;
   s.force_tare.min_samples = 0;
-  EXPECT_NE(asee::validate(s), nullptr);
+  EXPECT_NE(asee::validate(s), "");
   s = {};
   s.force_tare.max_offset = s.force.force_ref;
-  EXPECT_NE(asee::validate(s), nullptr);
+  EXPECT_NE(asee::validate(s), "");
   s = {};
-  EXPECT_EQ(asee::validate(s), nullptr);
+  EXPECT_EQ(asee::validate(s), "");
 }
 
 }  // namespace

@@ -308,25 +308,25 @@ In scanning(double now = 1.0) {
 
 TEST(ProbeControllerSettings, ValidateRejectsContradictions) {
   asee::ProbeControllerSettings<double> s;
-  EXPECT_EQ(asee::validate(s), nullptr);
+  EXPECT_EQ(asee::validate(s), "");
   s.force.force_ref = s.safety.force_cap;
-  ASSERT_NE(asee::validate(s), nullptr);
-  EXPECT_NE(std::string(asee::validate(s)).find("force_cap"), std::string::npos);
+  ASSERT_NE(asee::validate(s), "");
+  EXPECT_NE(asee::validate(s).find("force_cap"), std::string::npos);
   MountedController c;
   EXPECT_EQ(c.configure(s), Status::kInvalidArgument);
   EXPECT_EQ(c.settings().force.force_ref, asee::ForceLawSettings{}.force_ref);  // unchanged
   s = {};
   s.force.contact_force = 12.0;
-  EXPECT_NE(asee::validate(s), nullptr);
+  EXPECT_NE(asee::validate(s), "");
   s = {};
   s.safety.max_linear_speed = 5.0;  // above the Panda's 1.7 m/s
-  EXPECT_NE(asee::validate(s), nullptr);
+  EXPECT_NE(asee::validate(s), "");
   s = {};
   s.joint_guard.singular_stop = s.joint_guard.singular_threshold;
-  EXPECT_NE(asee::validate(s), nullptr);
+  EXPECT_NE(asee::validate(s), "");
   s = {};
   s.moving_average.window = 0;
-  EXPECT_NE(asee::validate(s), nullptr);
+  EXPECT_NE(asee::validate(s), "");
 }
 
 // A zero normal claimed valid must not keep the watchdog quiet (it is not stored by the

@@ -57,7 +57,8 @@ TEST(Traits, GridWhoseSizeWrapsIsNotOrganized) {
   const asee::PointView<float> v{xyz.data(), 1024, 3, 18014394214515712u, 4194305u};
   EXPECT_FALSE(asee::is_organized(v));
   asee::OrganizedRoiNormal org;
-  EXPECT_EQ(org.apply(v, asee::PointView<float>{}).status, asee::Status::kInvalidArgument);
+  const Eigen::Isometry3f I = Eigen::Isometry3f::Identity();
+  EXPECT_EQ(org.apply(v, asee::PointView<float>{}, I, I).status, asee::Status::kInvalidArgument);
 }
 
 TEST(Traits, OrganizedCloudKeepsNaNHoles) {

@@ -181,7 +181,7 @@ void configure(asee::PerceptionPipeline<>& p, std::uint8_t flags, ByteReader& in
   if (flags & 0x08) p.outlier_removal.settings.k = 1 + in.u8() % 10;
   if (flags & 0x10) {
     const std::size_t m = in.u8();
-    p.estimator.paper.settings.roi.min_points = m;
+    p.estimator.settings.roi.min_points = m;
     p.estimator.tip.settings.min_fit_points = m;
   }
   if (flags & 0x40) {  // one setting outside its domain: the chain must say so, not crash
@@ -239,20 +239,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (std::size_t i = 0; i < s1.count; ++i) raw[i] = asee::cloud_point(v1, i);
   for (asee::NormalMethod m : {asee::NormalMethod::kPaper, asee::NormalMethod::kTipSurface}) {
     asee::NormalEstimator est;
-    est.settings.cam1_T_probe = cam1_T_probe;
     est.settings.method = m;
     if (frame_bits & 0x02) {
-      est.paper.settings.roi.min_points = 3;
+      est.settings.roi.min_points = 3;
       est.tip.settings.min_fit_points = 6;
     }
     if (frame_bits & 0x02) {  // the pipeline ran this estimator already with its own settings
       const std::vector<Eigen::Vector3f> filtered = pipe.filtered_cloud();
-      check_estimate(est.apply(filtered), filtered.size());
+      check_estimate(est.apply(filtered, cam1_T_probe), filtered.size());
     }
     bool finite = true;
     for (const auto& q : raw) finite = finite && q.allFinite();
     if (!finite || raw.size() <= 400) {  // dense raw clouds are slow to fit and add little
-      const NormalEstimate e = est.apply(raw);
+      const NormalEstimate e = est.apply(raw, cam1_T_probe);
       check_estimate(e, raw.size());
       if (!finite) ASEE_FUZZ_CHECK(e.status == Status::kNonFiniteInput);
     }
@@ -260,10 +259,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // The organized fast path (clouds that are not organized must give kInvalidArgument).
   {
     asee::OrganizedRoiNormal org;
-    org.settings.cam1_T_probe = cam1_T_probe;
-    org.settings.cam1_T_cam2 = cam1_T_cam2;
     if (frame_bits & 0x02) org.settings.roi.min_points = 3;
-    const NormalEstimate e = org.apply(v1, v2);
+    const NormalEstimate e = org.apply(v1, v2, cam1_T_cam2, cam1_T_probe);
     check_estimate(e, s1.count + s2.count);
     if ((s1.count > 0 && !asee::is_organized(v1)) || (s2.count > 0 && !asee::is_organized(v2)))
       ASEE_FUZZ_CHECK(e.status == Status::kInvalidArgument);

@@ -77,7 +77,6 @@ TEST(PclOracle, CropBoxRemovesTheSamePoints) {
   const Cloud::Ptr cloud = finite_only(*rig_cloud(3));
   const test::RigFrames rig;
   ProbeExclusion ex;
-  ex.settings.cam1_T_probe = rig.cam1_T_probe;
   ex.settings.box_min_probe = {-0.04f, -0.03f, -0.25f};
   ex.settings.box_max_probe = {0.04f, 0.03f, 0.01f};
   pcl::CropBox<pcl::PointXYZ> box;
@@ -91,7 +90,7 @@ TEST(PclOracle, CropBoxRemovesTheSamePoints) {
   FusedCloud fc;
   fc.points = as_vectors(*cloud);
   fc.camera.assign(fc.points.size(), 1);
-  ex.apply(fc);
+  ex.apply(fc, rig.cam1_T_probe);
   ASSERT_LT(ref.size(), cloud->size());  // the box does cut
   ASSERT_EQ(fc.points.size(), ref.size());
   for (std::size_t i = 0; i < ref.size(); ++i) ASSERT_EQ(fc.points[i], (*cloud)[ref[i]].getVector3fMap()) << i;

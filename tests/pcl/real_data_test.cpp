@@ -88,7 +88,7 @@ TEST(RealData, Asee2DeviceCloudsThroughTheChain) {
   expect_same_passthrough(c1, 0.02f, 0.25f, "asee2 cam1");
   expect_same_passthrough(c2, 0.02f, 0.25f, "asee2 cam2");
   PerceptionPipeline<> p;
-  p.set_rig(rig.cam1_T_cam2, rig.cam1_T_probe);
+  ASSERT_EQ(p.set_rig(rig.cam1_T_cam2, rig.cam1_T_probe), Status::kOk);
   const PerceptionResult& r = p.process(*c1, *c2);
   EXPECT_EQ(r.estimate.status, Status::kOk) << to_string(r.estimate.status);
   EXPECT_GE(r.estimate.normal_probe.z(), 0.0f);

@@ -117,8 +117,8 @@ TEST(RoiNormal, SignRuleSurvivesAFlippedProbeFrame) {
   ASSERT_TRUE(a.valid());
   // Same ROI, probe frame turned upside down (z flips): the sign rule still gives z >= 0.
   RoiNormal roi;
-  roi.settings.cam1_T_probe = test::RigFrames().cam1_T_probe * Eigen::AngleAxisf(kPi<float>, Eigen::Vector3f::UnitX());
-  const NormalEstimate b = roi.apply(filtered);
+  const Eigen::Isometry3f flipped = test::RigFrames().cam1_T_probe * Eigen::AngleAxisf(kPi<float>, Eigen::Vector3f::UnitX());
+  const NormalEstimate b = roi.apply(filtered, flipped);
   ASSERT_TRUE(b.valid());
   EXPECT_GE(b.normal_probe.z(), 0.0f);
   // Rx(pi) maps (x, y, z) to (x, -y, -z); eq. (1) then flips the whole vector.
@@ -138,24 +138,28 @@ TEST(RoiNormal, SignRuleSurvivesAFlippedProbeFrame) {
 
 TEST(RoiNormal, InvalidStatusesNeverInventANormal) {
   RoiNormal roi;
-  roi.settings.cam1_T_probe = test::RigFrames().cam1_T_probe;
+  const Eigen::Isometry3f cam1_T_probe = test::RigFrames().cam1_T_probe;
   std::vector<Eigen::Vector3f> far{{1, 1, 0.2f}, {1.001f, 1, 0.2f}, {1, 1.001f, 0.2f}};
-  NormalEstimate e = roi.apply(far);
+  NormalEstimate e = roi.apply(far, cam1_T_probe);
   EXPECT_EQ(e.status, Status::kEmptyRoi);
   EXPECT_EQ(e.normal_probe, Eigen::Vector3f::Zero());
   std::vector<Eigen::Vector3f> few;
-  const Eigen::Vector3f tip = roi.settings.cam1_T_probe.translation();
+  const Eigen::Vector3f tip = cam1_T_probe.translation();
   for (int i = 0; i < 10; ++i)
     for (int j = 0; j < 10; ++j) few.push_back(tip + Eigen::Vector3f(0.003f * i, 0.003f * j, 0));
-  e = roi.apply(few);
+  e = roi.apply(few, cam1_T_probe);
   EXPECT_EQ(e.status, Status::kTooFewPoints);  // 100 < 300
   EXPECT_EQ(e.points_in_roi, 100u);
   EXPECT_EQ(e.normal_probe, Eigen::Vector3f::Zero());
   few.push_back({NAN, 0, 0});
-  EXPECT_EQ(roi.apply(few).status, Status::kNonFiniteInput);
-  EXPECT_EQ(roi.apply({}).status, Status::kEmptyInput);
-  roi.settings.roi.half_x = 0.0f;
-  EXPECT_EQ(roi.apply(far).status, Status::kInvalidArgument);
+  EXPECT_EQ(roi.apply(few, cam1_T_probe).status, Status::kNonFiniteInput);
+  EXPECT_EQ(roi.apply({}, cam1_T_probe).status, Status::kEmptyInput);
+  RoiSettings empty_roi;
+  empty_roi.half_x = 0.0f;
+  EXPECT_EQ(roi.apply(far, cam1_T_probe, empty_roi).status, Status::kInvalidArgument);
+  Eigen::Isometry3f broken = cam1_T_probe;
+  broken.translation().x() = NAN;
+  EXPECT_EQ(roi.apply(far, broken).status, Status::kInvalidArgument);
 }
 
 TEST(PerceptionPipeline, TheFirstFailingStageNamesTheCause) {
@@ -185,25 +189,23 @@ TEST(PerceptionPipeline, TheFirstFailingStageNamesTheCause) {
 TEST(OrganizedRoiNormal, ImageSpaceFastPathOnTiltedPlanes) {
   const test::RigFrames rig;
   OrganizedRoiNormal org;
-  org.settings.cam1_T_probe = rig.cam1_T_probe;
-  org.settings.cam1_T_cam2 = rig.cam1_T_cam2;
   for (int deg = 0; deg <= 60; deg += 20) {
     sim::Scene scene;
     const Eigen::Vector3d truth = test::tilted_normal_probe(deg, {1, -1, 0});
     test::add_plane_under_tip(scene, truth);
     OrganizedCloud c1, c2;
     test::render_pair(scene, c1, c2, 40 + deg);
-    const NormalEstimate est = org.apply(c1, c2);
+    const NormalEstimate est = org.apply(c1, c2, rig.cam1_T_cam2, rig.cam1_T_probe);
     ASSERT_EQ(est.status, Status::kOk) << deg;
     EXPECT_LT(angle_deg(est.normal_probe.cast<double>(), truth), 0.5) << deg;
     // One camera dropped: still valid from the other.
     OrganizedCloud none;
-    EXPECT_TRUE(org.apply(c1, none).valid());
+    EXPECT_TRUE(org.apply(c1, none, rig.cam1_T_cam2, rig.cam1_T_probe).valid());
   }
   std::vector<Eigen::Vector3f> flat(10, Eigen::Vector3f(0, 0, 0.1f));
   OrganizedCloud none;
-  EXPECT_EQ(org.apply(flat, none).status, Status::kInvalidArgument);  // not organized
-  EXPECT_EQ(org.apply(none, none).status, Status::kEmptyInput);
+  EXPECT_EQ(org.apply(flat, none, rig.cam1_T_cam2, rig.cam1_T_probe).status, Status::kInvalidArgument);  // not organized
+  EXPECT_EQ(org.apply(none, none, rig.cam1_T_cam2, rig.cam1_T_probe).status, Status::kEmptyInput);
 }
 
 TEST(TipSurfaceNormal, ForearmOffTheRidgeBeatsThePaperAverage) {
@@ -220,9 +222,9 @@ TEST(TipSurfaceNormal, ForearmOffTheRidgeBeatsThePaperAverage) {
     const double tip_err = angle_deg(tip.normal_probe.cast<double>(), truth);
     EXPECT_LT(tip_err, 3.0) << "offset " << off_cm << " cm";
     RoiNormal paper;
-    paper.settings.cam1_T_probe = test::RigFrames().cam1_T_probe;
-    paper.settings.roi.min_points = 1;
-    const NormalEstimate avg = paper.apply(p.filtered_cloud());
+    RoiSettings roi;
+    roi.min_points = 1;
+    const NormalEstimate avg = paper.apply(p.filtered_cloud(), p.rig().cam1_T_probe, roi);
     ASSERT_TRUE(avg.valid());
     const double paper_err = angle_deg(avg.normal_probe.cast<double>(), truth);
     if (off_cm >= 1.5) {
@@ -284,9 +286,9 @@ TEST(TipSurfaceNormal, NoSurfaceNearTheAxisIsAStatus) {
     const float a = 0.0157f * static_cast<float>(i);
     ring.emplace_back(0.04f * std::cos(a), 0.04f * std::sin(a), 0.01f);
   }
-  NormalEstimate e = tip.apply(ring);
+  NormalEstimate e = tip.apply(ring, Eigen::Isometry3f::Identity());
   EXPECT_EQ(e.status, Status::kTooFewPoints);
   EXPECT_EQ(e.normal_probe, Eigen::Vector3f::Zero());
   ring.push_back({NAN, 0, 0});
-  EXPECT_EQ(tip.apply(ring).status, Status::kNonFiniteInput);
+  EXPECT_EQ(tip.apply(ring, Eigen::Isometry3f::Identity()).status, Status::kNonFiniteInput);
 }

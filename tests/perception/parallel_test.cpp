@@ -67,8 +67,8 @@ std::vector<std::vector<Eigen::Vector3f>> clouds() {
   p.crop.apply(c2, i2);
   p.downsample.apply(i1, s1);
   p.downsample.apply(i2, s2);
-  p.fusion.apply(c1, s1, c2, s2, fused);
-  p.probe_exclusion.apply(fused);
+  p.fusion.apply(c1, s1, c2, s2, p.rig().cam1_T_cam2, fused);
+  p.probe_exclusion.apply(fused, p.rig().cam1_T_probe);
   p.voxel_grid.apply(fused, voxels);
   out.push_back(voxels);
   std::mt19937_64 rng(3);

@@ -133,21 +133,22 @@ TEST(Downsample, EveryPointEquallyLikely) {
 TEST(Fusion, MapsCam2IntoCam1AndTags) {
   std::vector<Eigen::Vector3f> c1{{0, 0, 0.1f}}, c2{{0, 0, 0.2f}, {0.01f, 0, 0.2f}};
   Fusion f;
-  f.settings.cam1_T_cam2 = Eigen::Translation3f(0, 0.12544f, 0) * Eigen::AngleAxisf(0.1f, Eigen::Vector3f::UnitZ());
+  const Eigen::Isometry3f cam1_T_cam2(Eigen::Translation3f(0, 0.12544f, 0) * Eigen::AngleAxisf(0.1f, Eigen::Vector3f::UnitZ()));
   FusedCloud out;
-  const StageResult r = f.apply(c1, {0}, c2, {0, 1}, out);
+  const StageResult r = f.apply(c1, {0}, c2, {0, 1}, cam1_T_cam2, out);
   EXPECT_EQ(r.points_out, 3u);
   EXPECT_EQ(out.count_from(1), 1u);
   EXPECT_EQ(out.count_from(2), 2u);
-  EXPECT_TRUE(out.points[2].isApprox(f.settings.cam1_T_cam2 * c2[1], 1e-6f));
+  EXPECT_TRUE(out.points[2].isApprox(cam1_T_cam2 * c2[1], 1e-6f));
   // A dropped camera still fuses.
-  EXPECT_EQ(f.apply(c1, {}, c2, {0}, out).status, Status::kOk);
-  EXPECT_EQ(f.apply(c1, {}, c2, {}, out).status, Status::kEmptyInput);
+  EXPECT_EQ(f.apply(c1, {}, c2, {0}, cam1_T_cam2, out).status, Status::kOk);
+  EXPECT_EQ(f.apply(c1, {}, c2, {}, cam1_T_cam2, out).status, Status::kEmptyInput);
 }
 
 TEST(ProbeExclusion, RemovesExactlyTheBoxInTheProbeFrame) {
   ProbeExclusion ex;
-  ex.settings.cam1_T_probe = Eigen::Translation3f(0.01f, 0.05f, 0.18f) * Eigen::AngleAxisf(0.3f, Eigen::Vector3f(1, 1, 0).normalized());
+  const Eigen::Isometry3f cam1_T_probe(Eigen::Translation3f(0.01f, 0.05f, 0.18f) *
+                                       Eigen::AngleAxisf(0.3f, Eigen::Vector3f(1, 1, 0).normalized()));
   ex.settings.box_min_probe = {-0.02f, -0.01f, -0.1f};
   ex.settings.box_max_probe = {0.02f, 0.01f, 0.0f};
   std::mt19937 rng(1);
@@ -156,7 +157,7 @@ TEST(ProbeExclusion, RemovesExactlyTheBoxInTheProbeFrame) {
   std::vector<bool> inside;
   for (int i = 0; i < 5000; ++i) {
     const Eigen::Vector3f q(u(rng), u(rng) * 0.5f, u(rng) * 2.0f - 0.02f);  // probe frame
-    c.points.push_back(ex.settings.cam1_T_probe * q);
+    c.points.push_back(cam1_T_probe * q);
     c.camera.push_back(static_cast<std::uint8_t>(1 + i % 2));
     inside.push_back((q.array() >= ex.settings.box_min_probe.array()).all() &&
                      (q.array() <= ex.settings.box_max_probe.array()).all());
@@ -165,7 +166,7 @@ TEST(ProbeExclusion, RemovesExactlyTheBoxInTheProbeFrame) {
   ASSERT_GT(expected, 100u);
   ASSERT_LT(expected, 4900u);
   FusedCloud before = c;
-  EXPECT_EQ(ex.apply(c).points_out, expected);
+  EXPECT_EQ(ex.apply(c, cam1_T_probe).points_out, expected);
   std::size_t j = 0;
   for (std::size_t i = 0; i < inside.size(); ++i) {
     if (inside[i]) continue;
@@ -178,8 +179,9 @@ TEST(ProbeExclusion, RemovesExactlyTheBoxInTheProbeFrame) {
 TEST(ProbeExclusion, RoiPrecropKeepsOnlyTheDilatedRoiPrismInTheProbeFrame) {
   // The probe 0.18 m in front of the camera, turned 90 deg about its axis (x_probe = y_cam).
   ProbeExclusion ex;
-  ex.settings.cam1_T_probe.linear() = Eigen::AngleAxisf(kPi<float> / 2, Eigen::Vector3f::UnitZ()).toRotationMatrix();
-  ex.settings.cam1_T_probe.translation() = Eigen::Vector3f(0.01f, 0.02f, 0.18f);
+  Eigen::Isometry3f cam1_T_probe = Eigen::Isometry3f::Identity();
+  cam1_T_probe.linear() = Eigen::AngleAxisf(kPi<float> / 2, Eigen::Vector3f::UnitZ()).toRotationMatrix();
+  cam1_T_probe.translation() = Eigen::Vector3f(0.01f, 0.02f, 0.18f);
   const Eigen::Vector2f keep(0.05f + 0.05f, 0.05f + 0.05f);  // the 10 x 10 cm ROI + a 5 cm margin [m]
   const std::vector<Eigen::Vector3f> probe_pts = {
       {0.04f, 0.0f, 0.0f},       // in the ROI, beside the probe box: kept
@@ -193,11 +195,11 @@ TEST(ProbeExclusion, RoiPrecropKeepsOnlyTheDilatedRoiPrismInTheProbeFrame) {
   // the margin) take the scalar tail after the four-point vector steps.
   FusedCloud c;
   for (std::size_t k = 0; k < 22; ++k) {
-    c.points.push_back(ex.settings.cam1_T_probe * probe_pts[k % 6]);
+    c.points.push_back(cam1_T_probe * probe_pts[k % 6]);
     c.camera.push_back(static_cast<std::uint8_t>(1 + k / 6 % 2));
   }
   FusedCloud all = c;
-  const StageResult r = ex.apply(c, keep);
+  const StageResult r = ex.apply(c, cam1_T_probe, keep);
   EXPECT_EQ(r.status, Status::kOk);
   const std::vector<std::size_t> kept = {0, 1, 5, 6, 7, 11, 12, 13, 17, 18, 19};  // in order
   ASSERT_EQ(c.size(), kept.size());
@@ -205,21 +207,21 @@ TEST(ProbeExclusion, RoiPrecropKeepsOnlyTheDilatedRoiPrismInTheProbeFrame) {
     EXPECT_EQ(c.points[i], all.points[kept[i]]) << i;
     EXPECT_EQ(c.camera[i], all.camera[kept[i]]) << i;
   }
-  EXPECT_EQ(ex.apply(all).points_out, 19u);  // without it only the box goes
+  EXPECT_EQ(ex.apply(all, cam1_T_probe).points_out, 19u);  // without it only the box goes
   FusedCloud one;
   one.points = {Eigen::Vector3f(0.0f, 0.0f, 0.2f)};
   one.camera = {1};
-  EXPECT_EQ(ex.apply(one, Eigen::Vector2f(-1.0f, 0.1f)).status, Status::kInvalidArgument);
+  EXPECT_EQ(ex.apply(one, cam1_T_probe, Eigen::Vector2f(-1.0f, 0.1f)).status, Status::kInvalidArgument);
 }
 
 TEST(RoiPrecrop, PipelineExtentIsTheEstimatorsRoiPlusMarginPlusItsReach) {
   PerceptionPipeline<> p;
   p.roi_precrop.margin = 0.03f;
-  p.estimator.tip.settings.roi.half_x = 0.04f;
+  p.estimator.settings.roi.half_x = 0.04f;
   EXPECT_FLOAT_EQ(p.roi_precrop_half_extent().x(), 0.07f);  // the tip fit reads only ROI points
   EXPECT_FLOAT_EQ(p.roi_precrop_half_extent().y(), 0.08f);
   p.estimator.settings.method = NormalMethod::kPaper;  // + its local-normal radius
-  EXPECT_FLOAT_EQ(p.roi_precrop_half_extent().x(), 0.05f + 0.03f + p.estimator.paper.settings.local.radius);
+  EXPECT_FLOAT_EQ(p.roi_precrop_half_extent().x(), 0.04f + 0.03f + p.estimator.paper.settings.local.radius);
   // A bad margin fails the frame rather than silently running the full chain.
   p.roi_precrop.enabled = true;
   p.roi_precrop.margin = std::numeric_limits<float>::quiet_NaN();

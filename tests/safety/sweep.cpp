@@ -238,8 +238,7 @@ bool strict() {
 
 void expect_clean(const Summary& s) {
   const double cap = controller_settings(robot()).safety.force_cap;
-  const char* why = asee::validate(controller_settings(robot()));
-  EXPECT_EQ(why, nullptr) << why;
+  EXPECT_EQ(asee::validate(controller_settings(robot())), "");
   EXPECT_GT(s.runs, 0);
   EXPECT_EQ(s.nonfinite_runs, 0);
   const bool all = strict();

@@ -54,7 +54,7 @@ double error_deg(Build build, const Indent& in, std::uint64_t seed, NormalEstima
   sim::PressedFrame f;
   sim::render_pressed(build, press, rig, seed, f);
   PerceptionPipeline<> p;
-  p.set_rig(f.calibrated.cam1_T_cam2.cast<float>(), f.calibrated.cam1_T_probe.cast<float>());
+  EXPECT_EQ(p.set_rig(f.calibrated.cam1_T_cam2.cast<float>(), f.calibrated.cam1_T_probe.cast<float>()), Status::kOk);
   const NormalEstimate e = p.process(f.cam1, f.cam2).estimate;
   if (out) *out = e;
   if (!e.valid()) return 180.0;

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <asee/pipeline/perception_settings.hpp>
+
 #include "io/io_test_util.hpp"
 #include "support/data_dir.hpp"
 #include "support/rig_scenes.hpp"
@@ -164,17 +166,22 @@ TEST(AseeNormal, BadInputIsOneLineAndExitOne) {
       {"--cam1 " + (d / "garbled.pcd").string() + " --rig " + (d / "bad_rig.json").string(), "bad_rig.json"},
       {"--cam1 x.pcd", "--rig"},
       {rig, "--cam1"},
-      {"--cam1 a.pcd" + rig + " --leaf -1", "--leaf: expects a number in [1e-05, 1], got '-1'"},
-      {"--cam1 a.pcd" + rig + " --leaf nan", "--leaf: expects a number in [1e-05, 1], got 'nan'"},
+      {"--cam1 a.pcd" + rig + " --leaf -1", "--leaf: expects a number in (0, 1], got '-1'"},
+      {"--cam1 a.pcd" + rig + " --leaf nan", "--leaf: expects a number in (0, 1], got 'nan'"},
       {"--cam1 a.pcd" + rig + " --leaf 0.01m", "got '0.01m'"},
       {"--cam1 a.pcd" + rig + " --sor-k -3", "--sor-k: expects an integer in [1, 1000], got '-3'"},
       {"--cam1 a.pcd" + rig + " --sor-k 3.7", "--sor-k: expects an integer in [1, 1000], got '3.7'"},
-      {"--cam1 a.pcd" + rig + " --z-min 0.3 --z-max 0.2", "--z-min must be below --z-max"},
+      {"--cam1 a.pcd" + rig + " --z-min 0.3 --z-max 0.2", "z_crop/z_min must be below z_crop/z_max"},
       {"--cam1 a.pcd" + rig + " --estimator magic", "--estimator: must be 'tip' or 'paper', got 'magic'"},
       {"--cam1 a.pcd" + rig + " --bogus 1", "unknown option '--bogus'"},
       {"--cam a.pcd" + rig, "unknown option '--cam'"},  // the typo, not "--cam1 is required"
       {"--cam1 a.pcd" + rig + " b.pcd", "unexpected argument 'b.pcd'"},
       {"--cam1", "--cam1: 1 required FILE missing"},
+      // The rules between settings (validate_perception), after the ranges.
+      {"--cam1 a.pcd" + rig + " --connect-radius 0.006", "tip/connect_radius must be at least 2 voxel_grid/leaf"},
+      {"--cam1 a.pcd" + rig + " --box-min 0.1 0 0", "probe_exclusion/box_min_probe must not exceed box_max_probe"},
+      {"--cam1 a.pcd" + rig + " --box-min 0 0", "--box-min"},  // three numbers
+      {"--cam1 a.pcd" + rig + " --roi-precrop maybe", "--roi-precrop"},
   };
   for (const Case& c : cases) {
     const ToolRun r = run(c.args);
@@ -193,6 +200,15 @@ TEST(AseeNormal, BadInputIsOneLineAndExitOne) {
   EXPECT_NE(help.out.find("=0.004"), std::string::npos) << help.out;   // --leaf
   EXPECT_NE(help.out.find("=35000"), std::string::npos) << help.out;   // --max-points
   EXPECT_NE(help.out.find("=24301"), std::string::npos) << help.out;   // --seed
+  // Every described setting with a flag is offered, with its unit and its default.
+  asee::PerceptionPipeline<> defaults;
+  asee::visit_perception_settings(defaults, [&help](const asee::SettingInfo& info, const auto&) {
+    if (info.flag == nullptr) return;
+    EXPECT_NE(help.out.find(std::string("--") + info.flag + " "), std::string::npos) << info.key;
+    if (*info.unit) {
+      EXPECT_NE(help.out.find(std::string("[") + info.unit + "]"), std::string::npos) << info.key;
+    }
+  });
   // A repeated option takes its last value, as before.
   const ToolRun twice = run("--cam1 " + (d / "missing.pcd").string() + " --cam1 " + (d / "garbled.pcd").string() + rig);
   EXPECT_EQ(twice.rc, 1);

@@ -5,34 +5,30 @@
 #include <string>
 #include <vector>
 
+#include "asee/control/controller_settings.hpp"
 #include "asee/control/joint_space_shaper.hpp"
+#include "asee/core/asee2_rig.hpp"
+#include "asee/pipeline/workflow_settings.hpp"
 #include "asee/robot/robot_model.hpp"
 #include "tool_cli.hpp"
 
 namespace asee_franka {
 
-constexpr const char* kUsage =
+constexpr const char* kSynopsis =
     "usage: asee_franka --ip ADDRESS --cam1 FILE [--cam1 FILE ...] [--cam2 FILE ...] [options]\n"
-    "  --ip ADDRESS          the robot's FCI address (Desk: FCI activated, brakes open)\n"
-    "  --robot panda|fr3     arm model for the limits (panda: libfranka 0.9.x, FER; fr3: FR3) (panda)\n"
-    "  --path cartesian|joint  command interface: franka::CartesianVelocities (O_dP_EE, EE = probe tip)\n"
-    "                        or franka::JointVelocities (cartesian)\n"
-    "  --cam1 FILE           a camera-1 capture (.pcd, .ply, .npy) [m]; repeat for a sequence\n"
-    "  --cam2 FILE           the matching camera-2 capture; as many as --cam1, or none\n"
-    "  --rig FILE            rig JSON (cam1_T_cam2, cam1_T_probe, optional flange_T_probe) (A-SEE 2.0 rig)\n"
-    "  --replay-rate HZ      frames per second the captures are replayed at [Hz] (30)\n"
-    "  --max-travel M        the motion stops when the probe tip is this far from where it started [m] (0.15)\n"
-    "  --max-rest-force N    refuse to start if |F_z| at rest exceeds this (load not set in Desk) [N] (1.0)\n"
-    "  --help                this text\n"
+    "The asee workflow on a real Franka arm, with camera frames replayed from captures.";
+
+constexpr const char* kFooter =
     "THE CAMERA FRAMES ARE REPLAYED FROM FILES: this example does not see the patient. The normal and\n"
     "the distance it acts on come from the recordings, not from the scene in front of the probe. Put\n"
     "your RealSense driver in place of the replay (asee_franka/replay_perception.hpp) before any\n"
     "contact with a person.\n"
-    "operator commands on stdin, one per line: start | finish | reset | stop (Ctrl-C: stop)\n"
-    "exit: 0 motion ended normally, 1 bad arguments, a refused start or a franka::Exception\n";
+    "Operator commands on stdin, one per line: start | finish | reset | stop (Ctrl-C: stop).\n"
+    "Exit: 0 motion ended normally, 1 bad arguments, a refused start or a franka::Exception.";
 
 struct Options {
   bool help = false;
+  std::string help_text;  ///< CLI11's help, filled with --help
   std::string ip;
   asee::RobotKind robot = asee::RobotKind::kPanda;
   asee::CommandPath path = asee::CommandPath::kCartesianVelocity;
@@ -41,6 +37,10 @@ struct Options {
   double replay_rate = 30.0;    ///< [Hz]
   double max_travel = 0.15;     ///< [m]
   double max_rest_force = 1.0;  ///< [N]
+  /// The library's settings, from their one description (controller_settings.hpp,
+  /// workflow_settings.hpp); the rig's flange_T_probe and d~ and the arm's limits are set apart.
+  asee::ProbeControllerSettings<double> controller{};
+  asee::WorkflowSettings workflow{};
 };
 
 /// Fills `o` from argv (CLI11, with the tools' validators: examples/tool_cli.hpp); false with a
@@ -49,19 +49,40 @@ struct Options {
 inline bool parse_options(int argc, const char* const* argv, Options& o, std::string& error) {
   namespace cli = asee::tool;
   o = Options{};
-  CLI::App app{"asee_franka", "asee_franka"};
+  CLI::App app{kSynopsis, "asee_franka"};
   cli::configure(app);
-  app.add_option("--ip", o.ip);
-  app.add_option_function<std::string>("--robot", [&o](const std::string& v) { asee::parse_robot_kind(v.c_str(), o.robot); })
-      ->check(cli::one_of(&asee::parse_robot_kind, "'panda' or 'fr3'"));
-  app.add_option_function<std::string>("--path", [&o](const std::string& v) { asee::parse_command_path(v.c_str(), o.path); })
-      ->check(cli::one_of(&asee::parse_command_path, "'cartesian' or 'joint'"));
-  app.add_option("--cam1", o.cam1)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  app.add_option("--cam2", o.cam2)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  app.add_option("--rig", o.rig);
-  app.add_option("--replay-rate", o.replay_rate)->check(cli::number_in(1.0, 90.0));
-  app.add_option("--max-travel", o.max_travel)->check(cli::number_in(0.005, 0.5));
-  app.add_option("--max-rest-force", o.max_rest_force)->check(cli::number_in(0.0, 5.0));
+  app.footer(kFooter);
+  app.add_option("--ip", o.ip, "the robot's FCI address (Desk: FCI activated, brakes open)")->type_name("ADDRESS");
+  app.add_option_function<std::string>("--robot", [&o](const std::string& v) { asee::parse_robot_kind(v.c_str(), o.robot); },
+                                       "arm model for the limits (panda: libfranka 0.9.x, FER; fr3: FR3)")
+      ->check(cli::one_of(&asee::parse_robot_kind, "'panda' or 'fr3'"))
+      ->default_str(asee::to_string(o.robot))
+      ->type_name("panda|fr3");
+  app.add_option_function<std::string>("--path", [&o](const std::string& v) { asee::parse_command_path(v.c_str(), o.path); },
+                                       "command interface: franka::CartesianVelocities (O_dP_EE, EE = probe tip) or "
+                                       "franka::JointVelocities")
+      ->check(cli::one_of(&asee::parse_command_path, "'cartesian' or 'joint'"))
+      ->default_str("cartesian")
+      ->type_name("cartesian|joint");
+  app.add_option("--cam1", o.cam1, "a camera-1 capture (.pcd, .ply, .npy) [m]; repeat for a sequence")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->type_name("FILE");
+  app.add_option("--cam2", o.cam2, "the matching camera-2 capture; as many as --cam1, or none")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->type_name("FILE");
+  app.add_option("--rig", o.rig, "rig JSON (cam1_T_cam2, cam1_T_probe, optional flange_T_probe); default: the A-SEE 2.0 rig")
+      ->type_name("FILE");
+  app.add_option("--replay-rate", o.replay_rate, "frames per second the captures are replayed at [Hz]")
+      ->check(cli::number_in(1.0, 90.0))
+      ->capture_default_str();
+  app.add_option("--max-travel", o.max_travel, "the motion stops when the probe tip is this far from where it started [m]")
+      ->check(cli::number_in(0.005, 0.5))
+      ->capture_default_str();
+  app.add_option("--max-rest-force", o.max_rest_force, "refuse to start if |F_z| at rest exceeds this (load not set in Desk) [N]")
+      ->check(cli::number_in(0.0, 5.0))
+      ->capture_default_str();
+  cli::add_settings(app, [&o](auto&& f) { asee::visit_controller_settings(o.controller, f); }, "Control options");
+  cli::add_settings(app, [&o](auto&& f) { asee::visit_workflow_settings(o.workflow, f); }, "Workflow options");
   auto unknown = [&app]() -> std::string {
     const std::string u = cli::unparsed(app);
     return u.empty() ? u : u + " (see --help)";
@@ -70,6 +91,7 @@ inline bool parse_options(int argc, const char* const* argv, Options& o, std::st
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp&) {
     o.help = true;
+    o.help_text = app.help();
     return true;
   } catch (const CLI::ParseError& e) {
     error = unknown();
@@ -93,7 +115,15 @@ inline bool parse_options(int argc, const char* const* argv, Options& o, std::st
             " times: give one cam2 file per cam1 file, or none";
     return false;
   }
-  return true;
+  // The settings' ranges and rules, against the chosen arm's limits.
+  o.controller.robot = asee::robot_model(o.robot);
+  // d~ is the rig's (Pipeline::set_rig); the default rig's stands in until the rig file is read.
+  o.controller.force.d_threshold = asee::asee2::cam1_T_probe<double>().translation().z();
+  error = asee::validate(o.controller);
+  if (error.empty())
+    error = asee::validate_workflow(o.workflow, o.controller.robot, o.controller.joint_guard.limit_margin);
+  if (!error.empty()) error += " (see --help)";
+  return error.empty();
 }
 
 }  // namespace asee_franka

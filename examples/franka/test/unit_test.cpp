@@ -80,14 +80,14 @@ TEST(Replay, PublishesThePipelinesResultOnTheCaptures) {
   asee_franka::ReplayPerception replay(box, [] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
   });
-  replay.pipeline.set_rig(rig.cam1_T_cam2, rig.cam1_T_probe);
+  ASSERT_EQ(replay.pipeline.set_rig(rig.cam1_T_cam2, rig.cam1_T_probe), asee::Status::kOk);
   std::string err;
   ASSERT_TRUE(replay.load({*c1}, {*c2}, err)) << err;
   EXPECT_FALSE(replay.load({*c1}, {*c2, *c2}, err));
   ASSERT_TRUE(replay.load({*c1}, {*c2}, err)) << err;
 
   asee::PerceptionPipeline<> direct;
-  direct.set_rig(rig.cam1_T_cam2, rig.cam1_T_probe);
+  ASSERT_EQ(direct.set_rig(rig.cam1_T_cam2, rig.cam1_T_probe), asee::Status::kOk);
   asee::io::CloudData d1, d2;
   ASSERT_TRUE(asee::io::read_cloud_file(*c1, d1).ok);
   ASSERT_TRUE(asee::io::read_cloud_file(*c2, d2).ok);

@@ -4,12 +4,16 @@
 // is present but of the wrong type, length or domain. Nodes exit on a false at start-up.
 #pragma once
 
+#include <asee/core/setting.hpp>
+
 #include <ros/ros.h>
 
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <limits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace asee_ros {
@@ -89,15 +93,6 @@ inline bool read_list(const ros::NodeHandle& nh, const std::string& name, std::s
   return true;
 }
 
-/// A 3-vector field from a list of 3 numbers.
-template <class S>
-bool read_vec3(const ros::NodeHandle& nh, const std::string& name, Eigen::Matrix<S, 3, 1>& field) {
-  std::vector<double> v;
-  if (!read_list(nh, name, 3, v)) return false;
-  if (!v.empty()) field = Eigen::Vector3d(v[0], v[1], v[2]).cast<S>();
-  return true;
-}
-
 /// A rigid transform a_T_b [m] from 16 numbers, row-major; the last row must be 0 0 0 1 and the
 /// rotation orthonormal within 1e-4 (it is then re-orthonormalized).
 template <class S>
@@ -128,6 +123,38 @@ inline bool read_string(const ros::NodeHandle& nh, const std::string& name, std:
   if (!nh.hasParam(name)) return true;
   if (!nh.getParam(name, field)) {
     ROS_ERROR("param ~%s: not a string", name.c_str());
+    return false;
+  }
+  return true;
+}
+
+/// One described library setting (asee::SettingInfo) from ~<info.key>, by the field's type:
+/// numbers, switches, names (asee::Choice) and fixed-size vectors (a list of that many numbers).
+/// Only the type is checked here; the caller's validate() checks ranges and rules afterwards.
+template <class T>
+bool read_setting(const ros::NodeHandle& nh, const asee::SettingInfo& info, T& field) {
+  const std::string key = info.key;
+  if constexpr (std::is_same_v<T, bool>) {
+    return read_bool(nh, key, field);
+  } else if constexpr (std::is_floating_point_v<T>) {
+    return read_real(nh, key, field);
+  } else if constexpr (std::is_integral_v<T>) {
+    return read_count(nh, key, field, std::is_signed_v<T> ? std::numeric_limits<long>::min() : 0);
+  } else {
+    static_assert(T::SizeAtCompileTime > 0, "read_setting: a number, bool, Choice or fixed-size Eigen vector");
+    std::vector<double> v;
+    if (!read_list(nh, key, static_cast<std::size_t>(T::SizeAtCompileTime), v)) return false;
+    for (std::size_t i = 0; i < v.size(); ++i) field(static_cast<Eigen::Index>(i)) = static_cast<typename T::Scalar>(v[i]);
+    return true;
+  }
+}
+
+template <class E>
+bool read_setting(const ros::NodeHandle& nh, const asee::SettingInfo& info, asee::Choice<E> field) {
+  std::string name = field.name(field.value);
+  if (!read_string(nh, info.key, name)) return false;
+  if (!field.parse(name.c_str(), field.value)) {
+    ROS_ERROR("param ~%s: '%s' must be %s", info.key, name.c_str(), field.names);
     return false;
   }
   return true;

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "asee/control/controller_settings.hpp"
 #include "asee/control/force_law.hpp"
 #include "asee/control/force_tare.hpp"
 #include "asee/control/joint_guard.hpp"
@@ -97,69 +98,6 @@ struct ControlOutput {
   Scalar force_normal = std::numeric_limits<Scalar>::quiet_NaN();
 };
 
-/// Settings of ProbeController; each member documents its own defaults.
-template <class Scalar>
-struct ProbeControllerSettings {
-  MovingAverageSettings moving_average{};
-  OrientationLawSettings orientation{};
-  ForceLawSettings force{};
-  /// The force sensor's zero, taken while the probe is in the air during landing.
-  ForceTareSettings force_tare{};
-  TeleopSettings teleop{};
-  SafetySettings safety{};
-  /// The arm: its joint and Cartesian limits bound every command (Panda by default).
-  RobotModel robot = panda_model();
-  /// How the joint-space consequence of the twist is bounded (eq. (5) undamped, as the robot).
-  JointGuardSettings joint_guard{};
-  /// Joystick slide/twist only in the scanning stage (paper Sec. II-E: "once contact is
-  /// established, the operator gains control").
-  bool teleop_only_when_scanning = true;
-  /// Probe tip pose in the flange frame; identity by default (set the calibrated mount).
-  Eigen::Transform<Scalar, 3, Eigen::Isometry> flange_T_probe = Eigen::Transform<Scalar, 3, Eigen::Isometry>::Identity();
-};
-
-/// Checks the settings' domains and the rules between fields. Returns nullptr when they hold,
-/// else a one-line message naming the first that does not.
-template <class Scalar>
-const char* validate(const ProbeControllerSettings<Scalar>& s) {
-  const auto pos = [](double x) { return std::isfinite(x) && x > 0.0; };
-  const SafetySettings& sf = s.safety;
-  const ForceLawSettings& f = s.force;
-  if (s.moving_average.window < 1 || s.moving_average.window > 64) return "moving_average.window must be in [1, 64]";
-  if (!pos(sf.force_cap)) return "safety.force_cap must be > 0 [N]";
-  if (!(std::isfinite(f.force_ref) && f.force_ref > 0.0)) return "force.force_ref must be > 0 [N]";
-  if (!(f.force_ref < sf.force_cap)) return "force.force_ref must be below safety.force_cap";
-  if (!(std::isfinite(f.contact_force) && f.contact_force >= 0.0 && f.contact_force < sf.force_cap))
-    return "force.contact_force must be in [0, safety.force_cap)";
-  if (!pos(f.d_threshold)) return "force.d_threshold must be > 0 [m]";
-  if (!(f.smoothing > 0.0 && f.smoothing < 1.0)) return "force.smoothing must be in (0, 1)";
-  if (!(std::isfinite(f.kp_landing) && f.kp_landing >= 0.0 && std::isfinite(f.kp_scanning) && f.kp_scanning >= 0.0))
-    return "force.kp_landing and force.kp_scanning must be >= 0";
-  if (!pos(f.max_speed)) return "force.max_speed must be > 0 [m/s]";
-  if (!(std::isfinite(f.stage_hysteresis) && f.stage_hysteresis >= 0.0)) return "force.stage_hysteresis must be >= 0 [m]";
-  if (!(s.force_tare.min_samples >= 1 && s.force_tare.min_samples <= static_cast<int>(ForceTare<Scalar>::kCapacity)))
-    return "force_tare.min_samples must be in [1, 128]";
-  if (!(std::isfinite(s.force_tare.max_offset) && s.force_tare.max_offset >= 0.0 && s.force_tare.max_offset < f.force_ref))
-    return "force_tare.max_offset must be in [0, force.force_ref) [N]";
-  if (!pos(sf.retract_speed)) return "safety.retract_speed must be > 0 [m/s]";
-  if (!(sf.retract_speed <= sf.max_linear_speed)) return "safety.retract_speed must not exceed safety.max_linear_speed";
-  if (!pos(sf.max_linear_speed) || !pos(sf.max_angular_speed)) return "safety speed limits must be > 0";
-  if (!(sf.max_linear_speed <= s.robot.cartesian.max_lin_vel && sf.max_angular_speed <= s.robot.cartesian.max_rot_vel))
-    return "safety speed limits must not exceed the robot's Cartesian velocity limits";
-  if (!pos(sf.normal_timeout) || !pos(sf.force_timeout)) return "safety timeouts must be > 0 [s]";
-  const JointGuardSettings& g = s.joint_guard;
-  if (!(pos(g.velocity_fraction) && g.velocity_fraction <= 1.0)) return "joint_guard.velocity_fraction must be in (0, 1]";
-  if (!(std::isfinite(g.limit_margin) && g.limit_margin >= 0.0)) return "joint_guard.limit_margin must be >= 0 [rad]";
-  if (!pos(g.brake_acc)) return "joint_guard.brake_acc must be > 0 [rad/s^2]";
-  if (!(std::isfinite(g.singular_stop) && g.singular_stop >= 0.0 && g.singular_stop < g.singular_threshold))
-    return "joint_guard.singular_stop must be in [0, singular_threshold)";
-  if (!(std::isfinite(g.nullspace_gain) && g.nullspace_gain >= 0.0 && std::isfinite(g.nullspace_max) &&
-        g.nullspace_max >= 0.0))
-    return "joint_guard null-space gain and bound must be >= 0";
-  if (!s.flange_T_probe.matrix().allFinite()) return "flange_T_probe must be finite";
-  return nullptr;
-}
-
 /// Per-cycle composition: call update() once per control cycle (the perception rate,
 /// 30-90 Hz), then feed twist_tip_base (or qdot) to a 1 kHz JointSpaceShaper.
 ///
@@ -185,7 +123,7 @@ class ProbeController {
   /// Applies settings and resets the state. kInvalidArgument, with the settings unchanged,
   /// when validate() rejects them (its message says why).
   Status configure(const Settings& s) {
-    if (validate(s) != nullptr) return Status::kInvalidArgument;
+    if (!validate(s).empty()) return Status::kInvalidArgument;
     settings_ = s;
     orientation_ = OrientationLaw<Scalar>(s.orientation);
     force_ = ForceLaw<Scalar>(s.force);

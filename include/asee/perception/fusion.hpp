@@ -16,20 +16,17 @@ namespace asee {
 
 class Fusion {
  public:
-  struct Settings {
-    /// Maps points from cam2 into cam1 [m]. A-SEE 2.0: a 0.12544 m shift along y (rig.json).
-    Eigen::Isometry3f cam1_T_cam2 = Eigen::Isometry3f::Identity();
-  } settings;
-
-  /// Fuses the selected points of both cameras (indices from ZCrop/Downsample). Either camera may
-  /// contribute nothing (a dropped camera); the status is kEmptyInput only when both do.
+  /// Fuses the selected points of both cameras (indices from ZCrop/Downsample); cam1_T_cam2 maps
+  /// points from cam2 into cam1 [m] (the rig's; A-SEE 2.0: a 0.12544 m shift along y). Either
+  /// camera may contribute nothing (a dropped camera); the status is kEmptyInput only when both do.
   template <class Cloud1, class Cloud2>
   StageResult apply(const Cloud1& cam1, const std::vector<std::uint32_t>& idx1, const Cloud2& cam2,
-                    const std::vector<std::uint32_t>& idx2, FusedCloud& out_cam1) const {
+                    const std::vector<std::uint32_t>& idx2, const Eigen::Isometry3f& cam1_T_cam2,
+                    FusedCloud& out_cam1) const {
     out_cam1.clear();
     StageResult r;
     r.points_in = idx1.size() + idx2.size();
-    if (!settings.cam1_T_cam2.matrix().allFinite()) {
+    if (!cam1_T_cam2.matrix().allFinite()) {
       r.status = Status::kInvalidArgument;
       return r;
     }
@@ -47,8 +44,8 @@ class Fusion {
       out_cam1.points[m] = cloud_point(cam1, i);
       out_cam1.camera[m++] = 1;
     }
-    const Eigen::Matrix3f R = settings.cam1_T_cam2.linear();
-    const Eigen::Vector3f t = settings.cam1_T_cam2.translation();
+    const Eigen::Matrix3f R = cam1_T_cam2.linear();
+    const Eigen::Vector3f t = cam1_T_cam2.translation();
     for (std::size_t k = 0; k < idx2.size(); ++k) {
       const std::uint32_t i = idx2[k];
       if (f2.data != nullptr && k + kAhead < idx2.size() && idx2[k + kAhead] < n2)

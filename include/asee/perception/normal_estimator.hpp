@@ -36,15 +36,15 @@ class NormalEstimator {
  public:
   struct Settings {
     NormalMethod method = NormalMethod::kTipSurface;
-    Eigen::Isometry3f cam1_T_probe = Eigen::Isometry3f::Identity();  ///< probe tip in cam1 [m]
+    RoiSettings roi;  ///< where both methods look, around the probe axis (Sec. II-C: 10 x 10 cm)
   } settings;
-  RoiNormal paper;      ///< the paper's estimator; its own settings (ROI, local radius) apply
+  RoiNormal paper;       ///< the paper's estimator; its own settings (local radius) apply
   TipSurfaceNormal tip;  ///< the tip surface fit; its own settings apply
 
-  NormalEstimate apply(const std::vector<Eigen::Vector3f>& cloud_cam1) {
-    paper.settings.cam1_T_probe = settings.cam1_T_probe;
-    tip.settings.cam1_T_probe = settings.cam1_T_probe;
-    return settings.method == NormalMethod::kPaper ? paper.apply(cloud_cam1) : tip.apply(cloud_cam1);
+  /// cloud_cam1 [m]; cam1_T_probe maps points from the probe (tip) frame into cam1 [m].
+  NormalEstimate apply(const std::vector<Eigen::Vector3f>& cloud_cam1, const Eigen::Isometry3f& cam1_T_probe) {
+    return settings.method == NormalMethod::kPaper ? paper.apply(cloud_cam1, cam1_T_probe, settings.roi)
+                                                   : tip.apply(cloud_cam1, cam1_T_probe, settings.roi);
   }
 };
 

@@ -15,8 +15,6 @@ namespace asee {
 class OrganizedRoiNormal {
  public:
   struct Settings {
-    Eigen::Isometry3f cam1_T_probe = Eigen::Isometry3f::Identity();  ///< probe tip in cam1 [m]
-    Eigen::Isometry3f cam1_T_cam2 = Eigen::Isometry3f::Identity();   ///< cam2 in cam1 [m]
     RoiSettings roi;
     int step = 3;                ///< neighbour offset s [px]
     int stride = 2;              ///< pixel subsampling of the ROI scan [px]
@@ -26,12 +24,14 @@ class OrganizedRoiNormal {
     Eigen::Vector3f box_max_probe = ProbeExclusion::Settings{}.box_max_probe;
   } settings;
 
-  /// Either cloud may be empty (a dropped camera). Clouds must be organized.
+  /// Either cloud may be empty (a dropped camera). Clouds must be organized. The rig's
+  /// transforms [m]: cam1_T_cam2 maps points from cam2 into cam1, cam1_T_probe from the probe.
   template <class Cloud1, class Cloud2>
-  NormalEstimate apply(const Cloud1& cam1, const Cloud2& cam2) {
+  NormalEstimate apply(const Cloud1& cam1, const Cloud2& cam2, const Eigen::Isometry3f& cam1_T_cam2,
+                       const Eigen::Isometry3f& cam1_T_probe) {
     NormalEstimate est;
-    if (!settings.roi.valid() || settings.step < 1 || settings.stride < 1 ||
-        !settings.cam1_T_probe.matrix().allFinite() || !settings.cam1_T_cam2.matrix().allFinite()) {
+    if (!settings.roi.valid() || settings.step < 1 || settings.stride < 1 || !cam1_T_probe.matrix().allFinite() ||
+        !cam1_T_cam2.matrix().allFinite()) {
       est.status = Status::kInvalidArgument;
       return est;
     }
@@ -45,10 +45,10 @@ class OrganizedRoiNormal {
       return est;
     }
     avg_.reset();
-    const Eigen::Isometry3f probe_T_cam1 = settings.cam1_T_probe.inverse();
+    const Eigen::Isometry3f probe_T_cam1 = cam1_T_probe.inverse();
     if (has1) accumulate(cam1, probe_T_cam1, est);
-    if (has2) accumulate(cam2, probe_T_cam1 * settings.cam1_T_cam2, est);
-    avg_.finish(settings.roi.min_points, settings.cam1_T_probe.linear(), est);
+    if (has2) accumulate(cam2, probe_T_cam1 * cam1_T_cam2, est);
+    avg_.finish(settings.roi.min_points, cam1_T_probe.linear(), est);
     return est;
   }
 

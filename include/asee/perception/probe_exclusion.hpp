@@ -19,8 +19,6 @@ namespace asee {
 class ProbeExclusion {
  public:
   struct Settings {
-    /// Maps points from the probe (tip) frame into cam1 [m] (rig.json's cam1_T_probe).
-    Eigen::Isometry3f cam1_T_probe = Eigen::Isometry3f::Identity();
     /// Box corners in the probe frame [m]. The default covers a C1-6-sized probe head (6 x 2 cm
     /// face) with a 5 mm margin, from 1 mm beyond the tip face back to 25 cm behind it (z points
     /// into the body, so the probe is at z <= 0).
@@ -33,16 +31,18 @@ class ProbeExclusion {
 
   /// Filters cloud_cam1 in place (order kept, camera tags kept in step): removes the box and
   /// whatever lies outside the prism of half extents keep_half_xy_probe [m] (>= 0, may be inf).
-  StageResult apply(FusedCloud& cloud_cam1, const Eigen::Vector2f& keep_half_xy_probe = keep_all()) const {
+  /// cam1_T_probe maps points from the probe (tip) frame into cam1 [m] (the rig's).
+  StageResult apply(FusedCloud& cloud_cam1, const Eigen::Isometry3f& cam1_T_probe,
+                    const Eigen::Vector2f& keep_half_xy_probe = keep_all()) const {
     StageResult r;
     r.points_in = cloud_cam1.size();
-    if (!settings.cam1_T_probe.matrix().allFinite() ||
+    if (!cam1_T_probe.matrix().allFinite() ||
         !(settings.box_min_probe.array() <= settings.box_max_probe.array()).all() ||
         !(keep_half_xy_probe.array() >= 0.0f).all()) {
       r.status = Status::kInvalidArgument;
       return r;
     }
-    const Eigen::Isometry3f probe_T_cam1 = settings.cam1_T_probe.inverse();
+    const Eigen::Isometry3f probe_T_cam1 = cam1_T_probe.inverse();
     const Eigen::Matrix3f R = probe_T_cam1.linear();
     const Eigen::Vector3f t = probe_T_cam1.translation();
     const Eigen::Array3f lo = settings.box_min_probe.array(), hi = settings.box_max_probe.array();
@@ -59,8 +59,8 @@ class ProbeExclusion {
   }
 
   /// True when p_cam1 lies inside the exclusion box.
-  bool inside(const Eigen::Vector3f& p_cam1) const {
-    const Eigen::Array3f q = (settings.cam1_T_probe.inverse() * p_cam1).array();
+  bool inside(const Eigen::Vector3f& p_cam1, const Eigen::Isometry3f& cam1_T_probe) const {
+    const Eigen::Array3f q = (cam1_T_probe.inverse() * p_cam1).array();
     return (q >= settings.box_min_probe.array()).all() && (q <= settings.box_max_probe.array()).all();
   }
 };

@@ -23,15 +23,15 @@ struct RoiSettings {
 class RoiNormal {
  public:
   struct Settings {
-    Eigen::Isometry3f cam1_T_probe = Eigen::Isometry3f::Identity();  ///< probe tip in cam1 [m]
-    RoiSettings roi;
     LocalNormals::Settings local;
   } settings;
 
-  /// cloud_cam1: the filtered, fused cloud in cam1 [m].
-  NormalEstimate apply(const std::vector<Eigen::Vector3f>& cloud_cam1) {
+  /// cloud_cam1: the filtered, fused cloud in cam1 [m]; cam1_T_probe maps points from the probe
+  /// (tip) frame into cam1 [m] (the rig's); roi: where, around the probe axis, to average.
+  NormalEstimate apply(const std::vector<Eigen::Vector3f>& cloud_cam1, const Eigen::Isometry3f& cam1_T_probe,
+                       const RoiSettings& roi = RoiSettings{}) {
     NormalEstimate est;
-    if (!settings.roi.valid() || !settings.cam1_T_probe.matrix().allFinite()) {
+    if (!roi.valid() || !cam1_T_probe.matrix().allFinite()) {
       est.status = Status::kInvalidArgument;
       return est;
     }
@@ -51,16 +51,16 @@ class RoiNormal {
       est.status = s;
       return est;
     }
-    const Eigen::Isometry3f probe_T_cam1 = settings.cam1_T_probe.inverse();
+    const Eigen::Isometry3f probe_T_cam1 = cam1_T_probe.inverse();
     const Eigen::Matrix3d probe_R_cam1 = probe_T_cam1.linear().cast<double>();
     avg_.reset();
     for (const auto& p : cloud_cam1) {
-      if (!settings.roi.contains(probe_T_cam1 * p)) continue;
+      if (!roi.contains(probe_T_cam1 * p)) continue;
       ++est.points_in_roi;
       Eigen::Vector3d n_cam1;
       if (local_.normal_at(cloud_cam1, p, n_cam1)) avg_.add(probe_R_cam1 * n_cam1);
     }
-    avg_.finish(settings.roi.min_points, settings.cam1_T_probe.linear(), est);
+    avg_.finish(roi.min_points, cam1_T_probe.linear(), est);
     return est;
   }
 

@@ -32,8 +32,6 @@ namespace asee {
 class TipSurfaceNormal {
  public:
   struct Settings {
-    Eigen::Isometry3f cam1_T_probe = Eigen::Isometry3f::Identity();  ///< probe tip in cam1 [m]
-    RoiSettings roi;                  ///< search region (min_points applies to the fit here)
     float seed_radius = 0.02f;        ///< seeds within this distance of the probe axis [m]
     float seed_fallback_radius = 0.03f;  ///< ... or within this one when none is [m]
     float connect_radius = 0.009f;    ///< region-growing neighbour distance [m] (>= 2 voxels)
@@ -42,10 +40,13 @@ class TipSurfaceNormal {
     std::size_t min_fit_points = 30;  ///< fewer fitted points give kTooFewPoints [points]
   } settings;
 
-  NormalEstimate apply(const std::vector<Eigen::Vector3f>& cloud_cam1) {
+  /// cloud_cam1: the filtered, fused cloud in cam1 [m]; cam1_T_probe maps points from the probe
+  /// (tip) frame into cam1 [m] (the rig's); roi: the search region around the probe axis.
+  NormalEstimate apply(const std::vector<Eigen::Vector3f>& cloud_cam1, const Eigen::Isometry3f& cam1_T_probe,
+                       const RoiSettings& roi = RoiSettings{}) {
     NormalEstimate est;
     const Settings& s = settings;
-    if (!s.roi.valid() || !s.cam1_T_probe.matrix().allFinite() || !(s.connect_radius > 0.0f) ||
+    if (!roi.valid() || !cam1_T_probe.matrix().allFinite() || !(s.connect_radius > 0.0f) ||
         !(s.fit_radius > 0.0f) || !(s.fit_sigma > 0.0f) || !(s.seed_radius > 0.0f) ||
         !(s.seed_fallback_radius >= 0.0f)) {
       est.status = Status::kInvalidArgument;
@@ -55,7 +56,7 @@ class TipSurfaceNormal {
       est.status = Status::kEmptyInput;
       return est;
     }
-    const Eigen::Isometry3f probe_T_cam1 = s.cam1_T_probe.inverse();
+    const Eigen::Isometry3f probe_T_cam1 = cam1_T_probe.inverse();
     // The ROI's points in the probe frame: the region grows inside the ROI only, so the search
     // grid holds just these (a tenth of the cloud), not the whole cloud.
     roi_pts_.clear();
@@ -70,7 +71,7 @@ class TipSurfaceNormal {
         return est;
       }
       const Eigen::Vector3f q = probe_T_cam1 * cloud_cam1[i];
-      if (!s.roi.contains(q)) continue;
+      if (!roi.contains(q)) continue;
       const float r2 = q.head<2>().squaredNorm();
       if (r2 <= s.seed_radius * s.seed_radius && q.z() < seed_z) {
         seed_z = q.z();
@@ -138,7 +139,7 @@ class TipSurfaceNormal {
       return est;
     }
     est.normal_probe = n.cast<float>();
-    est.normal_cam1 = s.cam1_T_probe.linear() * est.normal_probe;
+    est.normal_cam1 = cam1_T_probe.linear() * est.normal_probe;
     est.status = Status::kOk;
     return est;
   }

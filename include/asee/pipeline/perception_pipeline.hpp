@@ -58,10 +58,12 @@ class PerceptionPipeline {
   // Each slot's shape (asee/pipeline/stage_contract.hpp); crop and fusion are checked in
   // process(), against the cloud types it is given.
   static_assert(contract::is_sampler<Sampler>, "Sampler: StageResult apply(const Indices&, Indices&)");
-  static_assert(contract::is_exclusion<Exclude>, "Exclude: StageResult apply(FusedCloud&[, const Eigen::Vector2f&])");
+  static_assert(contract::is_exclusion<Exclude>,
+                "Exclude: StageResult apply(FusedCloud&, const Isometry3f& cam1_T_probe[, const Eigen::Vector2f&])");
   static_assert(contract::is_voxel_grid<Voxel>, "Voxel: StageResult apply(const FusedCloud&, Points&)");
   static_assert(contract::is_outlier<Outlier>, "Outlier: StageResult apply(const Points&, Indices& kept)");
-  static_assert(contract::is_estimator<Estimator>, "Estimator: NormalEstimate apply(const Points&)");
+  static_assert(contract::is_estimator<Estimator>,
+                "Estimator: NormalEstimate apply(const Points&, const Isometry3f& cam1_T_probe)");
 
  public:
   Crop crop;
@@ -105,19 +107,27 @@ class PerceptionPipeline {
   /// The pre-crop's half extents in the probe frame's x and y [m] (ROI + margin + estimator reach).
   Eigen::Vector2f roi_precrop_half_extent() const {
     const bool paper = estimator.settings.method == NormalMethod::kPaper;
-    const RoiSettings& roi = paper ? estimator.paper.settings.roi : estimator.tip.settings.roi;
+    const RoiSettings& roi = estimator.settings.roi;
     const float reach = roi_precrop.margin + (paper ? estimator.paper.settings.local.radius : 0.0f);
     return Eigen::Vector2f(roi.half_x + reach, roi.half_y + reach);
   }
 
-  PerceptionPipeline() { set_rig(asee2::cam1_T_cam2<float>(), asee2::cam1_T_probe<float>()); }
+  /// The rig's transforms [m], held here once and handed to the stages that use them (fusion:
+  /// cam1_T_cam2; probe exclusion, ROI pre-crop and estimator: cam1_T_probe). a_T_b maps points
+  /// from b into a. Defaults: the A-SEE 2.0 rig (asee2_rig.hpp).
+  struct Rig {
+    Eigen::Isometry3f cam1_T_cam2 = asee2::cam1_T_cam2<float>();
+    Eigen::Isometry3f cam1_T_probe = asee2::cam1_T_probe<float>();
+  };
 
-  /// Sets the rig transforms on every stage that uses them [m].
-  void set_rig(const Eigen::Isometry3f& cam1_T_cam2, const Eigen::Isometry3f& cam1_T_probe) {
-    fusion.settings.cam1_T_cam2 = cam1_T_cam2;
-    probe_exclusion.settings.cam1_T_probe = cam1_T_probe;
-    estimator.settings.cam1_T_probe = cam1_T_probe;
+  /// Replaces the rig; kInvalidArgument (nothing changed) unless both are finite rigid motions
+  /// (rotation orthonormal within 1e-4, determinant +1).
+  Status set_rig(const Eigen::Isometry3f& cam1_T_cam2, const Eigen::Isometry3f& cam1_T_probe) {
+    if (!is_rigid_motion(cam1_T_cam2) || !is_rigid_motion(cam1_T_probe)) return Status::kInvalidArgument;
+    rig_ = Rig{cam1_T_cam2, cam1_T_probe};
+    return Status::kOk;
   }
+  const Rig& rig() const { return rig_; }
 
   /// Runs one frame pair. Either camera may be empty (a dropped camera); each cloud is in its
   /// own camera's frame. The returned reference stays valid until the next call.
@@ -141,11 +151,12 @@ class PerceptionPipeline {
     r.counts.cam1_sampled = d1.points_out;
     r.counts.cam2_sampled = d2.points_out;
     const auto t2 = clock::now();
-    const StageResult f = fusion.apply(cam1, sel1_, cam2, sel2_, fused_);
+    const StageResult f = fusion.apply(cam1, sel1_, cam2, sel2_, rig_.cam1_T_cam2, fused_);
     r.counts.fused = f.points_out;
     const auto t3 = clock::now();
-    const StageResult e = roi_precrop.enabled ? probe_exclusion.apply(fused_, roi_precrop_half_extent())
-                                              : probe_exclusion.apply(fused_);
+    const StageResult e = roi_precrop.enabled
+                              ? probe_exclusion.apply(fused_, rig_.cam1_T_probe, roi_precrop_half_extent())
+                              : probe_exclusion.apply(fused_, rig_.cam1_T_probe);
     r.counts.after_probe_exclusion = e.points_out;
     const auto t4 = clock::now();
     const StageResult v = voxel_grid.apply(fused_, voxels_);
@@ -168,7 +179,7 @@ class PerceptionPipeline {
     for (const StageResult* sr : {&f, &e, &v}) fold(*sr, Status::kOk);
     fold(o, Status::kTooFewPoints);
     if (s == Status::kOk && !filtered_.empty()) {
-      r.estimate = estimator.apply(filtered_);
+      r.estimate = estimator.apply(filtered_, rig_.cam1_T_probe);
       z_.resize(filtered_.size());
       for (std::size_t i = 0; i < filtered_.size(); ++i) z_[i] = filtered_[i].z();
       const float qf = std::clamp(min_dz_quantile, 0.0f, 1.0f);
@@ -191,6 +202,13 @@ class PerceptionPipeline {
   const PerceptionResult& last() const { return result_; }
 
  private:
+  static bool is_rigid_motion(const Eigen::Isometry3f& T) {
+    const Eigen::Matrix3f R = T.linear();
+    return T.matrix().allFinite() && (R.transpose() * R - Eigen::Matrix3f::Identity()).cwiseAbs().maxCoeff() <= 1e-4f &&
+           R.determinant() > 0.0f;
+  }
+
+  Rig rig_;
   PerceptionResult result_;
   std::vector<std::uint32_t> idx1_, idx2_, sel1_, sel2_, kept_;
   FusedCloud fused_;

@@ -50,15 +50,16 @@ class Pipeline {
 
   /// Rig transforms [m]: a_T_b maps points from b into a. The rig is the one source of the
   /// landing threshold d~ of eq. (4): the tip's depth in cam1 (camera lens to probe tip).
-  /// kInvalidArgument (nothing changed) when the controller rejects the result.
+  /// kInvalidArgument (nothing changed) when the perception or the controller rejects it.
   Status set_rig(const Eigen::Isometry3d& cam1_T_cam2, const Eigen::Isometry3d& cam1_T_probe,
                  const Eigen::Isometry3d& flange_T_probe) {
     auto s = controller.settings();
     s.flange_T_probe = flange_T_probe;
     s.force.d_threshold = cam1_T_probe.translation().z();
-    if (controller.configure(s) != Status::kOk) return Status::kInvalidArgument;
-    perception.set_rig(cam1_T_cam2.cast<float>(), cam1_T_probe.cast<float>());
-    return Status::kOk;
+    if (!validate(s).empty()) return Status::kInvalidArgument;
+    if (perception.set_rig(cam1_T_cam2.cast<float>(), cam1_T_probe.cast<float>()) != Status::kOk)
+      return Status::kInvalidArgument;
+    return controller.configure(s);
   }
 
   /// Replaces the controller's settings, keeping the rig's flange_T_probe and d~ (set_rig).

@@ -6,18 +6,20 @@
 // NormalEstimate, which holds its status.
 //   crop       apply(const Cloud&, std::vector<std::uint32_t>& kept)        indices into the cloud
 //   downsample apply(const std::vector<std::uint32_t>& in, std::vector<std::uint32_t>& out)
-//   fusion     apply(cloud1, sel1, cloud2, sel2, FusedCloud& out)           points in cam1 [m]
-//   exclusion  apply(FusedCloud&) and apply(FusedCloud&, Eigen::Vector2f)   in place
-//   voxel grid apply(const FusedCloud&, std::vector<Eigen::Vector3f>& out)  centroids [m]
+//   fusion     apply(cloud1, sel1, cloud2, sel2, cam1_T_cam2, FusedCloud& out)  points in cam1 [m]
+//   exclusion  apply(FusedCloud&, cam1_T_probe[, Eigen::Vector2f keep])      in place
+//   voxel grid apply(const FusedCloud&, std::vector<Eigen::Vector3f>& out)   centroids [m]
 //   outlier    apply(const std::vector<Eigen::Vector3f>&, std::vector<std::uint32_t>& kept)
-//   estimator  apply(const std::vector<Eigen::Vector3f>&) -> NormalEstimate
+//   estimator  apply(const std::vector<Eigen::Vector3f>&, cam1_T_probe) -> NormalEstimate
+// The rig's transforms (Eigen::Isometry3f, [m]) are arguments, not stage settings: the pipeline
+// holds the one copy (PerceptionPipeline::set_rig) and hands it to the stages that need it.
 #pragma once
 
 #include "asee/core/stage_result.hpp"
 #include "asee/perception/normal_estimate.hpp"
 #include "asee/points/fused_cloud.hpp"
 
-#include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <cstdint>
 #include <type_traits>
@@ -40,6 +42,7 @@ inline constexpr bool apply_returns = detail::apply_returns<void, R, S, A...>::v
 
 using Indices = std::vector<std::uint32_t>;
 using Points = std::vector<Eigen::Vector3f>;
+using Rigid = Eigen::Isometry3f;
 
 template <class S, class Cloud>
 inline constexpr bool is_crop = apply_returns<StageResult, S, const Cloud&, Indices&>;
@@ -47,15 +50,16 @@ template <class S>
 inline constexpr bool is_sampler = apply_returns<StageResult, S, const Indices&, Indices&>;
 template <class S, class Cloud1, class Cloud2>
 inline constexpr bool is_fusion =
-    apply_returns<StageResult, S, const Cloud1&, const Indices&, const Cloud2&, const Indices&, FusedCloud&>;
+    apply_returns<StageResult, S, const Cloud1&, const Indices&, const Cloud2&, const Indices&, const Rigid&,
+                  FusedCloud&>;
 template <class S>
-inline constexpr bool is_exclusion = apply_returns<StageResult, S, FusedCloud&> &&
-                                     apply_returns<StageResult, S, FusedCloud&, const Eigen::Vector2f&>;
+inline constexpr bool is_exclusion = apply_returns<StageResult, S, FusedCloud&, const Rigid&> &&
+                                     apply_returns<StageResult, S, FusedCloud&, const Rigid&, const Eigen::Vector2f&>;
 template <class S>
 inline constexpr bool is_voxel_grid = apply_returns<StageResult, S, const FusedCloud&, Points&>;
 template <class S>
 inline constexpr bool is_outlier = apply_returns<StageResult, S, const Points&, Indices&>;
 template <class S>
-inline constexpr bool is_estimator = apply_returns<NormalEstimate, S, const Points&>;
+inline constexpr bool is_estimator = apply_returns<NormalEstimate, S, const Points&, const Rigid&>;
 
 }  // namespace asee::contract
