@@ -90,16 +90,8 @@ int main(int argc, char** argv) {
   out["normal_probe"] = vec(e.normal_probe, e.valid());
   out["normal_cam1"] = vec(e.normal_cam1, e.valid());
   out["points_in_roi"] = e.points_in_roi;
-  out["stage_counts"] = {{"cam1_in", s.cam1_in},
-                         {"cam2_in", s.cam2_in},
-                         {"cam1_cropped", s.cam1_cropped},
-                         {"cam2_cropped", s.cam2_cropped},
-                         {"cam1_sampled", s.cam1_sampled},
-                         {"cam2_sampled", s.cam2_sampled},
-                         {"fused", s.fused},
-                         {"after_probe_exclusion", s.after_probe_exclusion},
-                         {"after_voxel_grid", s.after_voxel_grid},
-                         {"after_outlier_removal", s.after_outlier_removal}};
+  out["stage_counts"] = nlohmann::ordered_json::object();
+  visit_counts(s, [&out](const char* name, std::size_t n) { out["stage_counts"][name] = n; });
   std::printf("%s\n", out.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace).c_str());
   return e.valid() ? 0 : 2;
 }

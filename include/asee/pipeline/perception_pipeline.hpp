@@ -43,6 +43,35 @@ struct StageTimings {
          normal = 0, total = 0;
 };
 
+/// Calls f(name, count) for every field of `c`, in stage order [points]: the one list the tools'
+/// JSON and the ROS diagnostics print.
+template <class F>
+void visit_counts(const StageCounts& c, F&& f) {
+  f("cam1_in", c.cam1_in);
+  f("cam2_in", c.cam2_in);
+  f("cam1_cropped", c.cam1_cropped);
+  f("cam2_cropped", c.cam2_cropped);
+  f("cam1_sampled", c.cam1_sampled);
+  f("cam2_sampled", c.cam2_sampled);
+  f("fused", c.fused);
+  f("after_probe_exclusion", c.after_probe_exclusion);
+  f("after_voxel_grid", c.after_voxel_grid);
+  f("after_outlier_removal", c.after_outlier_removal);
+}
+
+/// Calls f(name, seconds) for every field of `t`, in stage order [s].
+template <class F>
+void visit_timings(const StageTimings& t, F&& f) {
+  f("crop", t.crop);
+  f("downsample", t.downsample);
+  f("fusion", t.fusion);
+  f("probe_exclusion", t.probe_exclusion);
+  f("voxel_grid", t.voxel_grid);
+  f("outlier_removal", t.outlier_removal);
+  f("normal", t.normal);
+  f("total", t.total);
+}
+
 struct PerceptionResult {
   NormalEstimate estimate;  ///< the probe normal (h) with its status and diagnostics (i)
   StageCounts counts;
