@@ -35,8 +35,14 @@ inline bool lzf_decompress(const std::uint8_t* in, std::size_t in_len, std::uint
       const std::size_t back = ((static_cast<std::size_t>(ctrl & 0x1f) << 8) | in[ip++]) + 1;
       len += 2;
       if (back > op || len > out_len - op) return false;
-      const std::size_t ref = op - back;
-      for (std::size_t k = 0; k < len; ++k) out[op + k] = out[ref + k];  // may overlap: byte by byte
+      // out[op + k] = out[op - back + k] in order. A reference closer than its length repeats
+      // itself, so copy it in steps of at most `back` bytes: each step reads only bytes already
+      // written, and never the bytes it writes.
+      for (std::size_t done = 0; done < len;) {
+        const std::size_t n = back < len - done ? back : len - done;
+        std::memcpy(out + op + done, out + op - back + done, n);
+        done += n;
+      }
       op += len;
     }
   }
