@@ -7,8 +7,9 @@
 // ASEE_SIM_EXACT_CALIBRATION=1 in the environment turn the dimple and the calibration error off.
 //
 // Measured (this estimator, these frames): forearm 1.15 deg mean, 3.06 deg max; torso 1.08 / 2.48.
-// Apart: noise only 0.15 / 0.32 (forearm), 0.86 / 1.74 (torso); + dimple 0.64 / 2.28, 0.89 / 1.74;
-// + calibration error 0.78 / 2.35, 1.04 / 2.48. On the forearm the 0.5 mm tip offset alone moves
+// Apart, each on top of the noise alone (not one after the other): noise only 0.15 / 0.32
+// (forearm), 0.86 / 1.74 (torso); noise and dimple 0.64 / 2.28, 0.89 / 1.74; noise and
+// calibration error 0.78 / 2.35, 1.04 / 2.48; all three: the figures above. On the forearm the 0.5 mm tip offset alone moves
 // the point the normal is taken at across a ~36 mm radius of curvature (0.8 deg), plus 0.3 deg of
 // frame rotation; a 35 mm dimple spans the 6 cm arm's whole width, so no undeformed skin is left
 // across the arm to fit. Which transform's error (the other exact; a switch in the simulator for
