@@ -134,6 +134,39 @@ TEST(JointGuard, StopsAtTheSoftLimitAndSaysSo) {
   EXPECT_LT(qd(3), 0.0);
 }
 
+TEST(JointGuard, SaysWhenBrakingTowardASoftLimitSlowsTheTwist) {
+  const asee::RobotModel m = asee::fr3_model();
+  asee::JointGuardSettings s;
+  V7 q = ready_pose();
+  // Joint 4 2 mrad short of its soft limit: its braking curve allows sqrt(2 0.3 0.002) = 0.035
+  // rad/s toward it, far below its speed bound.
+  q(3) = m.q_max[3] - s.limit_margin - 0.002;
+  const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
+  V7 e4 = V7::Zero();
+  e4(3) = 1.0;
+  const V6 up = J * e4;
+  V7 qd;
+  V6 Vo;
+  asee::JointGuardReport r;
+  EXPECT_EQ(asee::guard_tip_twist(m, s, J, q, V6(0.2 * up), false, qd, Vo, r), Status::kOk);
+  EXPECT_TRUE(r.joint_braking);
+  EXPECT_FALSE(r.joint_limit);
+  EXPECT_NEAR(qd(3), std::sqrt(2.0 * s.brake_acc * 0.002), 1e-9);
+  // Moving away from the limit, or slowly enough, nothing brakes.
+  EXPECT_EQ(asee::guard_tip_twist(m, s, J, q, V6(-0.2 * up), false, qd, Vo, r), Status::kOk);
+  EXPECT_FALSE(r.joint_braking);
+  EXPECT_EQ(asee::guard_tip_twist(m, s, J, q, V6(0.01 * up), false, qd, Vo, r), Status::kOk);
+  EXPECT_FALSE(r.joint_braking);
+  // Far from every limit, with a tenth of the speed bounds (0.26 rad/s for joint 4, whose
+  // braking curve allows 1.1 rad/s 2 rad from its limit), a fast twist is bounded by speed.
+  s.velocity_fraction = 0.1;
+  const V7 q0 = ready_pose();
+  const Eigen::Matrix<double, 6, 7> J0 = tip_jacobian(q0);
+  EXPECT_EQ(asee::guard_tip_twist(m, s, J0, q0, V6(10.0 * (J0 * e4)), false, qd, Vo, r), Status::kOk);
+  EXPECT_TRUE(r.velocity_bound);
+  EXPECT_FALSE(r.joint_braking);
+}
+
 TEST(JointGuard, SlowsNearTheElbowSingularityAndStopsAtIt) {
   const asee::RobotModel m = asee::panda_model();
   asee::JointGuardSettings s;

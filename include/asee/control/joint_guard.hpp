@@ -50,6 +50,9 @@ struct JointGuardReport {
   bool near_singular = false;  ///< sigma_min < singular_threshold: slowed (or stopped)
   bool joint_limit = false;    ///< a joint at its soft limit was asked to go further: stopped there
   bool velocity_bound = false; ///< a joint velocity bound scaled the twist
+  /// The bound that scaled the twist is a joint's braking curve toward its soft limit: the arm
+  /// slows as the joint nears it (joint_limit comes only once it is there).
+  bool joint_braking = false;
 };
 
 /// Joint velocity bounds at q [rad/s], lo <= 0 <= hi: velocity_fraction of the robot's
@@ -169,6 +172,15 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
   }
   Scalar scale = scale_into_bounds<Scalar>(task, n, lo, hi);
   rep.velocity_bound = scale < Scalar(1);
+  for (int i = 0; i < 7 && rep.velocity_bound; ++i) {  // which bound: the braking curve, or speed?
+    const double qi = double(q(i)), v = double(scale * task(i) + n(i));
+    const double tol = 1e-9 * std::fmax(1.0, std::fabs(v));
+    const bool on_hi = task(i) > Scalar(0) && v >= double(hi(i)) - tol &&
+                       double(hi(i)) < s.velocity_fraction * m.qdot_upper(i, qi);
+    const bool on_lo = task(i) < Scalar(0) && v <= double(lo(i)) + tol &&
+                       double(lo(i)) > s.velocity_fraction * m.qdot_lower(i, qi);
+    if (on_hi || on_lo) rep.joint_braking = true;
+  }
   // A joint inside its soft band that the task pushes further out: its bound is 0 there, so
   // the scale stops the task (the null-space term may still move the joint back in).
   for (int i = 0; i < 7; ++i) {

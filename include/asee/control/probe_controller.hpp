@@ -65,6 +65,7 @@ struct ControlFlags {
   bool saturated = false;      ///< a rate, speed or joint-speed limit scaled the command
   bool near_singular = false;  ///< sigma_min below the guard's threshold: the command slowed (or stopped)
   bool joint_limit = false;    ///< a joint at its soft limit stopped the task part of the command
+  bool joint_braking = false;  ///< a joint braking toward its soft limit slowed the command (status kOk)
   bool invalid_input = false;  ///< a non-finite or out-of-domain input zeroed (part of) the command
   bool tare_rejected = false;  ///< the in-air force readings' median exceeded force_tare.max_offset: no tare
 };
@@ -259,6 +260,7 @@ class ProbeController {
     out.sigma_min = Scalar(rc.sigma_min);
     out.flags.near_singular = rc.near_singular;
     out.flags.joint_limit = rc.joint_limit || rj.joint_limit;
+    out.flags.joint_braking = rc.joint_braking || rj.joint_braking;
     out.flags.saturated |= rc.scale < 1.0;
     // The twists carry the Cartesian path's factor (the robot's own inverse has no null space
     // to lean on); qdot has the joint path's, whose null-space term may relax a joint bound.
