@@ -39,6 +39,9 @@ Eigen::Matrix<double, 6, 7> tip_jacobian(const V7& q) {
   return J;
 }
 
+/// The tip twist that joint j alone at unit speed makes at q [m/s; rad/s] (J e_j).
+V6 joint_image(const Eigen::Matrix<double, 6, 7>& J, int j) { return J.col(j); }
+
 // The robot's own inverse of a Cartesian command: undamped minimum norm (not the library's).
 V7 robot_qdot(const V7& q, const V6& V) {
   const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
@@ -116,10 +119,7 @@ TEST(JointGuard, StopsAtTheSoftLimitAndSaysSo) {
   V7 q = ready_pose();
   q(3) = m.q_max[3] - 0.5 * s.limit_margin;  // joint 4 inside its soft band, near q_max
   const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
-  // A twist whose minimum-norm inverse moves joint 4 up (toward q_max), and its opposite.
-  V7 e4 = V7::Zero();
-  e4(3) = 1.0;
-  const V6 up = J * e4;
+  const V6 up = joint_image(J, 3);  // its minimum-norm inverse moves joint 4 up, toward q_max
   V7 qd;
   V6 Vo;
   asee::JointGuardReport r;
@@ -142,9 +142,7 @@ TEST(JointGuard, SaysWhenBrakingTowardASoftLimitSlowsTheTwist) {
   // rad/s toward it, far below its speed bound.
   q(3) = m.q_max[3] - s.limit_margin - 0.002;
   const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
-  V7 e4 = V7::Zero();
-  e4(3) = 1.0;
-  const V6 up = J * e4;
+  const V6 up = joint_image(J, 3);
   V7 qd;
   V6 Vo;
   asee::JointGuardReport r;
@@ -162,7 +160,7 @@ TEST(JointGuard, SaysWhenBrakingTowardASoftLimitSlowsTheTwist) {
   s.velocity_fraction = 0.1;
   const V7 q0 = ready_pose();
   const Eigen::Matrix<double, 6, 7> J0 = tip_jacobian(q0);
-  EXPECT_EQ(asee::guard_tip_twist(m, s, J0, q0, V6(10.0 * (J0 * e4)), false, qd, Vo, r), Status::kOk);
+  EXPECT_EQ(asee::guard_tip_twist(m, s, J0, q0, V6(10.0 * joint_image(J0, 3)), false, qd, Vo, r), Status::kOk);
   EXPECT_TRUE(r.velocity_bound);
   EXPECT_FALSE(r.joint_braking);
 }
