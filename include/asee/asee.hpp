@@ -12,6 +12,7 @@
 #include "asee/points/organized_cloud.hpp"
 #include "asee/points/fused_cloud.hpp"
 #include "asee/core/asee2_rig.hpp"
+#include "asee/core/rigid_motion.hpp"
 #include "asee/core/stage_result.hpp"
 #include "asee/core/simd.hpp"
 #include "asee/search/grid_index.hpp"

@@ -4,6 +4,7 @@
 // is present but of the wrong type, length or domain. Nodes exit on a false at start-up.
 #pragma once
 
+#include <asee/core/rigid_motion.hpp>
 #include <asee/core/setting.hpp>
 
 #include <ros/ros.h>
@@ -108,7 +109,7 @@ bool read_transform(const ros::NodeHandle& nh, const std::string& name, Eigen::T
     return false;
   }
   const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
-  if ((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-4 || R.determinant() < 0) {
+  if (!(asee::orthonormal_deviation(R) <= asee::kOrthonormalTolerance) || R.determinant() < 0) {
     ROS_ERROR("param ~%s: rotation is not orthonormal (within 1e-4)", name.c_str());
     return false;
   }

@@ -9,6 +9,7 @@
 // kRigJsonMaxDepth are refused, so a rig file never means two things. Needs asee::io.
 #pragma once
 
+#include "asee/core/rigid_motion.hpp"
 #include "asee/io/detail/parse_util.hpp"
 #include "asee/io/file_bytes.hpp"
 #include "asee/io/read_result.hpp"
@@ -33,9 +34,6 @@ struct RigConfig {
   std::optional<Eigen::Vector3f> probe_box_max;                    ///< probe box corner, probe frame [m]
   std::optional<Eigen::Isometry3f> flange_T_probe;                 ///< probe tip frame in the flange [m]
 };
-
-/// Largest |R^T R - I| entry accepted for a rotation block.
-constexpr double kRigOrthonormalTolerance = 1e-4;
 
 /// Deepest nesting of arrays and objects accepted in a rig file (the top-level object is 1).
 constexpr int kRigJsonMaxDepth = 64;
@@ -123,8 +121,8 @@ inline ReadResult rig_transform(const Json& v, const char* key, Eigen::Isometry3
   if (M(3, 0) != 0.0 || M(3, 1) != 0.0 || M(3, 2) != 0.0 || M(3, 3) != 1.0)
     return rig_fail(k + " last row must be 0 0 0 1");
   const Eigen::Matrix3d R = M.topLeftCorner<3, 3>();
-  const double dev = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (!(dev <= kRigOrthonormalTolerance))
+  const double dev = orthonormal_deviation(R);
+  if (!(dev <= kOrthonormalTolerance))
     return rig_fail(k + " rotation is not orthonormal (|R^T R - I| = " + std::to_string(dev) + ")");
   if (!(R.determinant() > 0.0)) return rig_fail(k + " rotation is a reflection (det < 0)");
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

@@ -11,6 +11,7 @@
 #pragma once
 
 #include "asee/core/asee2_rig.hpp"
+#include "asee/core/rigid_motion.hpp"
 #include "asee/perception/downsample.hpp"
 #include "asee/perception/fusion.hpp"
 #include "asee/perception/probe_exclusion.hpp"
@@ -149,8 +150,8 @@ class PerceptionPipeline {
     Eigen::Isometry3f cam1_T_probe = asee2::cam1_T_probe<float>();
   };
 
-  /// Replaces the rig; kInvalidArgument (nothing changed) unless both are finite rigid motions
-  /// (rotation orthonormal within 1e-4, determinant +1).
+  /// Replaces the rig; kInvalidArgument (nothing changed) unless both are rigid motions
+  /// (is_rigid_motion: finite, rotation orthonormal within 1e-4, determinant +1).
   Status set_rig(const Eigen::Isometry3f& cam1_T_cam2, const Eigen::Isometry3f& cam1_T_probe) {
     if (!is_rigid_motion(cam1_T_cam2) || !is_rigid_motion(cam1_T_probe)) return Status::kInvalidArgument;
     rig_ = Rig{cam1_T_cam2, cam1_T_probe};
@@ -231,12 +232,6 @@ class PerceptionPipeline {
   const PerceptionResult& last() const { return result_; }
 
  private:
-  static bool is_rigid_motion(const Eigen::Isometry3f& T) {
-    const Eigen::Matrix3f R = T.linear();
-    return T.matrix().allFinite() && (R.transpose() * R - Eigen::Matrix3f::Identity()).cwiseAbs().maxCoeff() <= 1e-4f &&
-           R.determinant() > 0.0f;
-  }
-
   Rig rig_;
   PerceptionResult result_;
   std::vector<std::uint32_t> idx1_, idx2_, sel1_, sel2_, kept_;
