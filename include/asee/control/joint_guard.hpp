@@ -7,6 +7,7 @@
 // proportion near a singularity. Fixed-size Eigen only: no heap allocation.
 #pragma once
 
+#include <array>
 #include <cmath>
 
 #include <Eigen/Core>
@@ -55,11 +56,18 @@ struct JointGuardReport {
   bool joint_braking = false;
 };
 
+/// Which joints' bounds are their braking curve toward a soft limit rather than their speed.
+struct BrakingBounds {
+  std::array<bool, 7> hi{}, lo{};
+};
+
 /// Joint velocity bounds at q [rad/s], lo <= 0 <= hi: velocity_fraction of the robot's
-/// (position-dependent) bounds, and the braking curve toward each soft limit.
+/// (position-dependent) bounds, and the braking curve toward each soft limit; `braking`, when
+/// given, says which of the two each bound is.
 template <class Scalar>
 void joint_velocity_bounds(const RobotModel& m, const JointGuardSettings& s, const Eigen::Matrix<Scalar, 7, 1>& q,
-                           Eigen::Matrix<Scalar, 7, 1>& lo, Eigen::Matrix<Scalar, 7, 1>& hi) {
+                           Eigen::Matrix<Scalar, 7, 1>& lo, Eigen::Matrix<Scalar, 7, 1>& hi,
+                           BrakingBounds* braking = nullptr) {
   using std::sqrt;
   for (int i = 0; i < 7; ++i) {
     const double qi = double(q(i));
@@ -67,8 +75,14 @@ void joint_velocity_bounds(const RobotModel& m, const JointGuardSettings& s, con
     const double down_room = qi - (m.q_min[i] + s.limit_margin);
     const double brake_up = up_room > 0 ? sqrt(2.0 * s.brake_acc * up_room) : 0.0;
     const double brake_down = down_room > 0 ? sqrt(2.0 * s.brake_acc * down_room) : 0.0;
-    hi(i) = Scalar(std::fmin(s.velocity_fraction * m.qdot_upper(i, qi), brake_up));
-    lo(i) = Scalar(-std::fmin(-s.velocity_fraction * m.qdot_lower(i, qi), brake_down));
+    const double speed_up = s.velocity_fraction * m.qdot_upper(i, qi);
+    const double speed_down = -s.velocity_fraction * m.qdot_lower(i, qi);
+    hi(i) = Scalar(std::fmin(speed_up, brake_up));
+    lo(i) = Scalar(-std::fmin(speed_down, brake_down));
+    if (braking) {
+      braking->hi[static_cast<std::size_t>(i)] = brake_up < speed_up;
+      braking->lo[static_cast<std::size_t>(i)] = brake_down < speed_down;
+    }
   }
 }
 
@@ -156,7 +170,8 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
   const Vector7 task = Jp * V_tip;
 
   Vector7 lo, hi;
-  joint_velocity_bounds(m, s, q, lo, hi);
+  BrakingBounds braking;
+  joint_velocity_bounds(m, s, q, lo, hi, &braking);
   Vector7 n = Vector7::Zero();
   if (nullspace) {
     Vector7 z;
@@ -173,12 +188,10 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
   Scalar scale = scale_into_bounds<Scalar>(task, n, lo, hi);
   rep.velocity_bound = scale < Scalar(1);
   for (int i = 0; i < 7 && rep.velocity_bound; ++i) {  // which bound: the braking curve, or speed?
-    const double qi = double(q(i)), v = double(scale * task(i) + n(i));
-    const double tol = 1e-9 * std::fmax(1.0, std::fabs(v));
-    const bool on_hi = task(i) > Scalar(0) && v >= double(hi(i)) - tol &&
-                       double(hi(i)) < s.velocity_fraction * m.qdot_upper(i, qi);
-    const bool on_lo = task(i) < Scalar(0) && v <= double(lo(i)) + tol &&
-                       double(lo(i)) > s.velocity_fraction * m.qdot_lower(i, qi);
+    const auto j = static_cast<std::size_t>(i);
+    const double v = double(scale * task(i) + n(i)), tol = 1e-9 * std::fmax(1.0, std::fabs(v));
+    const bool on_hi = braking.hi[j] && task(i) > Scalar(0) && v >= double(hi(i)) - tol;
+    const bool on_lo = braking.lo[j] && task(i) < Scalar(0) && v <= double(lo(i)) + tol;
     if (on_hi || on_lo) rep.joint_braking = true;
   }
   // A joint inside its soft band that the task pushes further out: its bound is 0 there, so
