@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // asee_settings: prints every library setting from its one description (perception, controller,
-// workflow), as the Markdown of docs/settings.md (the default) or as a ROS launch-file block, or
-// checks a launch file's values against the defaults (--check-launch: docs.launch_defaults).
+// workflow) as the Markdown of docs/settings.md, or checks a launch file's values against the
+// defaults (--check-launch: docs.launch_defaults).
 // `cmake --build build --target settings_doc` rewrites docs/settings.md; the test
 // docs.settings_current fails when the committed file differs from this output.
 #include "tool_cli.hpp"
@@ -34,9 +34,7 @@ std::string show_value(const T& v) {
   } else if constexpr (std::is_arithmetic_v<U>) {
     return asee::tool::show(static_cast<double>(v));
   } else if constexpr (std::is_base_of_v<Eigen::DenseBase<U>, U>) {
-    std::string s;
-    for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? " " : "") + asee::tool::show(static_cast<double>(v(i)));
-    return s;
+    return asee::tool::show(v);
   } else {
     return v.name(v.value);
   }
@@ -70,28 +68,13 @@ struct Markdown {
   }
 };
 
-struct Launch {
-  template <class T>
-  void operator()(const SettingInfo& info, const T& v) const {
-    using U = std::remove_cv_t<T>;
-    const std::string unit = *info.unit ? std::string(" [") + info.unit + "]" : std::string();
-    if constexpr (std::is_base_of_v<Eigen::DenseBase<U>, U>) {
-      std::string list;
-      for (Eigen::Index i = 0; i < v.size(); ++i) list += (i ? ", " : "") + asee::tool::show(static_cast<double>(v(i)));
-      std::printf("    <rosparam param=\"%s\">[%s]</rosparam>  <!--%s -->\n", info.key, list.c_str(), unit.c_str());
-    } else {
-      std::printf("    <param name=\"%s\" value=\"%s\"/>  <!--%s -->\n", info.key, show_value(v).c_str(), unit.c_str());
-    }
-  }
-};
-
 /// Compares a launch file's <param name= value=> and <rosparam param=>[...]</rosparam> entries
 /// with the defaults of the settings they name (a value from $(arg ...) is the caller's and is
-/// skipped). Prints one line per difference; returns how many there are.
+/// skipped). Prints one line per difference and counts them.
 struct LaunchCheck {
   std::map<std::string, std::string> values;  // key -> value as written (lists without brackets)
-  mutable int differences = 0;
-  mutable int compared = 0;
+  int differences = 0;
+  int compared = 0;
 
   static std::vector<double> numbers(const std::string& text) {
     std::vector<double> out;
@@ -105,7 +88,7 @@ struct LaunchCheck {
   }
 
   template <class T>
-  void operator()(const SettingInfo& info, const T& v) const {
+  void operator()(const SettingInfo& info, const T& v) {
     const auto it = values.find(info.key);
     if (it == values.end() || it->second.find("$(") != std::string::npos) return;
     ++compared;
@@ -152,21 +135,17 @@ bool read_launch(const std::string& path, LaunchCheck& check, std::string& error
   return true;
 }
 
+/// Hands every setting of the three tables, at its default, to `row`; with `titles`, each table
+/// is headed as docs/settings.md heads it.
 template <class Row>
-void tables(const Row& row) {
-  const bool md = std::is_same_v<Row, Markdown>;
-  const bool quiet = std::is_same_v<Row, LaunchCheck>;
+void tables(Row& row, bool titles) {
   const asee::PerceptionPipeline<> perception;
   const asee::ProbeControllerSettings<double> controller;
   const asee::WorkflowSettings workflow;
-  auto head = [md, quiet](const char* title, const char* where) {
-    if (quiet) return;
-    if (md) {
-      std::printf("\n## %s\n\n%s\n\n", title, where);
-      std::printf("| key (ROS ~param) | flag | default | unit | valid | what (source) |\n|---|---|---|---|---|---|\n");
-    } else {
-      std::printf("    <!-- %s -->\n", title);
-    }
+  auto head = [titles](const char* title, const char* where) {
+    if (!titles) return;
+    std::printf("\n## %s\n\n%s\n\n", title, where);
+    std::printf("| key (ROS ~param) | flag | default | unit | valid | what (source) |\n|---|---|---|---|---|---|\n");
   };
   head("Perception", "`visit_perception_settings` (`include/asee/pipeline/perception_settings.hpp`); "
                      "flags: `asee_normal`; ROS: `asee_perception_node`.");
@@ -184,9 +163,7 @@ void tables(const Row& row) {
 int main(int argc, char** argv) {
   CLI::App app{"asee_settings: every asee setting from its one description", "asee_settings"};
   asee::tool::configure(app);
-  bool launch = false;
   std::string check_launch;
-  app.add_flag("--launch", launch, "print ROS launch-file parameters instead of the Markdown of docs/settings.md");
   app.add_option("--check-launch", check_launch,
                  "compare a launch file's parameters with the library's defaults; exit 1 on any difference")
       ->type_name("FILE");
@@ -195,14 +172,10 @@ int main(int argc, char** argv) {
     LaunchCheck check;
     std::string error;
     if (!read_launch(check_launch, check, error)) asee::tool::fail("asee_settings", error);
-    tables(check);
+    tables(check, false);
     std::printf("%s: %d setting(s) compared, %d differ from the library's defaults\n", check_launch.c_str(),
                 check.compared, check.differences);
     return check.differences == 0 && check.compared > 0 ? 0 : 1;
-  }
-  if (launch) {
-    tables(Launch{});
-    return 0;
   }
   std::printf("# Settings\n\n"
               "Generated by `asee_settings` from the settings' one description: each setting's key, flag, "
@@ -212,6 +185,7 @@ int main(int argc, char** argv) {
               "rules between settings; the tools and the ROS nodes refuse settings they reject, with its "
               "one-line message. The rig's transforms are not settings: see "
               "[perception.md](perception.md) and `rig.json`.\n");
-  tables(Markdown{});
+  Markdown markdown;
+  tables(markdown, true);
   return 0;
 }

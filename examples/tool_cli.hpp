@@ -36,6 +36,14 @@ inline std::string show(double v) {
   return b;
 }
 
+/// A vector's components as show() prints them, space separated ("-0.035 -0.015 -0.25").
+template <class Derived>
+std::string show(const Eigen::DenseBase<Derived>& v) {
+  std::string s;
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? " " : "") + show(static_cast<double>(v(i)));
+  return s;
+}
+
 /// Accepts a whole-token finite number in `range` (NaN and trailing text refused); with
 /// `integer`, only whole numbers ("3", not "3.7" or "1e3").
 inline CLI::Validator number_in(const Range& range, bool integer = false) {
@@ -132,8 +140,6 @@ void add_settings(CLI::App& app, Visit&& visit, const std::string& group) {
       app.add_option(flag, field, text)->check(number_in_for<T>(info.range))->capture_default_str()->group(group);
     } else if constexpr (std::is_base_of_v<Eigen::DenseBase<T>, T>) {
       auto* v = &field;
-      std::string def;
-      for (Eigen::Index i = 0; i < v->size(); ++i) def += (i ? " " : "") + show(static_cast<double>((*v)(i)));
       app.add_option_function<std::vector<double>>(
              flag,
              [v, flag](const std::vector<double>& x) {
@@ -145,7 +151,7 @@ void add_settings(CLI::App& app, Visit&& visit, const std::string& group) {
              text)
           ->expected(static_cast<int>(T::SizeAtCompileTime))
           ->check(number_in(info.range))
-          ->default_str(def)
+          ->default_str(show(field))
           ->type_name("X Y Z")
           ->group(group);
     } else {  // asee::Choice<E>
