@@ -44,8 +44,9 @@ inline void estimate_both(Pipeline<>& pipe, const OrganizedCloud& c1, const Orga
   pipe.perception.estimator.settings.method = NormalMethod::kPaper;
   const NormalEstimate paper = pipe.perception.process(c1, c2).estimate;
   const PerceptionPipeline<>& pp = pipe.perception;
+  const std::vector<VoxelCameras>& cams = pp.filtered_cameras();
   const NormalEstimate tip = pipe.perception.estimator.tip.apply(pp.filtered_cloud(), pp.rig().cam1_T_probe,
-                                                                 pp.estimator.settings.roi);
+                                                                 pp.estimator.settings.roi, cams.empty() ? nullptr : &cams);
   if (paper.valid()) e.paper.push_back(angle_deg(paper.normal_probe.cast<double>(), truth_probe));
   else ++e.paper_invalid;
   if (tip.valid()) e.tip.push_back(angle_deg(tip.normal_probe.cast<double>(), truth_probe));

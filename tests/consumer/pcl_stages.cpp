@@ -72,6 +72,7 @@ int main() {
   std::vector<std::uint32_t> idx1, idx2, sel1, sel2, kept;
   asee::FusedCloud fused;
   std::vector<Eigen::Vector3f> voxels, filtered;
+  std::vector<asee::VoxelCameras> cameras;  // each kept voxel's cameras
   if (crop.apply(c1, idx1).status != asee::Status::kOk || crop.apply(c2, idx2).status != asee::Status::kOk)
     return fail("crop");
   if (downsample.apply(idx1, sel1).status != asee::Status::kOk || downsample.apply(idx2, sel2).status != asee::Status::kOk)
@@ -80,8 +81,11 @@ int main() {
   if (exclusion.apply(fused, cam1_T_probe).status != asee::Status::kOk) return fail("probe exclusion");
   if (voxel_grid.apply(fused, voxels).status != asee::Status::kOk) return fail("voxel grid");
   if (outliers.apply(voxels, kept).status != asee::Status::kOk) return fail("outlier removal");
-  for (std::uint32_t i : kept) filtered.push_back(voxels[i]);
-  const asee::NormalEstimate one_by_one = estimator.apply(filtered, cam1_T_probe);
+  for (std::uint32_t i : kept) {
+    filtered.push_back(voxels[i]);
+    cameras.push_back(voxel_grid.cameras()[i]);
+  }
+  const asee::NormalEstimate one_by_one = estimator.apply(filtered, cam1_T_probe, &cameras);
   if (!one_by_one.valid()) return fail(asee::to_string(one_by_one.status));
 
   if (one_by_one.normal_probe != whole.normal_probe || one_by_one.points_used != whole.points_used)

@@ -292,3 +292,78 @@ TEST(TipSurfaceNormal, NoSurfaceNearTheAxisIsAStatus) {
   ring.push_back({NAN, 0, 0});
   EXPECT_EQ(tip.apply(ring, Eigen::Isometry3f::Identity()).status, Status::kNonFiniteInput);
 }
+
+// The voxel grid's per-voxel cameras, counted by hand: counts per camera and the gap between
+// the two cameras' means; a voxel seen by one camera has no gap, and a cloud without camera
+// tags gives none.
+TEST(VoxelGridCameras, CountsEachCameraAndTheGapBetweenTheirMeans) {
+  VoxelGrid vg;
+  vg.settings.leaf = 0.01f;
+  FusedCloud c;
+  auto add = [&c](float x, float y, float z, std::uint8_t cam) {
+    c.points.emplace_back(x, y, z);
+    c.camera.push_back(cam);
+  };
+  add(0.001f, 0.002f, 0.003f, 1);  // voxel (0, 0, 0): two of camera 1, one of camera 2
+  add(0.003f, 0.002f, 0.005f, 1);
+  add(0.006f, 0.004f, 0.008f, 2);
+  add(0.012f, 0.002f, 0.003f, 1);  // voxel (1, 0, 0): camera 1 only
+  std::vector<Eigen::Vector3f> out;
+  ASSERT_EQ(vg.apply(c, out).status, Status::kOk);
+  ASSERT_EQ(out.size(), 2u);
+  ASSERT_EQ(vg.cameras().size(), 2u);
+  const VoxelCameras& a = vg.cameras()[0];
+  EXPECT_EQ(a.n1, 2u);
+  EXPECT_EQ(a.n2, 1u);
+  // camera 2's mean (6, 4, 8) mm minus camera 1's (2, 2, 4) mm; float sums of a few points
+  EXPECT_LT((a.gap_cam1 - Eigen::Vector3f(0.004f, 0.002f, 0.004f)).norm(), 1e-7f);
+  EXPECT_FLOAT_EQ(a.camera2_share(), 1.0f / 3.0f);
+  const VoxelCameras& b = vg.cameras()[1];
+  EXPECT_EQ(b.n1, 1u);
+  EXPECT_EQ(b.n2, 0u);
+  EXPECT_EQ(b.gap_cam1, Eigen::Vector3f::Zero());
+  ASSERT_EQ(vg.apply(c.points, out).status, Status::kOk);  // no tags: no cameras
+  EXPECT_TRUE(vg.cameras().empty());
+}
+
+// Camera 2's copy of a tilted plane displaced by 1 mm (a cam1_T_cam2 error), each camera seeing
+// its own side best with a shared band under the tip: without the cameras the step between the
+// two copies tilts the fit; with them the measured displacement is taken out. Noise-free and a
+// pure translation, so what is left is float rounding and the voxels' sampling (< 0.05 deg).
+TEST(TipSurfaceNormal, TakesOutCameraTwosDisplacement) {
+  const Eigen::Vector3d n = Eigen::Vector3d(0.15, -0.25, 1.0).normalized();
+  const Eigen::Vector3d D(0.0003, -0.0002, 0.001);  // camera 2's points against camera 1's [m]
+  FusedCloud c;
+  for (double x = -0.05; x <= 0.05; x += 0.0011) {
+    for (double y = -0.05; y <= 0.05; y += 0.0011) {
+      const double z = 0.01 - (n.x() * x + n.y() * y) / n.z();  // the plane through (0, 0, 0.01)
+      const bool one = y < 0.01, two = y > -0.01;                // each camera's side, a 2 cm shared band
+      if (one) {
+        c.points.emplace_back(Eigen::Vector3d(x, y, z).cast<float>());
+        c.camera.push_back(1);
+      }
+      if (two) {
+        c.points.emplace_back(Eigen::Vector3d(x + 0.0004, y + 0.0004, z).cast<float>() + D.cast<float>());
+        c.camera.push_back(2);
+      }
+    }
+  }
+  VoxelGrid vg;
+  std::vector<Eigen::Vector3f> voxels;
+  ASSERT_EQ(vg.apply(c, voxels).status, Status::kOk);
+  TipSurfaceNormal tip;
+  const NormalEstimate plain = tip.apply(voxels, Eigen::Isometry3f::Identity());
+  const NormalEstimate taken = tip.apply(voxels, Eigen::Isometry3f::Identity(), RoiSettings{}, &vg.cameras());
+  ASSERT_TRUE(plain.valid());
+  ASSERT_TRUE(taken.valid());
+  const double before = angle_deg(plain.normal_probe.cast<double>(), n);
+  const double after = angle_deg(taken.normal_probe.cast<double>(), n);
+  EXPECT_GT(before, 0.5) << "the step should tilt the plain fit";
+  EXPECT_LT(after, 0.05) << "before " << before;
+  tip.settings.min_shared_voxels = 0;  // off: the plain fit
+  EXPECT_EQ(tip.apply(voxels, Eigen::Isometry3f::Identity(), RoiSettings{}, &vg.cameras()).normal_probe,
+            plain.normal_probe);
+  const std::vector<VoxelCameras> short_list(3);
+  EXPECT_EQ(tip.apply(voxels, Eigen::Isometry3f::Identity(), RoiSettings{}, &short_list).status,
+            Status::kInvalidArgument);
+}

@@ -6,20 +6,18 @@
 // <= 3 deg max; torso <= 1.2 deg mean and <= 2.5 deg max. ASEE_SIM_RIGID_SKIN=1 and
 // ASEE_SIM_EXACT_CALIBRATION=1 in the environment turn the dimple and the calibration error off.
 //
-// Measured (this estimator, these frames): forearm 1.15 deg mean, 3.06 deg max; torso 1.08 / 2.48.
-// Apart, each on top of the noise alone (not one after the other): noise only 0.15 / 0.32
-// (forearm), 0.86 / 1.74 (torso); noise and dimple 0.64 / 2.28, 0.89 / 1.74; noise and
-// calibration error 0.78 / 2.35, 1.04 / 2.48; all three: the figures above. On the forearm the 0.5 mm tip offset alone moves
-// the point the normal is taken at across a ~36 mm radius of curvature (0.8 deg), plus 0.3 deg of
-// frame rotation; a 35 mm dimple spans the 6 cm arm's whole width, so no undeformed skin is left
-// across the arm to fit. Which transform's error (the other exact; a switch in the simulator for
-// the measurement): rigid skin, cam1_T_probe's only 0.62 / 1.13 (forearm), cam1_T_cam2's only
-// 0.63 / 1.42; indented, cam1_T_probe's only 0.81 / 2.31 and torso 0.92 / 1.89, cam1_T_cam2's
-// only 1.12 / 3.17 and 1.06 / 2.23. So on indented skin what the maxima add to the dimple's own
-// (2.28 / 1.74) comes from cam1_T_cam2's error, which maps camera 2's points about 1 mm off
-// camera 1's near the tip (its 0.3 deg over the ~18 cm to the skin, plus its 0.5 mm). The
-// forearm's max goal (3 deg) is missed by 0.06 deg: bounded here at 3.5 deg so a regression still
-// fails; the other three goals are asserted as set.
+// Measured (this estimator, these frames): forearm 0.74 deg mean, 2.16 deg max; torso 0.93 / 2.07.
+// Apart, each on top of the noise alone (not one after the other): noise only 0.25 / 0.71
+// (forearm), 0.86 / 1.73 (torso); noise and dimple 0.65 / 2.26, 0.89 / 1.73; noise and
+// calibration error 0.77 / 1.77, 0.92 / 2.07. The estimator measures camera 2's displacement
+// against camera 1 where voxels hold both cameras' points and takes it out (tip_surface_normal.hpp).
+// Before it did, cam1_T_cam2's error mapped camera 2's points about 1 mm off camera 1's near the
+// tip and the fit tilted across the seam: forearm 1.15 / 3.06 and torso 1.08 / 2.48 with all
+// three. What is left of the calibration error is cam1_T_probe's, which nothing the cameras see
+// reveals: on the forearm its 0.5 mm tip offset moves the point the normal is taken at across a
+// ~36 mm radius of curvature (0.8 deg), plus 0.3 deg of frame rotation. The taking-out costs
+// a little where there is no error (noise only, forearm max 0.32 -> 0.71 deg): the measured
+// displacement is then noise. All four goals are asserted as set.
 #include <asee/pipeline/perception_pipeline.hpp>
 #include <gtest/gtest.h>
 
@@ -91,7 +89,7 @@ TEST(TipNormalOnD405Frames, ForearmOffTheRidge) {
   }
   std::printf("[ forearm ] mean %.2f deg, max %.2f deg over %d frames\n", s.mean, s.max, s.n);
   EXPECT_LE(s.mean, 1.5);
-  EXPECT_LE(s.max, 3.5);  // goal 3.0, not met (see the header)
+  EXPECT_LE(s.max, 3.0);
 }
 
 TEST(TipNormalOnD405Frames, TorsoTargets) {

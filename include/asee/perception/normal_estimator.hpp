@@ -41,10 +41,13 @@ class NormalEstimator {
   RoiNormal paper;       ///< the paper's estimator; its own settings (local radius) apply
   TipSurfaceNormal tip;  ///< the tip surface fit; its own settings apply
 
-  /// cloud_cam1 [m]; cam1_T_probe maps points from the probe (tip) frame into cam1 [m].
-  NormalEstimate apply(const std::vector<Eigen::Vector3f>& cloud_cam1, const Eigen::Isometry3f& cam1_T_probe) {
+  /// cloud_cam1 [m]; cam1_T_probe maps points from the probe (tip) frame into cam1 [m];
+  /// cameras, when given, each point's voxel cameras (the tip fit takes out the offset between
+  /// the cameras; the paper's average does not use them).
+  NormalEstimate apply(const std::vector<Eigen::Vector3f>& cloud_cam1, const Eigen::Isometry3f& cam1_T_probe,
+                       const std::vector<VoxelCameras>* cameras = nullptr) {
     return settings.method == NormalMethod::kPaper ? paper.apply(cloud_cam1, cam1_T_probe, settings.roi)
-                                                   : tip.apply(cloud_cam1, cam1_T_probe, settings.roi);
+                                                   : tip.apply(cloud_cam1, cam1_T_probe, settings.roi, cameras);
   }
 };
 

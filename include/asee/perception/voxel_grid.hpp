@@ -8,10 +8,13 @@
 // points instead. O(n), no allocation in steady state. Centroids are float sums like PCL's, in
 // another order (they agree to float rounding, < 1e-6 m). The bounds and key kernels and their
 // plain references: detail/voxel_grid_kernels.hpp.
+// From a FusedCloud it also keeps, per voxel, each camera's count and the gap between the two
+// cameras' means (cameras()), from which the tip fit takes out a cam1_T_cam2 calibration error.
 #pragma once
 
 #include "asee/core/stage_result.hpp"
 #include "asee/perception/detail/voxel_grid_kernels.hpp"
+#include "asee/points/fused_cloud.hpp"
 #include "asee/points/traits.hpp"
 
 #include <algorithm>
@@ -19,6 +22,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 namespace asee {
 
@@ -33,6 +37,7 @@ class VoxelGrid {
   template <class Cloud>
   StageResult apply(const Cloud& cloud, std::vector<Eigen::Vector3f>& out) {
     out.clear();
+    cameras_.clear();
     StageResult r;
     r.points_in = cloud_size(cloud);
     if (!(settings.leaf > 0.0f) || !std::isfinite(settings.leaf)) {
@@ -59,10 +64,17 @@ class VoxelGrid {
     return r;
   }
 
+  /// Of the last output's voxels, each camera's points and the gap between them, parallel to
+  /// the output; empty when the input was not a FusedCloud (no camera tags).
+  const std::vector<VoxelCameras>& cameras() const { return cameras_; }
+
   /// Pre-sizes the work buffers for clouds of up to n points.
   void reserve(std::size_t n) {
     sum_.reserve(n);
     count_.reserve(n);
+    cam2_.reserve(n);
+    sum2_.reserve(n);
+    cameras_.reserve(n);
     index_.reserve(n);
     key_.reserve(n);
     key_tmp_.reserve(n);
@@ -72,6 +84,8 @@ class VoxelGrid {
 
  private:
   using KeyMap = detail::VoxelKeyMap;  // linear voxel key relative to the minimum voxel
+  template <class Cloud>
+  static constexpr bool kTagged = std::is_same_v<Cloud, FusedCloud>;  // points carry their camera
 
   // Pass 1: bounds. floor(p * inv) is monotonic in p, so the voxel bounds are the voxels of the
   // bounds (PCL's min_b_, max_b_) and one range check covers every point. A larger box (the
@@ -133,6 +147,10 @@ class VoxelGrid {
     grow(key_, n);
     grow(sum_, n);
     grow(count_, n);
+    if constexpr (kTagged<Cloud>) {
+      grow(cam2_, n);
+      grow(sum2_, n);
+    }
     grow(key32_, n);
     // The keys first, four points at a time where the coordinates are floats in memory
     // (kNoKey marks a non-finite point), then the voxels in point order.
@@ -153,9 +171,20 @@ class VoxelGrid {
         key_[s] = key;
         sum_[s] = p;
         count_[s] = 1;
+        if constexpr (kTagged<Cloud>) {
+          const bool two = cloud.camera[i] == 2;
+          cam2_[s] = two;
+          sum2_[s] = two ? p : Eigen::Vector3f::Zero();
+        }
       } else {
         sum_[s] += p;
         ++count_[s];
+        if constexpr (kTagged<Cloud>) {
+          if (cloud.camera[i] == 2) {
+            ++cam2_[s];
+            sum2_[s] += p;
+          }
+        }
       }
     }
     grow(index_, m);
@@ -184,22 +213,43 @@ class VoxelGrid {
 
   // Pass 3: centroids in key order (runs of equal keys when sorted point by point).
   template <class Cloud>
-  void centroids(const Cloud& cloud, std::size_t m, bool dense, std::vector<Eigen::Vector3f>& out) const {
+  void centroids(const Cloud& cloud, std::size_t m, bool dense, std::vector<Eigen::Vector3f>& out) {
     out.reserve(m);
+    if constexpr (kTagged<Cloud>) cameras_.reserve(m);
     std::size_t j = 0;
     while (j < m) {
-      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-      std::size_t count = 0, e = j;
+      Eigen::Vector3f sum = Eigen::Vector3f::Zero(), sum2 = Eigen::Vector3f::Zero();
+      std::size_t count = 0, cam2 = 0, e = j;
       for (; e < m && key_[e] == key_[j]; ++e) {
         if (dense) {
           sum += sum_[index_[e]];
           count += count_[index_[e]];
+          if constexpr (kTagged<Cloud>) {
+            cam2 += cam2_[index_[e]];
+            sum2 += sum2_[index_[e]];
+          }
         } else {
           sum += cloud_point(cloud, index_[e]);
           ++count;
+          if constexpr (kTagged<Cloud>) {
+            if (cloud.camera[index_[e]] == 2) {
+              ++cam2;
+              sum2 += cloud_point(cloud, index_[e]);
+            }
+          }
         }
       }
-      if (count >= settings.min_points_per_voxel) out.push_back(sum / static_cast<float>(count));
+      if (count >= settings.min_points_per_voxel) {
+        out.push_back(sum / static_cast<float>(count));
+        if constexpr (kTagged<Cloud>) {
+          VoxelCameras c;
+          c.n1 = static_cast<std::uint32_t>(count - cam2);
+          c.n2 = static_cast<std::uint32_t>(cam2);
+          if (c.n1 > 0 && c.n2 > 0)
+            c.gap_cam1 = sum2 / static_cast<float>(c.n2) - (sum - sum2) / static_cast<float>(c.n1);
+          cameras_.push_back(c);
+        }
+      }
       j = e;
     }
   }
@@ -236,7 +286,9 @@ class VoxelGrid {
   static constexpr std::uint32_t kNoKey = detail::kVoxelNoKey;  // a non-finite point's key
 
   std::vector<Eigen::Vector3f> sum_;
-  std::vector<std::uint32_t> count_, slot_;
+  std::vector<Eigen::Vector3f> sum2_;                // per voxel: the sum of camera 2's points
+  std::vector<std::uint32_t> count_, cam2_, slot_;  // per voxel: points, camera 2's points; key -> voxel
+  std::vector<VoxelCameras> cameras_;                // per output voxel
   std::vector<std::uint32_t> index_, index_tmp_;
   std::vector<std::uint64_t> key_, key_tmp_;
   std::vector<std::uint32_t> key32_;  // dense keys of the points, in point order

@@ -195,6 +195,16 @@ class PerceptionPipeline {
     const StageResult o = outlier_removal.apply(voxels_, kept_);
     filtered_.resize(kept_.size());
     for (std::size_t i = 0; i < kept_.size(); ++i) filtered_[i] = voxels_[kept_[i]];
+    const std::vector<VoxelCameras>* cameras = nullptr;  // each kept voxel's cameras, when known
+    cameras_.clear();
+    if constexpr (contract::passes_cameras<Voxel, Estimator>) {
+      const std::vector<VoxelCameras>& all = voxel_grid.cameras();
+      if (all.size() == voxels_.size()) {
+        cameras_.resize(kept_.size());
+        for (std::size_t i = 0; i < kept_.size(); ++i) cameras_[i] = all[kept_[i]];
+        cameras = &cameras_;
+      }
+    }
     r.counts.after_outlier_removal = filtered_.size();
     const auto t6 = clock::now();
     // One rule: in stage order, the first status other than kOk names the frame's cause, and the
@@ -209,7 +219,11 @@ class PerceptionPipeline {
     for (const StageResult* sr : {&f, &e, &v}) fold(*sr, Status::kOk);
     fold(o, Status::kTooFewPoints);
     if (s == Status::kOk && !filtered_.empty()) {
-      r.estimate = estimator.apply(filtered_, rig_.cam1_T_probe);
+      if constexpr (contract::passes_cameras<Voxel, Estimator>) {
+        r.estimate = estimator.apply(filtered_, rig_.cam1_T_probe, cameras);
+      } else {
+        r.estimate = estimator.apply(filtered_, rig_.cam1_T_probe);
+      }
       z_.resize(filtered_.size());
       for (std::size_t i = 0; i < filtered_.size(); ++i) z_[i] = filtered_[i].z();
       const float qf = std::clamp(min_dz_quantile, 0.0f, 1.0f);
@@ -227,6 +241,9 @@ class PerceptionPipeline {
 
   /// The filtered, fused cloud in cam1 of the last frame (input of the estimator) [m].
   const std::vector<Eigen::Vector3f>& filtered_cloud() const { return filtered_; }
+  /// Of the filtered cloud, each point's cameras (parallel to it); empty when the voxel grid or
+  /// the estimator does not carry them.
+  const std::vector<VoxelCameras>& filtered_cameras() const { return cameras_; }
   /// The fused cloud after probe exclusion of the last frame [m].
   const FusedCloud& fused_cloud() const { return fused_; }
   const PerceptionResult& last() const { return result_; }
@@ -238,6 +255,7 @@ class PerceptionPipeline {
   FusedCloud fused_;
   std::vector<Eigen::Vector3f> voxels_, filtered_;
   std::vector<float> z_;
+  std::vector<VoxelCameras> cameras_;
 };
 
 }  // namespace asee

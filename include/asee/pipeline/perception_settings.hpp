@@ -77,6 +77,10 @@ void visit_perception_settings(P& p, F&& f) {
   f(SettingInfo{"tip/min_fit_points", "min-fit-points", "points",
                 "tip estimator: fewer fitted points give kTooFewPoints (a plane needs 3)", Range::closed(3, kBig)},
     p.estimator.tip.settings.min_fit_points);
+  f(SettingInfo{"tip/min_shared_voxels", "min-shared-voxels", "voxels",
+                "tip estimator: voxels with both cameras' points needed to take out camera 2's offset (0: never)",
+                Range::closed(0, kBig)},
+    p.estimator.tip.settings.min_shared_voxels);
   f(SettingInfo{"local/radius", "normal-radius", "m",
                 "paper estimator: local-normal neighbourhood radius (this library's choice, 3 voxels)",
                 Range::above(0, 1)},

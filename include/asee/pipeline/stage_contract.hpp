@@ -11,6 +11,9 @@
 //   voxel grid apply(const FusedCloud&, std::vector<Eigen::Vector3f>& out)   centroids [m]
 //   outlier    apply(const std::vector<Eigen::Vector3f>&, std::vector<std::uint32_t>& kept)
 //   estimator  apply(const std::vector<Eigen::Vector3f>&, cam1_T_probe) -> NormalEstimate
+// Optional, used when both slots have them: the voxel grid's cameras() (per voxel, each camera's
+// points and the gap between them) and the estimator's apply(points, cam1_T_probe,
+// const std::vector<VoxelCameras>*), so the estimator can take out an offset between the cameras.
 // The rig's transforms (Eigen::Isometry3f, [m]) are arguments, not stage settings: the pipeline
 // holds the one copy (PerceptionPipeline::set_rig) and hands it to the stages that need it.
 #pragma once
@@ -61,5 +64,19 @@ template <class S>
 inline constexpr bool is_outlier = apply_returns<StageResult, S, const Points&, Indices&>;
 template <class S>
 inline constexpr bool is_estimator = apply_returns<NormalEstimate, S, const Points&, const Rigid&>;
+
+namespace detail {
+template <class Void, class S>
+struct has_cameras : std::false_type {};
+template <class S>
+struct has_cameras<std::void_t<decltype(std::declval<const S&>().cameras())>, S>
+    : std::is_same<std::decay_t<decltype(std::declval<const S&>().cameras())>, std::vector<VoxelCameras>> {};
+}  // namespace detail
+
+/// The voxel grid reports each output voxel's cameras, and the estimator takes them.
+template <class Voxel, class Estimator>
+inline constexpr bool passes_cameras =
+    detail::has_cameras<void, Voxel>::value &&
+    apply_returns<NormalEstimate, Estimator, const Points&, const Rigid&, const std::vector<VoxelCameras>*>;
 
 }  // namespace asee::contract

@@ -29,6 +29,15 @@ struct FusedCloud {
   }
 };
 
+/// Of one voxel of a FusedCloud: how many points each camera gave, and where camera 2's
+/// points lie against camera 1's (the mean of camera 2's minus the mean of camera 1's [m], in
+/// cam1; zero unless both cameras are present). A cam1_T_cam2 error shows here as a gap.
+struct VoxelCameras {
+  std::uint32_t n1 = 0, n2 = 0;  ///< points from camera 1 and camera 2
+  Eigen::Vector3f gap_cam1 = Eigen::Vector3f::Zero();
+  float camera2_share() const { return n1 + n2 > 0 ? static_cast<float>(n2) / static_cast<float>(n1 + n2) : 0.0f; }
+};
+
 namespace traits {
 template <>
 struct Traits<FusedCloud> {
