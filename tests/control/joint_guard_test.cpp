@@ -221,6 +221,88 @@ TEST(JointGuard, SlowsOnlyWhileSigmaFalls) {
   EXPECT_LT((Vo - V).norm(), 1e-15);
 }
 
+// V_keep (the force law's v_z) gets back what the bounds leave once a fast turn has scaled the
+// twist: the rest keeps the whole twist's factor, the robot's own inverse gives back qdot, every
+// joint stays inside its bounds, and none of it while a joint at its soft limit is pushed on.
+TEST(JointGuard, GivesTheKeptPartWhatTheBoundsLeave) {
+  const int n = seed_count(200);
+  int given = 0;
+  for (const asee::RobotModel& m : {asee::panda_model(), asee::fr3_model()}) {
+    asee::JointGuardSettings s;
+    for (int c = 0; c < n; ++c) {
+      auto rng = rng_for(73, c);
+      std::uniform_real_distribution<double> u(0.15, 0.85), w(-2.0, 2.0), v(-0.01, 0.01);
+      V7 q;
+      for (int i = 0; i < 7; ++i) q(i) = m.q_min[i] + u(rng) * (m.q_max[i] - m.q_min[i]);
+      V6 keep = V6::Zero(), V = V6::Zero();
+      for (int i = 0; i < 3; ++i) keep(i) = v(rng);  // a slow translation of the tip
+      V = keep;
+      for (int i = 3; i < 6; ++i) V(i) = w(rng);  // with a fast turn
+      const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
+      V7 qd;
+      V6 Vo;
+      asee::JointGuardReport r;
+      const Status st = asee::guard_tip_twist(m, s, J, q, V, false, qd, Vo, r, false, keep);
+      ASSERT_NE(st, Status::kNonFiniteInput);
+      if (r.sigma_min <= s.singular_stop) continue;
+      EXPECT_GE(r.scale_keep, r.scale - 1e-15) << c;
+      EXPECT_LE(r.scale_keep, asee::singular_slowdown(s, r.sigma_min) + 1e-15) << c;
+      if (r.joint_limit) {
+        EXPECT_EQ(r.scale_keep, r.scale) << c;
+      }
+      EXPECT_LT((Vo - (r.scale * V + (r.scale_keep - r.scale) * keep)).norm(), 1e-12 * (1 + V.norm())) << c;
+      const V7 qr = robot_qdot(q, Vo);
+      EXPECT_LT((qr - qd).norm(), 1e-7 * (1 + qd.norm())) << c;
+      V7 lo, hi;
+      asee::joint_velocity_bounds(m, s, q, lo, hi);
+      for (int i = 0; i < 7; ++i) {
+        EXPECT_LE(qr(i), hi(i) + 1e-9) << c << " joint " << i;
+        EXPECT_GE(qr(i), lo(i) - 1e-9) << c << " joint " << i;
+      }
+      // Without V_keep the same call scales the whole twist by the same factor.
+      V7 qd0;
+      V6 Vo0;
+      asee::JointGuardReport r0;
+      asee::guard_tip_twist(m, s, J, q, V, false, qd0, Vo0, r0);
+      EXPECT_EQ(r0.scale, r.scale) << c;
+      EXPECT_LT((Vo0 - r0.scale * V).norm(), 1e-12 * (1 + V.norm())) << c;
+      if (r.scale < 0.5 && r.scale_keep > 2.0 * r.scale) ++given;
+    }
+  }
+  EXPECT_GT(given, 0) << "no draw where the turn held the translation back";
+}
+
+// The null-space centering is made of the same inverse as the task: near a singularity it is
+// faded with the task while sigma_min falls, and whole while it rises.
+TEST(JointGuard, FadesTheNullSpaceTermWhileSigmaFalls) {
+  const asee::RobotModel m = asee::panda_model();
+  asee::JointGuardSettings s;
+  V7 q = ready_pose();
+  q(0) = 1.5;   // joint 1 off mid-range: a centering term to fade
+  q(3) = -0.52;  // near the stretched elbow: sigma_min below the threshold
+  const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
+  const V6 V = V6::Zero();
+  V7 qf, qr;
+  V6 Vo;
+  asee::JointGuardReport falling, rising;
+  asee::guard_tip_twist(m, s, J, q, V, true, qf, Vo, falling, false);
+  asee::guard_tip_twist(m, s, J, q, V, true, qr, Vo, rising, true);
+  ASSERT_LT(falling.sigma_min, s.singular_threshold);
+  ASSERT_GT(falling.sigma_min, s.singular_stop);
+  ASSERT_GT(qr.norm(), 1e-3);
+  EXPECT_LT((J * qr).norm(), 1e-9 * (1 + qr.norm())) << "no tip motion";
+  EXPECT_LT((qf - asee::singular_slowdown(s, falling.sigma_min) * qr).norm(), 1e-9);
+  // Away from singularities the term is whole whatever the trend.
+  V7 q0 = ready_pose();
+  q0(0) = 1.5;
+  const Eigen::Matrix<double, 6, 7> J0 = tip_jacobian(q0);
+  asee::guard_tip_twist(m, s, J0, q0, V, true, qf, Vo, falling, false);
+  asee::guard_tip_twist(m, s, J0, q0, V, true, qr, Vo, rising, true);
+  ASSERT_GE(falling.sigma_min, s.singular_threshold);
+  EXPECT_LT((qf - qr).norm(), 1e-15);
+  EXPECT_GT(qf.norm(), 1e-3);
+}
+
 // ---- the 1 kHz shaper -----------------------------------------------------------------------
 // Random target steps at the control rate; the robot executes the Cartesian command with its
 // own inverse. Its joint velocity, acceleration and jerk (finite differences at 1 ms, as

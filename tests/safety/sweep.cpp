@@ -226,11 +226,9 @@ void print(const Summary& s) {
 
 // The goal is every line below: no reflex, the true force never above the cap, every command
 // finite, and every run whose task the ideal arm can do (safety/reachability.hpp) settled
-// within 1 deg. Not all of it holds yet (docs/safety_table.md): a few reachable runs stall at a
-// soft joint limit or in a singular neighbourhood the ideal arm's path avoids. That goal is
-// asserted with ASEE_SWEEP_STRICT=1 (the table target reports it always); the ctests assert
-// what holds today, so that it cannot regress: no reflex, no force above the cap and a finite
-// command everywhere, for both arms and both paths.
+// within 1 deg (docs/safety_table.md: all of it holds). The settling goal is asserted with
+// ASEE_SWEEP_STRICT=1 (the table target reports it always); the ctests assert no reflex, no
+// force above the cap and a finite command everywhere, for both arms and both paths.
 bool strict() {
   const char* e = std::getenv("ASEE_SWEEP_STRICT");
   return e != nullptr && std::string(e) == "1";

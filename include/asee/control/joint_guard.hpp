@@ -4,9 +4,12 @@
 // undamped inverse: eq. (5), q_dot = J^+ V, taken here without damping, as the robot does.
 // The whole twist is scaled (its direction kept) so that every joint stays inside its
 // (position-dependent) velocity bounds, brakes before its soft position limit, and slows in
-// proportion near a singularity. Fixed-size Eigen only: no heap allocation.
+// proportion near a singularity; a part of it named by the caller (the force law's motion
+// along the probe axis) then gets back what the bounds leave. Fixed-size Eigen only: no heap
+// allocation.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -47,6 +50,7 @@ struct JointGuardSettings {
 /// What the guard did with one command.
 struct JointGuardReport {
   double scale = 1.0;          ///< factor applied to the whole twist [-], in [0, 1]
+  double scale_keep = 1.0;     ///< factor applied to V_keep [-], in [scale, 1]
   double sigma_min = 0.0;      ///< smallest singular value of the tip Jacobian [m/rad]
   bool near_singular = false;  ///< sigma_min < singular_threshold: slowed (or stopped)
   bool joint_limit = false;    ///< a joint at its soft limit was asked to go further: stopped there
@@ -140,20 +144,33 @@ Scalar scale_into_bounds(const Eigen::Matrix<Scalar, 7, 1>& x, const Eigen::Matr
 /// tip (linear first). Writes the scaled twist V_out = scale V_tip and the joint velocities
 /// qdot = scale J^+ V_tip (+ the bounded null-space joint-centering term when `nullspace`).
 /// `sigma_rising`: sigma_min has risen since the caller's previous call (singular_factor).
+/// `V_keep`, a part of V_tip (zero: none): once the whole twist is scaled, this part gets back
+/// as much of its speed as every joint bound allows, at most the singular slowdown, and none
+/// while a joint at its soft limit is pushed further (joint_limit): V_out = scale V_tip +
+/// (scale_keep - scale) V_keep. The controller names the force law's motion along the probe
+/// axis: scaled with a turn that needs fast joints (tests/safety sweep, Panda run 81: to 6%),
+/// the landing waited for the turn, and the turn about a still tip ran joint 1 into its soft
+/// limit, which the ideal arm's turn while pressing stays clear of.
+/// The null-space term is faded like the task near a singularity (singular_factor): it is made
+/// of the same inverse, and centering q2 on 0 with q3 near pi / 2 drove the FR3 into the
+/// shoulder singularity (sweep run 118, joint path: sigma_min 0.037 -> 0.0046 m/rad) and onto
+/// another branch, where joint 6 crawled along its braking curve short of the normal.
 /// Returns kOk, kNearSingular (slowed or stopped), kJointLimit (a joint at its soft limit
 /// would go further: the task stops there), or kNonFiniteInput (all zero).
 template <class Scalar>
 Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const Eigen::Matrix<Scalar, 6, 7>& J_tip,
                        const Eigen::Matrix<Scalar, 7, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& V_tip, bool nullspace,
                        Eigen::Matrix<Scalar, 7, 1>& qdot, Eigen::Matrix<Scalar, 6, 1>& V_out, JointGuardReport& rep,
-                       bool sigma_rising = false) {
+                       bool sigma_rising = false,
+                       const Eigen::Matrix<Scalar, 6, 1>& V_keep = Eigen::Matrix<Scalar, 6, 1>::Zero()) {
   using Vector7 = Eigen::Matrix<Scalar, 7, 1>;
   using std::sqrt;
   qdot.setZero();
   V_out.setZero();
   rep = JointGuardReport{};
   rep.scale = 0;
-  if (!(J_tip.allFinite() && q.allFinite() && V_tip.allFinite())) return Status::kNonFiniteInput;
+  rep.scale_keep = 0;
+  if (!(J_tip.allFinite() && q.allFinite() && V_tip.allFinite() && V_keep.allFinite())) return Status::kNonFiniteInput;
   // Undamped minimum-norm inverse J^+ = J^T (J J^T)^-1 from the eigen-decomposition of J J^T.
   const Eigen::Matrix<Scalar, 6, 6> A = J_tip.lazyProduct(J_tip.transpose());
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Scalar, 6, 6>> es(A);
@@ -172,8 +189,10 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
   Vector7 lo, hi;
   BrakingBounds braking;
   joint_velocity_bounds(m, s, q, lo, hi, &braking);
+  // Near a singularity: the task's factor, which the null-space term shares (see above).
+  const double r_singular = rep.sigma_min < s.singular_threshold ? singular_factor(s, rep.sigma_min, sigma_rising) : 1.0;
   Vector7 n = Vector7::Zero();
-  if (nullspace) {
+  if (nullspace && r_singular > 0.0) {
     Vector7 z;
     for (int i = 0; i < 7; ++i) {
       const Scalar mid = Scalar(0.5 * (m.q_min[i] + m.q_max[i])), half = Scalar(0.5 * (m.q_max[i] - m.q_min[i]));
@@ -181,7 +200,7 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
       const Scalar zmax = Scalar(s.nullspace_max);
       z(i) = zi > zmax ? zmax : (zi < -zmax ? -zmax : zi);
     }
-    n = z - Jp * (J_tip * z);  // (I - J^+ J) z: no tip motion
+    n = Scalar(r_singular) * (z - Jp * (J_tip * z));  // (I - J^+ J) z: no tip motion
     const Scalar sn = scale_into_bounds<Scalar>(n, Vector7::Zero(), lo, hi);
     n *= sn;
   }
@@ -203,16 +222,25 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
   }
   if (rep.sigma_min < s.singular_threshold) {
     rep.near_singular = true;
-    const Scalar r = Scalar(singular_factor(s, rep.sigma_min, sigma_rising));
+    const Scalar r = Scalar(r_singular);
     if (r < scale) scale = r;
   }
   rep.scale = double(scale);
-  qdot = scale * task + n;
-  V_out = scale * V_tip;
+  // V_keep's share: as much more than `scale` as the bounds leave with the rest at `scale`.
+  Scalar keep = scale;
+  const Vector7 task_keep = Jp * V_keep;
+  if (!rep.joint_limit && task_keep.cwiseAbs().maxCoeff() > Scalar(0)) {
+    const Scalar room = scale_into_bounds<Scalar>(task_keep, scale * (task - task_keep) + n, lo, hi);
+    keep = std::max(scale, std::min(room, Scalar(r_singular)));
+  }
+  rep.scale_keep = double(keep);
+  qdot = scale * task + (keep - scale) * task_keep + n;
+  V_out = scale * V_tip + (keep - scale) * V_keep;
   if (!(qdot.allFinite() && V_out.allFinite())) {
     qdot.setZero();
     V_out.setZero();
     rep.scale = 0;
+    rep.scale_keep = 0;
     return Status::kNonFiniteInput;
   }
   if (rep.joint_limit) return Status::kJointLimit;

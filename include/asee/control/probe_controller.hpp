@@ -251,10 +251,13 @@ class ProbeController {
     Vector6 tip_cart, tip_joint;
     JointGuardReport rc, rj;
     const RobotModel& rm = settings_.robot;
-    const Status gc =
-        guard_tip_twist(rm, settings_.joint_guard, J, in.q, tip, false, qdot_cart, tip_cart, rc, sigma_trend_.rising());
-    const Status gj =
-        guard_tip_twist(rm, settings_.joint_guard, J, in.q, tip, true, qdot_joint, tip_joint, rj, sigma_trend_.rising());
+    // The force law's v_z keeps what the bounds leave when a turn scales the twist (V_keep).
+    const Vector6 tip_z =
+        body_to_tip_base(out.base_T_probe, compose_body_twist<Scalar>(Vector3::Zero(), body(2), Vector2::Zero()));
+    const Status gc = guard_tip_twist(rm, settings_.joint_guard, J, in.q, tip, false, qdot_cart, tip_cart, rc,
+                                      sigma_trend_.rising(), tip_z);
+    const Status gj = guard_tip_twist(rm, settings_.joint_guard, J, in.q, tip, true, qdot_joint, tip_joint, rj,
+                                      sigma_trend_.rising(), tip_z);
     sigma_trend_.push(rc.sigma_min);  // singular_factor: for the next frame
     if (gc == Status::kNonFiniteInput || gj == Status::kNonFiniteInput) return fail(out, Status::kDegenerate);
     out.sigma_min = Scalar(rc.sigma_min);
@@ -262,10 +265,11 @@ class ProbeController {
     out.flags.joint_limit = rc.joint_limit || rj.joint_limit;
     out.flags.joint_braking = rc.joint_braking || rj.joint_braking;
     out.flags.saturated |= rc.scale < 1.0;
-    // The twists carry the Cartesian path's factor (the robot's own inverse has no null space
+    // The twists carry the Cartesian path's factors (the robot's own inverse has no null space
     // to lean on); qdot has the joint path's, whose null-space term may relax a joint bound.
-    const Scalar scale = Scalar(rc.scale);
-    body *= scale;
+    const Scalar v_z_kept = body(2) * Scalar(rc.scale_keep);
+    body *= Scalar(rc.scale);
+    body(2) = v_z_kept;
     const Vector6 space = body_to_space(out.base_T_probe, body);  // eq. (6)
     if (!(body.allFinite() && space.allFinite() && qdot_joint.allFinite() && tip_cart.allFinite()))
       return fail(out, Status::kDegenerate);
