@@ -82,7 +82,7 @@ void take(Worst& w, double v, int run, int joint = -1, const char* what = "") {
 }
 
 std::string describe(const RunResult& r, const SweepSettings& s) {
-  char b[1024];
+  char b[1536];
   std::string why;
   for (int k = 0; k < kReflexKinds; ++k) {
     if (r.arm.count[k] == 0) continue;
@@ -106,14 +106,19 @@ std::string describe(const RunResult& r, const SweepSettings& s) {
                   r.reach.sigma_min, *r.reach.why ? ", " : "", r.reach.why);
     why += w;
   }
+  char braking[128] = "no";
+  if (r.braking_time >= 0)
+    std::snprintf(braking, sizeof braking, "from t=%.3f s (%ld frames, %ld ms in the shaper)", r.braking_time,
+                  r.braking_frames, r.braking_steps);
   std::snprintf(b, sizeof b,
                 "run %d seed 0x%016llx family %s q0 %s: scanning from %.3f s, contact at %.3f s, max force %.3f N at "
                 "t=%.3f s, settle %.3f s, final angle %.3f deg, final force %.3f N, sigma_min0 %.4f, joint_limit %s%s, "
-                "near_singular %s;%s",
+                "joint_braking %s, near_singular %s;%s",
                 r.index, static_cast<unsigned long long>(r.seed), family_name(r.start.family), format_q(r.start.q).c_str(),
                 r.scanning_time, r.contact_time, r.max_force, r.max_force_step * ArmModel::kT, r.settle_time, r.final_angle / kDeg, r.final_force,
                 r.sigma_min0, r.hit_joint_limit ? "yes at t=" : "no",
-                r.hit_joint_limit ? std::to_string(r.joint_limit_time).c_str() : "", r.hit_near_singular ? "yes" : "no",
+                r.hit_joint_limit ? std::to_string(r.joint_limit_time).c_str() : "", braking,
+                r.hit_near_singular ? "yes" : "no",
                 why.c_str());
   return b;
 }

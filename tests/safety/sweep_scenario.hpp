@@ -142,6 +142,9 @@ struct RunResult {
   bool hit_joint_limit = false;     ///< a kJointLimit status (shaper or controller)
   bool hit_near_singular = false;   ///< a kNearSingular status (shaper or controller)
   double joint_limit_time = -1;     ///< first kJointLimit [s]
+  long braking_frames = 0;          ///< control frames with flags.joint_braking
+  long braking_steps = 0;           ///< 1 ms shaper steps whose guard reported joint_braking
+  double braking_time = -1;         ///< first of either [s]
   bool output_nonfinite = false;    ///< a controller or shaper output was not finite
   bool configured = true;           ///< ProbeController::configure accepted the settings
   long control_frames = 0;
@@ -228,7 +231,8 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
   if (trace)
     std::fprintf(trace,
                  "t,stage,ctrl_status,shaper_status,force_true,force_z,min_dz,angle_deg,ctrl_vz_tip,guard_scale,"
-                 "sigma_guard,cmd_v_norm,cmd_w_norm,tip_vn,q1,q2,q3,q4,q5,q6,q7,qd1,qd2,qd3,qd4,qd5,qd6,qd7\n");
+                 "sigma_guard,cmd_v_norm,cmd_w_norm,tip_vn,q1,q2,q3,q4,q5,q6,q7,qd1,qd2,qd3,qd4,qd5,qd6,qd7,"
+                 "ctrl_braking,shaper_braking\n");
   for (long k = 0; k < steps; ++k) {
     const double t = k * ArmModel::kT;
     if (t + 1e-9 >= next_control) {  // 30 Hz control frame
@@ -260,6 +264,10 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
         r.joint_limit_time = t;
       }
       if (st == asee::Status::kNearSingular || out.flags.near_singular) r.hit_near_singular = true;
+      if (out.flags.joint_braking) {
+        if (r.braking_time < 0) r.braking_time = t;
+        ++r.braking_frames;
+      }
       if (!(out.twist_tip_base.allFinite() && out.qdot.allFinite())) r.output_nonfinite = true;
       if (out.stage == asee::ContactStage::kScanning && r.scanning_time < 0) r.scanning_time = t;
       shaper.set_target_tip_twist(out.twist_tip_base);
@@ -270,6 +278,10 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
       r.joint_limit_time = t;
     }
     if (sst == asee::Status::kNearSingular) r.hit_near_singular = true;
+    if (sout.guard.joint_braking) {
+      if (r.braking_time < 0) r.braking_time = t;
+      ++r.braking_steps;
+    }
     if (!(sout.tip_twist_base.allFinite() && sout.qdot.allFinite())) r.output_nonfinite = true;
     arm.step(sout.tip_twist_base, sout.qdot);
 
@@ -296,7 +308,7 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
                    (arm.kdl().jacobian(q) * qd).head<3>().dot(skin.normal_in));
       for (int j = 0; j < 7; ++j) std::fprintf(trace, ",%.5f", q(j));
       for (int j = 0; j < 7; ++j) std::fprintf(trace, ",%.5f", qd(j));
-      std::fprintf(trace, "\n");
+      std::fprintf(trace, ",%d,%d\n", out.flags.joint_braking ? 1 : 0, sout.guard.joint_braking ? 1 : 0);
     }
   }
   r.arm = arm.report();
