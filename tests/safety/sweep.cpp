@@ -229,31 +229,17 @@ void print(const Summary& s) {
   std::fflush(stdout);
 }
 
-// The goal is every line below: no reflex, the true force never above the cap, every command
-// finite, and every run whose task the ideal arm can do (safety/reachability.hpp) settled
-// within 1 deg (docs/safety_table.md: all of it holds). The settling goal is asserted with
-// ASEE_SWEEP_STRICT=1 (the table target reports it always); the ctests assert no reflex, no
-// force above the cap and a finite command everywhere, for both arms and both paths.
-bool strict() {
-  const char* e = std::getenv("ASEE_SWEEP_STRICT");
-  return e != nullptr && std::string(e) == "1";
-}
-
+// The goal, asserted whole: no reflex, the true force never above the cap, every command finite,
+// and every run whose task the ideal arm can do (safety/reachability.hpp) settled within 1 deg.
 void expect_clean(const Summary& s) {
   const double cap = controller_settings(robot()).safety.force_cap;
   EXPECT_EQ(asee::validate(controller_settings(robot())), "");
   EXPECT_GT(s.runs, 0);
   EXPECT_EQ(s.nonfinite_runs, 0);
-  const bool all = strict();
   EXPECT_EQ(s.reflexes(), 0) << "reflexes in the sweep (see FAILED lines)";
   EXPECT_LE(s.force.value, cap) << "true force above the controller's cap, run " << s.force.run;
-  if (all) {
-    EXPECT_EQ(s.unsettled, 0) << "runs whose task the ideal arm can do that did not settle within 1 deg";
-    for (const std::string& f : s.failures) ADD_FAILURE() << f;
-  } else if (!s.failures.empty()) {
-    std::printf("  NOT MET (reported, asserted only with ASEE_SWEEP_STRICT=1): %zu failing runs above\n",
-                s.failures.size());
-  }
+  EXPECT_EQ(s.unsettled, 0) << "runs whose task the ideal arm can do that did not settle within 1 deg";
+  for (const std::string& f : s.failures) ADD_FAILURE() << f;
 }
 
 TEST(Sweep, Cartesian) {
