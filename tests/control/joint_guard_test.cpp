@@ -48,6 +48,21 @@ V7 robot_qdot(const V7& q, const V6& V) {
   return Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix<double, 6, 7>>(J).solve(V);
 }
 
+// The robot's own inverse of the guard's twist gives back the guard's qdot, and every joint of
+// it lies inside the guard's bounds.
+void expect_robot_qdot_in_bounds(const asee::RobotModel& m, const asee::JointGuardSettings& s, const V7& q,
+                                 const V6& Vo, const V7& qd, int c) {
+  const V7 qr = robot_qdot(q, Vo);
+  EXPECT_LT((qr - qd).norm(), 1e-7 * (1 + qd.norm())) << c;
+  V7 lo, hi;
+  asee::joint_velocity_bounds(m, s, q, lo, hi);
+  for (int i = 0; i < 7; ++i) {
+    EXPECT_LE(qr(i), hi(i) + 1e-9) << c << " joint " << i;
+    EXPECT_GE(qr(i), lo(i) - 1e-9) << c << " joint " << i;
+    EXPECT_LE(hi(i), s.velocity_fraction * m.qdot_upper(i, q(i)) + 1e-15);
+  }
+}
+
 // ---- robot models: Franka's FR3 data-sheet formula, written out again -----------------------
 TEST(RobotModel, Fr3VelocityBoundsFollowTheDataSheet) {
   const asee::RobotModel m = asee::fr3_model();
@@ -94,17 +109,12 @@ TEST(JointGuard, ScalesTheWholeTwistIntoTheBounds) {
       if (r.sigma_min <= s.singular_stop) continue;
       // Direction kept: V_out = scale V, and the robot's own inverse gives back qdot.
       EXPECT_LT((Vo - r.scale * V).norm(), 1e-12 * (1 + V.norm()));
-      const V7 qr = robot_qdot(q, Vo);
-      EXPECT_LT((qr - qd).norm(), 1e-7 * (1 + qd.norm())) << c;
-      V7 lo, hi;
-      asee::joint_velocity_bounds(m, s, q, lo, hi);
-      for (int i = 0; i < 7; ++i) {
-        EXPECT_LE(qr(i), hi(i) + 1e-9) << c << " joint " << i;
-        EXPECT_GE(qr(i), lo(i) - 1e-9) << c << " joint " << i;
-        EXPECT_LE(hi(i), s.velocity_fraction * m.qdot_upper(i, q(i)) + 1e-15);
-      }
+      expect_robot_qdot_in_bounds(m, s, q, Vo, qd, c);
       // The scale is the largest that fits: some joint sits on its bound when it is < 1.
       if (r.scale < 1.0 && r.scale > 0.0 && !r.near_singular) {
+        const V7 qr = robot_qdot(q, Vo);
+        V7 lo, hi;
+        asee::joint_velocity_bounds(m, s, q, lo, hi);
         double tight = 1e9;
         for (int i = 0; i < 7; ++i) tight = std::min({tight, std::fabs(qr(i) - hi(i)), std::fabs(qr(i) - lo(i))});
         EXPECT_LT(tight, 1e-9) << c;
@@ -251,14 +261,7 @@ TEST(JointGuard, GivesTheKeptPartWhatTheBoundsLeave) {
         EXPECT_EQ(r.scale_keep, r.scale) << c;
       }
       EXPECT_LT((Vo - (r.scale * V + (r.scale_keep - r.scale) * keep)).norm(), 1e-12 * (1 + V.norm())) << c;
-      const V7 qr = robot_qdot(q, Vo);
-      EXPECT_LT((qr - qd).norm(), 1e-7 * (1 + qd.norm())) << c;
-      V7 lo, hi;
-      asee::joint_velocity_bounds(m, s, q, lo, hi);
-      for (int i = 0; i < 7; ++i) {
-        EXPECT_LE(qr(i), hi(i) + 1e-9) << c << " joint " << i;
-        EXPECT_GE(qr(i), lo(i) - 1e-9) << c << " joint " << i;
-      }
+      expect_robot_qdot_in_bounds(m, s, q, Vo, qd, c);
       // Without V_keep the same call scales the whole twist by the same factor.
       V7 qd0;
       V6 Vo0;
