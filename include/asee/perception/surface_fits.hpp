@@ -2,10 +2,12 @@
 // The tip estimator's surface fits (steps 3-5), over weighted points in the probe frame (x, y,
 // z [m], weight): a height field z = a + b x + c y + d x^2 + e x y + f y^2 by weighted least
 // squares, with a plane fallback; its residual and normal spread; and an implicit quadric
-// (Taubin), exact for planes, cylinders and ellipsoids. Every input and output is explicit.
+// (Taubin), exact for planes, cylinders and ellipsoids; and camera 2's displacement against
+// camera 1 from the voxels both cameras see. Every input and output is explicit.
 #pragma once
 
 #include "asee/core/constants.hpp"
+#include "asee/points/fused_cloud.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -14,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -80,6 +83,44 @@ inline float height_field_spread_deg(const WeightedPoints& fit, const HeightFiel
                .normalized();
   }
   return static_cast<float>(std::acos(std::min(1.0, sum.norm() / static_cast<double>(fit.size()))) * kDegPerRad<double>);
+}
+
+/// Ridge on camera 2's sideways displacement, as a share of the offset's own weight [1].
+inline constexpr double kDisplacementRidge = 0.05;
+
+/// Camera 2's displacement against camera 1 near the tip, in the probe frame [m], from the
+/// fitted points (fit; fit_index: each one's index into cameras) whose voxel holds at least two
+/// points of each camera; probe_R_cam1 turns the voxels' gaps into the probe frame, c is the
+/// height field fitted to the points. In such a voxel the gap g between the cameras' means, less
+/// what the slope makes of its sideways part, is the displaced surface's local offset:
+/// g_z - grad h . g_xy = D_z - grad h . D_xy. D is the weighted least-squares fit of that over
+/// the voxels (weights: the fit's, times n1 n2 / (n1 + n2), the gap's inverse variance); a small
+/// ridge on D_xy keeps what the slopes cannot tell (along a plane) at 0. Zero with fewer than
+/// min_shared such voxels.
+inline Eigen::Vector3d camera_displacement(const WeightedPoints& fit, const std::vector<std::uint32_t>& fit_index,
+                                           const std::vector<VoxelCameras>& cameras,
+                                           const Eigen::Matrix3f& probe_R_cam1, const HeightField& c,
+                                           std::size_t min_shared) {
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  std::size_t shared = 0;
+  for (std::size_t k = 0; k < fit.size(); ++k) {
+    const VoxelCameras& vc = cameras[fit_index[k]];
+    if (vc.n1 < 2 || vc.n2 < 2) continue;
+    const Eigen::Vector3d g = (probe_R_cam1 * vc.gap_cam1).cast<double>();
+    const double x = fit[k].x(), y = fit[k].y();
+    const double hx = c(1) + 2 * c(3) * x + c(4) * y, hy = c(2) + c(4) * x + 2 * c(5) * y;
+    const Eigen::Vector3d a(-hx, -hy, 1.0);
+    const double w = fit[k].w() * vc.n1 * vc.n2 / static_cast<double>(vc.n1 + vc.n2);
+    A.noalias() += w * a * a.transpose();
+    b.noalias() += w * (g.z() - hx * g.x() - hy * g.y()) * a;
+    ++shared;
+  }
+  if (shared < min_shared || !(A(2, 2) > 0.0)) return Eigen::Vector3d::Zero();
+  A(0, 0) += kDisplacementRidge * A(2, 2);
+  A(1, 1) += kDisplacementRidge * A(2, 2);
+  const Eigen::Vector3d D = A.ldlt().solve(b);
+  return D.allFinite() ? D : Eigen::Vector3d::Zero();
 }
 
 /// A unique quadric needs this gap between its two smallest generalized eigenvalues [1].

@@ -15,12 +15,13 @@
 //   4. evaluates the normal at the tip's x-y: n = normalize(-b, -c, 1), so z >= 0 as eq. (1),
 //   5. also fits an implicit quadric (Taubin), exact for planes, cylinders and ellipsoids, and
 //      keeps its normal where the probe axis meets it when it fits the points better.
-// Given each voxel's cameras (the voxel grid's), step 3 first measures the offset of camera 2's
-// copy of the surface along the probe's z where voxels hold both cameras' points, takes it out
-// of each point in proportion to its share of camera 2, and fits again: a cam1_T_cam2 error of
-// 0.5 mm and 0.3 deg moves camera 2's points ~1 mm against camera 1's near the tip, a step the
-// fit otherwise takes for a slope (each camera sees its own side best). The offset is measured,
-// not fitted: a fitted one trades off against the surface's shape where the cameras' sides differ.
+// Given each voxel's cameras (the voxel grid's), step 3 then measures camera 2's displacement
+// against camera 1 in the voxels that hold both cameras' points, takes it out of each point in
+// proportion to its share of camera 2, and fits again: a cam1_T_cam2 error of 0.5 mm and 0.3 deg
+// moves camera 2's points ~1 mm against camera 1's near the tip, a step the fit otherwise takes
+// for a slope (each camera sees its own side best). The displacement is measured, not fitted as
+// a term of the height field: that trades off against the surface's shape where the cameras'
+// sides differ.
 // It falls back to a plane (a + b x + c y) when the quadric is ill-conditioned. Steps 1 and
 // the ROI live here; step 2 is region_growing.hpp, steps 3-5 surface_fits.hpp.
 #pragma once
@@ -140,8 +141,9 @@ class TipSurfaceNormal {
       est.status = Status::kDegenerate;
       return est;
     }
-    if (cameras != nullptr) {
-      const Eigen::Vector3d D = camera_displacement(*cameras, probe_T_cam1.linear(), coef);
+    if (cameras != nullptr && s.min_shared_voxels > 0) {
+      const Eigen::Vector3d D = surface_fit::camera_displacement(fit_, fit_idx_, *cameras, probe_T_cam1.linear(), coef,
+                                                                 s.min_shared_voxels);
       if (!D.isZero(0.0)) {
         for (std::size_t k = 0; k < fit_.size(); ++k)
           fit_[k].head<3>() -= static_cast<double>((*cameras)[fit_idx_[k]].camera2_share()) * D;
@@ -173,44 +175,11 @@ class TipSurfaceNormal {
     return est;
   }
 
-  /// Camera 2's displacement against camera 1 near the tip, in the probe frame [m], from the
-  /// fitted points whose voxel holds at least two points of each camera. In such a voxel the
-  /// gap g between the cameras' means, less what the slope makes of its sideways part, is the
-  /// displaced surface's local offset: g_z - grad h . g_xy = D_z - grad h . D_xy. D is the
-  /// weighted least-squares fit of that over the voxels (weights: the fit's, times
-  /// n1 n2 / (n1 + n2), the gap's inverse variance); a small ridge on D_xy keeps what the
-  /// slopes cannot tell (along a plane) at 0. Zero with fewer than min_shared_voxels.
-  Eigen::Vector3d camera_displacement(const std::vector<VoxelCameras>& cameras, const Eigen::Matrix3f& probe_R_cam1,
-                                      const surface_fit::HeightField& c) const {
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d b = Eigen::Vector3d::Zero();
-    std::size_t shared = 0;
-    for (std::size_t k = 0; k < fit_.size(); ++k) {
-      const VoxelCameras& vc = cameras[fit_idx_[k]];
-      if (vc.n1 < 2 || vc.n2 < 2) continue;
-      const Eigen::Vector3d g = (probe_R_cam1 * vc.gap_cam1).cast<double>();
-      const double x = fit_[k].x(), y = fit_[k].y();
-      const double hx = c(1) + 2 * c(3) * x + c(4) * y, hy = c(2) + c(4) * x + 2 * c(5) * y;
-      const Eigen::Vector3d a(-hx, -hy, 1.0);
-      const double w = fit_[k].w() * vc.n1 * vc.n2 / static_cast<double>(vc.n1 + vc.n2);
-      A.noalias() += w * a * a.transpose();
-      b.noalias() += w * (g.z() - hx * g.x() - hy * g.y()) * a;
-      ++shared;
-    }
-    if (settings.min_shared_voxels == 0 || shared < settings.min_shared_voxels || !(A(2, 2) > 0.0))
-      return Eigen::Vector3d::Zero();
-    A(0, 0) += kDisplacementRidge * A(2, 2);
-    A(1, 1) += kDisplacementRidge * A(2, 2);
-    const Eigen::Vector3d D = A.ldlt().solve(b);
-    return D.allFinite() ? D : Eigen::Vector3d::Zero();
-  }
-
   /// Indices (into the last input) of the grown surface region.
   const std::vector<std::uint32_t>& region() const { return queue_; }
 
  private:
   static constexpr double kImplicitMargin = 0.7;
-  static constexpr double kDisplacementRidge = 0.05;  // [1] of the offset's own weight
   // Buffers reused across frames (nothing allocated in steady state); no state passes between
   // the steps through them, each step's inputs and outputs are the arguments above.
   std::vector<Eigen::Vector3f> roi_pts_;  // the ROI's points in the probe frame [m]
