@@ -60,3 +60,7 @@
 #include "asee/pipeline/workflow.hpp"
 #include "asee/pipeline/workflow_settings.hpp"
 #include "asee/pipeline/pipeline.hpp"
+#include "asee/session/perception_mailbox.hpp"
+#include "asee/session/pose_history.hpp"
+#include "asee/session/session_settings.hpp"
+#include "asee/session/scan_session.hpp"

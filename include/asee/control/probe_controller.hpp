@@ -40,6 +40,11 @@ struct ControlInput {
   bool normal_valid = false;
   /// Time the normal was measured [s]; a normal is used once (only if newer than the last).
   Scalar normal_time = std::numeric_limits<Scalar>::quiet_NaN();
+  /// True when the caller smoothed the normal itself and expressed it in this cycle's probe
+  /// frame (ScanSession averages in the base frame, so the mean follows the probe as it turns):
+  /// normal_probe is then used as the mean, not pushed into the moving average, and normal_time
+  /// (the newest capture in the mean) only feeds the watchdog.
+  bool normal_smoothed = false;
   /// Measured contact force F_z along probe z [N], > 0 when pressing into the body, as the
   /// sensor reads it: the controller subtracts its own tare (ForceTareSettings).
   Scalar force_z = std::numeric_limits<Scalar>::quiet_NaN();
@@ -166,8 +171,17 @@ class ProbeController {
     // Only a finite normal of non-zero length counts, whatever normal_valid says: a zero vector
     // is not stored by the average and must not feed the watchdog either.
     const bool normal_usable = in.normal_valid && in.normal_probe.allFinite() && in.normal_probe.norm() > Scalar(1e-6);
-    if (normal_usable && isfinite(in.normal_time) && in.normal_time <= in.now &&
-        !(in.normal_time <= last_normal_time_)) {  // newer than the last one (or the first)
+    const bool stamp_ok = isfinite(in.normal_time) && in.normal_time <= in.now;
+    if (in.normal_smoothed) {
+      // The caller's mean replaces ours; a mean whose newest capture is older than ours is kept
+      // out of the watchdog's clock only.
+      average_.reset();
+      Vector3 unused;
+      if (normal_usable && stamp_ok) {
+        average_.push(in.normal_probe, unused);
+        if (!(in.normal_time <= last_normal_time_)) last_normal_time_ = in.normal_time;
+      }
+    } else if (normal_usable && stamp_ok && !(in.normal_time <= last_normal_time_)) {  // newer (or the first)
       Vector3 filtered;
       const Status s = average_.push(in.normal_probe, filtered);
       // kDegenerate here means the sample was stored but the mean has no direction.

@@ -14,6 +14,8 @@
 //     kNearSingular     the whole twist slowed in proportion to sigma_min (zero at the stop);
 //     kJointLimit       the task stopped where it would push a joint past its soft limit;
 //     kNonFiniteInput / kInvalidArgument / kDegenerate  zero (no motion);
+//     kFault            ScanSession only: the fault's own safe motion (off the skin, or braking
+//                       to rest), until the operator resets it;
 //   several conditions can hold at once: the flags of the output list every one.
 #pragma once
 
@@ -37,10 +39,11 @@ enum class Status : std::uint8_t {
   kNotInitialized,    ///< a filter or law has no state yet (e.g. moving average with no sample)
   kTooFewSamples,     ///< fewer samples (poses, time samples, values) than the method's minimum
   kJointLimit,        ///< a joint at its soft position limit was asked to go further; stopped there
+  kFault,             ///< the scan session is in a fault state (its FaultCause says which); safe motion only
 };
 
 /// The last enumerator: statuses are the values 0 .. kLastStatus.
-constexpr Status kLastStatus = Status::kJointLimit;
+constexpr Status kLastStatus = Status::kFault;
 
 /// Short, stable, lower-case name of a status ("ok", "empty_roi", ...).
 constexpr const char* to_string(Status s) noexcept {
@@ -60,6 +63,7 @@ constexpr const char* to_string(Status s) noexcept {
     case Status::kNotInitialized: return "not_initialized";
     case Status::kTooFewSamples: return "too_few_samples";
     case Status::kJointLimit: return "joint_limit";
+    case Status::kFault: return "fault";
   }
   return "unknown";
 }

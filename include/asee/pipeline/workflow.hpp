@@ -48,6 +48,13 @@ enum class FaultCause : std::uint8_t {
   kInvalidRobotState,  ///< joint positions, time or interval not finite or out of range
   kKinematics,         ///< the Jacobian could not be inverted
   kForceLost,          ///< no fresh force reading for longer than fault_force_lost [s]
+  // ScanSession's 1 kHz supervisor (session/scan_session.hpp):
+  kRobotStateStale,    ///< joint positions stamped longer ago than SessionSettings::q_timeout
+  kRobotStateFrozen,   ///< joint positions bitwise unchanged while the stream moved the arm
+  kForceHardLimit,     ///< contact force above the hard tier (hard_cap_factor x the cap)
+  kPerceptionLost,     ///< no new normal for SessionSettings::perception_lost
+  kTravelLimit,        ///< the tip left the travel box around its start
+  kStopRequested,      ///< the operator's stop
 };
 
 constexpr const char* to_string(FaultCause c) {
@@ -56,6 +63,12 @@ constexpr const char* to_string(FaultCause c) {
     case FaultCause::kInvalidRobotState: return "invalid_robot_state";
     case FaultCause::kKinematics: return "kinematics";
     case FaultCause::kForceLost: return "force_lost";
+    case FaultCause::kRobotStateStale: return "robot_state_stale";
+    case FaultCause::kRobotStateFrozen: return "robot_state_frozen";
+    case FaultCause::kForceHardLimit: return "force_hard_limit";
+    case FaultCause::kPerceptionLost: return "perception_lost";
+    case FaultCause::kTravelLimit: return "travel_limit";
+    case FaultCause::kStopRequested: return "stop_requested";
   }
   return "unknown";
 }

@@ -1,0 +1,652 @@
+// SPDX-License-Identifier: MIT
+// The whole scan of Sec. II-E (Fig. 3) as one 1 kHz tick: home -> landing -> scanning (eqs.
+// 2-7) -> leaving the skin -> return to the start pose, with a supervisor that holds every
+// period, not only on camera frames. Each tick takes the joints and their stamp, the force along
+// the probe, the operator's requests and the newest perception result from a wait-free mailbox
+// (perception_mailbox.hpp, filled by the perception thread), and returns the command of the
+// chosen interface through a JointSpaceShaper. On each new frame (or every stale_after without
+// one) the control laws run once (ProbeController); between frames the supervisor
+//   - caps the force on every tick: above the controller's cap the probe retracts along its axis
+//     within the same tick, at least at retract_floor; above hard_cap_factor x the cap, a fault;
+//   - keeps the normal in the base frame at its capture time (PoseHistory) and expresses the
+//     moving average of eq. (1)'s normals in the probe frame of every tick: the tilt command
+//     only turns the probe toward that normal, never faster than K_p of eq. (2) times the error
+//     left, so a late or stale normal never turns the probe past it;
+//   - holds the tilt and stops teleop after perception_hold without a normal, and faults after
+//     perception_lost; faults on stale or frozen joints, a lost force reading, or the tip leaving
+//     its travel box. Each fault has a cause (FaultCause) and its own safe motion (off the skin,
+//     or braking to rest), and ends only on the operator's reset_fault.
+// The finish request first retracts (along the measured skin normal, so that a probe still
+// tilted does not slide along the skin; along its axis without one) until the force has stayed
+// below the contact force over leave_clearance, with the cap live, then returns to where the scan
+// started: on both paths by aiming the tip at its start pose (on the joint path the joints may
+// end elsewhere on their self-motion: the shaper's null-space centering moves them, not the tip).
+// A start is refused, with a message naming the joint, when a joint lies inside
+// its soft band (JointGuardSettings::limit_margin): the session never moves a joint toward a
+// limit it is already past; and near a singularity (sigma_min below the guard's threshold),
+// where the guard would slow the whole scan to a crawl. Nothing is allocated and no lock is
+// taken in tick().
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <Eigen/Cholesky>
+#include <Eigen/SVD>
+
+#include "asee/control/joint_space_shaper.hpp"
+#include "asee/control/moving_average.hpp"
+#include "asee/control/probe_controller.hpp"
+#include "asee/core/status.hpp"
+#include "asee/pipeline/workflow.hpp"
+#include "asee/session/perception_mailbox.hpp"
+#include "asee/session/pose_history.hpp"
+#include "asee/session/session_settings.hpp"
+
+namespace asee {
+
+enum class SessionState : std::uint8_t {
+  kHome = 0,   ///< no motion; waits for `start`
+  kLanding,    ///< approaching the body on distance (eq. (4), first case)
+  kScanning,   ///< in contact: normal positioning, force control, teleoperation (eqs. 2-7)
+  kLeaving,    ///< after `finish`: retracting along the probe axis until off the skin
+  kReturning,  ///< off the skin: back to the start pose
+  kFault,      ///< the fault's safe motion, then rest, until `reset_fault`
+};
+
+constexpr const char* to_string(SessionState s) {
+  switch (s) {
+    case SessionState::kHome: return "home";
+    case SessionState::kLanding: return "landing";
+    case SessionState::kScanning: return "scanning";
+    case SessionState::kLeaving: return "leaving";
+    case SessionState::kReturning: return "returning";
+    case SessionState::kFault: return "fault";
+  }
+  return "unknown";
+}
+
+/// The operator's requests of one tick (one-shot: set them for one tick).
+struct SessionRequest {
+  bool start = false;        ///< home -> landing (refused inside a joint's soft band)
+  bool finish = false;       ///< landing / scanning -> leaving -> returning -> home
+  bool reset_fault = false;  ///< fault -> home, once its safe motion is over and the arm is at rest
+  bool stop = false;         ///< brake to rest now: a fault (kStopRequested) until reset
+};
+
+/// One 1 ms tick's inputs. Times on one clock [s] (the perception stamps too).
+struct SessionInput {
+  Eigen::Matrix<double, 7, 1> q = Eigen::Matrix<double, 7, 1>::Zero();  ///< measured joints [rad]
+  double q_stamp = std::numeric_limits<double>::quiet_NaN();             ///< time of q [s]
+  /// Contact force along probe z [N], > 0 pressing into the body, as the sensor (or the robot's
+  /// external wrench estimate) reads it; NaN when there is none. The controller tares it.
+  double force_z = std::numeric_limits<double>::quiet_NaN();
+  double force_stamp = std::numeric_limits<double>::quiet_NaN();  ///< time of force_z [s]
+  JoystickAxes<double> joystick{};  ///< x, y slide and twist in [-1, 1]
+  SessionRequest request{};
+  double now = std::numeric_limits<double>::quiet_NaN();  ///< [s]
+};
+
+/// What the tick did; several can hold at once.
+struct SessionFlags {
+  bool control_step = false;     ///< the control laws ran this tick
+  bool new_frame = false;        ///< a perception result was taken from the mailbox
+  bool frame_rejected = false;   ///< ... whose capture time could not be used (too old, or no pose then)
+  bool force_cap = false;        ///< above the cap: retracting along the probe axis
+  bool force_stale = false;      ///< no fresh force reading: no motion along the axis, no teleop
+  bool perception_hold = false;  ///< no new normal for perception_hold: tilt held, teleop off
+  bool tilt_limited = false;     ///< the tilt command was cut so as not to turn past the normal
+  bool start_refused = false;    ///< a start request was refused (ScanSession::refusal() says why)
+};
+
+/// One tick's command and what it is. Send qdot (joint velocity path) or tip_twist_base
+/// (Cartesian velocity path: O_dP_EE with the probe tip as end effector, base frame, [v; w]).
+struct SessionOutput {
+  Eigen::Matrix<double, 7, 1> qdot = Eigen::Matrix<double, 7, 1>::Zero();  ///< [rad/s]
+  Eigen::Matrix<double, 6, 1> tip_twist_base = Eigen::Matrix<double, 6, 1>::Zero();  ///< [m/s; rad/s]
+  SessionState state = SessionState::kHome;
+  FaultCause fault = FaultCause::kNone;
+  /// The most severe condition: kFault > kNonFiniteInput > kForceCapExceeded > kForceStale >
+  /// kJointLimit > kWatchdogTimeout > kNearSingular > the laws' own status > kOk.
+  Status status = Status::kOk;
+  SessionFlags flags{};
+  double force_normal = std::numeric_limits<double>::quiet_NaN();  ///< contact force the cap judges [N]
+  double normal_age = std::numeric_limits<double>::infinity();    ///< since the newest normal's capture [s]
+  double tilt_error = std::numeric_limits<double>::quiet_NaN();   ///< probe axis to the smoothed normal [rad]
+  JointGuardReport guard{};  ///< the stream's joint guard this period
+};
+
+class ScanSession {
+ public:
+  using Vector3 = Eigen::Vector3d;
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  using Vector7 = Eigen::Matrix<double, 7, 1>;
+
+  /// The Panda, the library's defaults and an identity probe mount; configure() sets the rig.
+  ScanSession() { configure(ProbeControllerSettings<double>{}, SessionSettings{}); }
+
+  /// The controller's settings (the arm, its limits and the probe mount: set once here; the
+  /// shaper takes the same arm and joint guard) and the session's. kInvalidArgument, with
+  /// nothing changed, when validate_session() refuses them. Resets to home.
+  Status configure(const ProbeControllerSettings<double>& c, const SessionSettings& s) {
+    if (!validate_session(s, c).empty()) return Status::kInvalidArgument;
+    SessionSettings ss = s;
+    ss.shaper.path = s.path;
+    ss.shaper.guard = c.joint_guard;
+    if (ctrl_.configure(c) != Status::kOk) return Status::kInvalidArgument;
+    if (shaper_.configure(c.robot, ss.shaper, c.flange_T_probe) != Status::kOk) return Status::kInvalidArgument;
+    MovingAverageSettings avg = c.moving_average;
+    if (average_.configure(avg) != Status::kOk) return Status::kInvalidArgument;
+    settings_ = ss;
+    reset();
+    return Status::kOk;
+  }
+
+  /// Home, no fault, the stream at rest, every history forgotten (not the mailbox).
+  void reset() {
+    ctrl_.reset();
+    shaper_.reset();
+    average_.reset();
+    history_.clear();
+    control_ = ControlOutput<double>{};
+    state_ = SessionState::kHome;
+    fault_ = FaultCause::kNone;
+    fault_motion_ = FaultMotion::kNone;
+    last_control_ = last_normal_stamp_ = force_missing_since_ = nan();
+    frame_min_dz_ = nan();
+    frame_pending_ = cap_latched_ = false;
+    have_prev_q_ = false;
+    frozen_travel_ = 0;
+    refusal_[0] = '\0';
+  }
+
+  /// The perception thread publishes here (PerceptionMailbox::publish); tick() reads it.
+  PerceptionMailbox& mailbox() { return mailbox_; }
+
+  /// One 1 ms period. Writes every field of `out`; the command is always the one to send.
+  Status tick(const SessionInput& in, SessionOutput& out) {
+    out = SessionOutput{};
+    const double now = in.now;
+    const bool q_ok = in.q.allFinite() && std::isfinite(now);
+    const bool q_fresh = q_ok && is_fresh(in.q_stamp, now + 1e-9, settings_.q_timeout + 1e-9);
+
+    // --- the robot's state: finite, fresh, moving when the stream moves it -----------------
+    if (q_ok) {
+      const bool same = have_prev_q_ && (in.q.array() == prev_q_.array()).all();
+      frozen_travel_ = same ? frozen_travel_ + shaper_.velocity().cwiseAbs().maxCoeff() * settings_.shaper.period : 0.0;
+      prev_q_ = in.q;
+      have_prev_q_ = true;
+      ctrl_.kinematics().forward(in.q, T_);
+      history_.push(std::isfinite(in.q_stamp) ? in.q_stamp : now, T_.linear());
+    }
+    if (active()) {
+      if (!q_ok) {
+        enter_fault(FaultCause::kInvalidRobotState);
+      } else if (!q_fresh) {
+        enter_fault(FaultCause::kRobotStateStale);
+      } else if (frozen_travel_ > settings_.q_frozen_motion) {
+        enter_fault(FaultCause::kRobotStateFrozen);
+      }
+    } else if (state_ == SessionState::kFault && !q_ok) {
+      fault_motion_ = FaultMotion::kBrake;  // nothing to steer by
+    }
+
+    // --- perception: the newest frame's normal into the base frame at its capture time ------
+    if (mailbox_.read(snapshot_)) {
+      out.flags.new_frame = true;
+      out.flags.frame_rejected = !take_frame(now);
+    }
+
+    // --- force: fresh, tared, judged along the normal (as the controller's cap) -------------
+    const bool force_fresh = std::isfinite(in.force_z) && is_fresh(in.force_stamp, now, settings_.force_timeout);
+    if (force_fresh) {
+      force_missing_since_ = nan();
+    } else if (!std::isfinite(force_missing_since_)) {
+      force_missing_since_ = now;
+    }
+    Vector3 n_probe = Vector3::UnitZ();
+    const bool have_normal = q_ok && normal_in_probe(n_probe);
+    const double cos_tilt = have_normal ? std::max(n_probe.z(), 0.5) : 1.0;  // ProbeController's kMinCapCos
+    const double F = force_fresh ? (in.force_z - control_.force_offset) / cos_tilt : nan();
+    out.force_normal = F;
+    out.flags.force_stale = !force_fresh;
+    if (have_normal) out.tilt_error = std::atan2(n_probe.head<2>().norm(), n_probe.z());
+    const SafetySettings& sf = ctrl_.settings().safety;
+    const double contact = ctrl_.settings().force.contact_force;
+
+    // --- requests ---------------------------------------------------------------------------
+    if (in.request.stop && state_ != SessionState::kFault) enter_fault(FaultCause::kStopRequested);
+    switch (state_) {
+      case SessionState::kHome:
+        if (in.request.start) try_start(in, q_fresh, out);
+        break;
+      case SessionState::kLanding:
+      case SessionState::kScanning:
+        if (in.request.finish) begin_leaving();
+        break;
+      case SessionState::kFault:
+        if (in.request.reset_fault && fault_motion_done() && q_fresh && shaper_.velocity().isZero(0.0)) {
+          reset_to_home();
+        }
+        break;
+      default: break;
+    }
+
+    // --- supervisor: the checks of every moving state ---------------------------------------
+    if (active()) {
+      if (!force_fresh && now - force_missing_since_ > settings_.force_lost) {
+        enter_fault(FaultCause::kForceLost);
+      } else if (force_fresh && F > settings_.hard_cap_factor * sf.force_cap) {
+        enter_fault(FaultCause::kForceHardLimit);
+      } else if ((T_.translation() - start_tip_).cwiseAbs().maxCoeff() > settings_.travel_box) {
+        enter_fault(FaultCause::kTravelLimit);
+      }
+    }
+    const bool in_task = state_ == SessionState::kLanding || state_ == SessionState::kScanning;
+    if (in_task) {
+      out.normal_age = now - (std::isfinite(last_normal_stamp_) ? std::max(last_normal_stamp_, start_time_) : start_time_);
+      if (out.normal_age > settings_.perception_lost) enter_fault(FaultCause::kPerceptionLost);
+    }
+
+    // --- the laws: once per frame, or every stale_after without one --------------------------
+    if ((state_ == SessionState::kLanding || state_ == SessionState::kScanning) &&
+        (frame_pending_ || !(now - last_control_ < settings_.stale_after))) {
+      control_step(in, n_probe, have_normal);
+      out.flags.control_step = true;
+    }
+
+    // --- this tick's target -----------------------------------------------------------------
+    const double v_retract = retract_speed(F);
+    switch (state_) {
+      case SessionState::kLanding:
+      case SessionState::kScanning: {
+        Vector6 b = control_.twist_body;
+        if (out.normal_age > settings_.perception_hold) {
+          b(0) = b(1) = 0;
+          b.tail<3>().setZero();
+          out.flags.perception_hold = true;
+        } else if (have_normal) {
+          out.flags.tilt_limited = limit_tilt(n_probe, b);
+        } else {
+          b(3) = b(4) = 0;
+        }
+        if (!force_fresh) b(0) = b(1) = b(2) = b(5) = 0;
+        // Above the cap the retraction holds until the laws have seen a reading at or below it.
+        if (force_fresh && F > sf.force_cap) cap_latched_ = true;
+        if (cap_latched_) {
+          b.setZero();
+          b(2) = -v_retract;
+          out.flags.force_cap = true;
+        }
+        set_body_target(b);
+        break;
+      }
+      case SessionState::kLeaving:
+        if (force_fresh && F > sf.force_cap) out.flags.force_cap = true;
+        if (left_skin(force_fresh, F, contact, settings_.leave_clearance)) {
+          state_ = SessionState::kReturning;
+          return_step();
+        } else {
+          retract(in.q, v_retract);
+        }
+        break;
+      case SessionState::kReturning:
+        if (force_fresh && F >= contact) {  // touching again: off the skin first
+          state_ = SessionState::kLeaving;
+          anchor_ = T_.translation();
+          retract(in.q, v_retract);
+        } else if (return_step()) {
+          reset_to_home();
+          brake();
+        }
+        break;
+      case SessionState::kFault:
+        if (fault_motion_ == FaultMotion::kRetract && q_ok) {
+          const double need = force_fresh ? settings_.leave_clearance : 2.0 * settings_.leave_clearance;
+          if (left_skin(force_fresh, F, contact, need)) {
+            fault_motion_ = FaultMotion::kDone;
+            brake();
+          } else {
+            retract(in.q, v_retract);
+          }
+        } else {
+          brake();
+        }
+        break;
+      case SessionState::kHome: brake(); break;
+    }
+
+    // --- the 1 kHz stream ---------------------------------------------------------------------
+    JointShaperOutput so;
+    const Status sst = shaper_.step(in.q, so);
+    out.qdot = so.qdot;
+    out.tip_twist_base = so.tip_twist_base;
+    out.guard = so.guard;
+    out.state = state_;
+    out.fault = fault_;
+    out.status = summarize(out, sst);
+    return out.status;
+  }
+
+  SessionState state() const { return state_; }
+  FaultCause fault() const { return fault_; }
+  /// Why the last start was refused ("" when none was): names the joint and its soft limit.
+  const char* refusal() const { return refusal_.data(); }
+  /// The last control step's output (the laws' body twist, stage, flags and status).
+  const ControlOutput<double>& last_control() const { return control_; }
+  Status last_control_status() const { return control_status_; }
+  const ProbeController<double>& controller() const { return ctrl_; }
+  const JointSpaceShaper<double>& shaper() const { return shaper_; }
+  const SessionSettings& settings() const { return settings_; }
+  /// The tip's pose at the start request (the return's goal), base frame.
+  const Eigen::Isometry3d& start_pose() const { return start_T_; }
+
+ private:
+  enum class FaultMotion : std::uint8_t { kNone = 0, kBrake, kRetract, kDone };
+
+  static double nan() { return std::numeric_limits<double>::quiet_NaN(); }
+
+  bool active() const {
+    return state_ == SessionState::kLanding || state_ == SessionState::kScanning ||
+           state_ == SessionState::kLeaving || state_ == SessionState::kReturning;
+  }
+
+  bool fault_motion_done() const { return fault_motion_ == FaultMotion::kBrake || fault_motion_ == FaultMotion::kDone; }
+
+  void enter_fault(FaultCause c) {
+    if (state_ == SessionState::kFault) return;
+    const bool moving = active();
+    state_ = SessionState::kFault;
+    fault_ = c;
+    // Off the skin where the arm can still be steered; braking where it cannot (no usable q) or
+    // was told to stop.
+    const bool steerable = c != FaultCause::kInvalidRobotState && c != FaultCause::kRobotStateStale &&
+                           c != FaultCause::kRobotStateFrozen && c != FaultCause::kStopRequested &&
+                           c != FaultCause::kKinematics;
+    fault_motion_ = moving && steerable ? FaultMotion::kRetract : FaultMotion::kBrake;
+    anchor_ = T_.translation();
+    ctrl_.reset();
+  }
+
+  void reset_to_home() {
+    state_ = SessionState::kHome;
+    fault_ = FaultCause::kNone;
+    fault_motion_ = FaultMotion::kNone;
+    ctrl_.reset();
+    control_ = ControlOutput<double>{};
+  }
+
+  void try_start(const SessionInput& in, bool q_fresh, SessionOutput& out) {
+    refusal_[0] = '\0';
+    if (!q_fresh) {
+      std::snprintf(refusal_.data(), refusal_.size(), "start refused: the joint positions are stale or not finite");
+      out.flags.start_refused = true;
+      return;
+    }
+    const RobotModel& m = ctrl_.settings().robot;
+    const double margin = ctrl_.settings().joint_guard.limit_margin;
+    for (int i = 0; i < 7; ++i) {
+      const auto j = static_cast<std::size_t>(i);
+      const double hi = m.q_max[j] - margin, lo = m.q_min[j] + margin;
+      if (in.q(i) > hi || in.q(i) < lo) {
+        const bool upper = in.q(i) > hi;
+        std::snprintf(refusal_.data(), refusal_.size(),
+                      "start refused: joint %d at %.4f rad is inside its %s soft band (limit %.4f rad, band %.3f rad); "
+                      "move it out first",
+                      i + 1, in.q(i), upper ? "upper" : "lower", upper ? m.q_max[j] : m.q_min[j], margin);
+        out.flags.start_refused = true;
+        return;
+      }
+    }
+    // Near a singularity the guard slows the whole command toward zero: the scan would crawl.
+    Eigen::Matrix<double, 6, 7> J;
+    Eigen::Isometry3d T;
+    ctrl_.kinematics().jacobian(in.q, J, T);
+    const double sigma = Eigen::JacobiSVD<Eigen::Matrix<double, 6, 7>>(J).singularValues()(5);
+    const double threshold = ctrl_.settings().joint_guard.singular_threshold;
+    if (!(sigma >= threshold)) {
+      std::snprintf(refusal_.data(), refusal_.size(),
+                    "start refused: the arm is near a singularity (sigma_min %.4f m/rad, below %.3f m/rad); "
+                    "move it away first",
+                    sigma, threshold);
+      out.flags.start_refused = true;
+      return;
+    }
+    ctrl_.reset();
+    shaper_.reset();
+    average_.reset();
+    control_ = ControlOutput<double>{};
+    last_normal_stamp_ = last_control_ = nan();
+    frame_pending_ = cap_latched_ = false;
+    start_time_ = in.now;
+      start_T_ = T_;
+    start_tip_ = T_.translation();
+    state_ = SessionState::kLanding;
+  }
+
+  void begin_leaving() {
+    state_ = SessionState::kLeaving;
+    anchor_ = T_.translation();
+    ctrl_.reset();
+  }
+
+  /// The snapshot's capture time, its normal into the base frame (pushed into the average) and
+  /// its min(d_z) for the next control step. False when the capture time cannot be used.
+  bool take_frame(double now) {
+    const PerceptionResult& pr = snapshot_.result;
+    const bool ok1 = pr.counts.cam1_in > 0 && std::isfinite(snapshot_.cam1_stamp);
+    const bool ok2 = pr.counts.cam2_in > 0 && std::isfinite(snapshot_.cam2_stamp);
+    const double t = ok1 && ok2 ? std::max(snapshot_.cam1_stamp, snapshot_.cam2_stamp)
+                     : ok1      ? snapshot_.cam1_stamp
+                     : ok2      ? snapshot_.cam2_stamp
+                                : nan();
+    Eigen::Matrix3d R;
+    if (!(std::isfinite(t) && now - t <= settings_.frame_max_age && history_.lookup(t, R))) return false;
+    frame_pending_ = true;
+    frame_min_dz_ = double(pr.min_dz);
+    if (pr.estimate.valid()) {
+      const Vector3 n = R * pr.estimate.normal_probe.cast<double>();
+      Vector3 mean;
+      const Status s = average_.push(n, mean);
+      if ((s == Status::kOk || s == Status::kDegenerate) && !(t <= last_normal_stamp_)) last_normal_stamp_ = t;
+    }
+    return true;
+  }
+
+  /// The moving average of the base-frame normals, in this tick's probe frame (unit, eq. (1)'s
+  /// sign rule keeps z >= 0 for a normal the probe can reach). False when there is none.
+  bool normal_in_probe(Vector3& n_probe) const {
+    Vector3 mean;
+    if (average_.value(mean) != Status::kOk) return false;
+    const double len = mean.norm();
+    if (!(len > 1e-9)) return false;
+    n_probe = T_.linear().transpose() * (mean / len);
+    return n_probe.allFinite();
+  }
+
+  void control_step(const SessionInput& in, const Vector3& n_probe, bool have_normal) {
+    ControlInput<double> ci;
+    ci.normal_smoothed = true;
+    ci.normal_valid = have_normal;
+    ci.normal_probe = n_probe;
+    ci.normal_time = last_normal_stamp_;
+    ci.force_z = in.force_z;
+    ci.force_time = in.force_stamp;
+    ci.min_dz = frame_pending_ ? frame_min_dz_ : nan();
+    ci.joystick = in.joystick;
+    ci.now = in.now;
+    ci.dt = std::isfinite(last_control_) && in.now > last_control_ ? in.now - last_control_ : 1.0 / 30.0;
+    ci.q = in.q;
+    control_status_ = ctrl_.update(ci, control_);
+    last_control_ = in.now;
+    if (std::isfinite(control_.force_normal)) cap_latched_ = control_.force_normal > ctrl_.settings().safety.force_cap;
+    frame_pending_ = false;
+    if (control_status_ == Status::kDegenerate) {
+      enter_fault(FaultCause::kKinematics);
+    } else if (state_ == SessionState::kLanding && control_.stage == ContactStage::kScanning) {
+      state_ = SessionState::kScanning;
+    }
+  }
+
+  /// The tilt part of the body twist b (omega_x, omega_y) turns the probe toward n_probe only,
+  /// and no faster than K_p of eq. (2) times the angle left: between frames this is eq. (2)'s
+  /// P term at 1 kHz, so the probe comes to rest on the normal and never turns past it. True
+  /// when it changed the command by more than numerics.
+  bool limit_tilt(const Vector3& n_probe, Vector6& b) const {
+    const Eigen::Vector2d a(-n_probe.y(), n_probe.x());  // z x n: the axis that turns z onto n
+    const Eigen::Vector2d w(b(3), b(4));
+    const double s = a.norm();
+    Eigen::Vector2d limited = Eigen::Vector2d::Zero();
+    if (s > 1e-12) {
+      const Eigen::Vector2d u = a / s;
+      const double e = std::atan2(s, n_probe.z());
+      const double c = std::clamp(w.dot(u), 0.0, ctrl_.settings().orientation.kp * e);
+      limited = c * u;
+    }
+    b(3) = limited.x();
+    b(4) = limited.y();
+    return (limited - w).norm() > 1e-9;
+  }
+
+  /// Retraction speed [m/s] for a contact force F [N]: at least retract_floor and the
+  /// controller's retract_speed, faster the deeper above the cap, at most max_linear_speed.
+  double retract_speed(double F) const {
+    const SafetySettings& sf = ctrl_.settings().safety;
+    double v = std::max(sf.retract_speed, settings_.retract_floor);
+    if (std::isfinite(F) && F > sf.force_cap) v += settings_.retract_gain * (F - sf.force_cap);
+    return std::min(v, sf.max_linear_speed);
+  }
+
+  /// True once the force has stayed below `contact` over `need` [m] of travel since the last
+  /// contact (or since the anchor, without a fresh reading).
+  /// Or, out of contact, once the tip is no deeper along the start's probe axis than it started
+  /// (the operator's start pose was off the skin).
+  bool left_skin(bool force_fresh, double F, double contact, double need) {
+    if (force_fresh && F >= contact) {
+      anchor_ = T_.translation();
+      return false;
+    }
+    const bool behind_start = force_fresh && (T_.translation() - start_tip_).dot(start_T_.linear().col(2)) <= 0.0;
+    return behind_start || (T_.translation() - anchor_).norm() >= need;
+  }
+
+  /// Off the skin at v [m/s]: along the skin's normal out of the body (the smoothed normal the
+  /// cameras measured, expressed in this tick's probe frame; -z of the probe without one), so a
+  /// probe still tilted on the skin lifts off without sliding along it. When a joint's bound
+  /// blocks that (a joint at its soft limit), along a direction tilted 15, 30 or 45 deg from it
+  /// that keeps the most speed along it (the undamped inverse of eq. (5) against the joint
+  /// guard's bounds at q). When none is free the guard stops the motion: never a push.
+  void retract(const Vector7& q, double v) {
+    Vector3 n = Vector3::UnitZ();
+    if (!normal_in_probe(n) || !(n.z() > 0.5)) n = Vector3::UnitZ();  // within 60 deg of the axis
+    const Vector3 d0 = -n;
+    Eigen::Matrix<double, 6, 7> J;
+    Eigen::Isometry3d T;
+    ctrl_.kinematics().jacobian(q, J, T);
+    Vector7 lo, hi;
+    joint_velocity_bounds(ctrl_.settings().robot, ctrl_.settings().joint_guard, q, lo, hi);
+    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(J * J.transpose());
+    const auto along = [&](const Vector3& d_probe) {  // speed kept along d0 for body direction d
+      Vector6 V;
+      V << T_.linear() * d_probe, Vector3::Zero();
+      const Vector7 qd = J.transpose() * ldlt.solve(v * V);
+      if (!qd.allFinite()) return 0.0;
+      return scale_into_bounds<double>(qd, Vector7::Zero(), lo, hi) * d_probe.dot(d0);
+    };
+    Vector3 best = d0;
+    double kept = along(best);
+    // The least tilt that keeps half the speed: the tip slides along the skin by tan(tilt) of
+    // what it rises while still in contact.
+    const Vector3 e1 = d0.unitOrthogonal(), e2 = d0.cross(e1);
+    constexpr double kTilts[3] = {0.2618, 0.5236, 0.7854};  // 15, 30, 45 deg
+    for (int t = 0; t < 3 && kept < 0.5 && ldlt.info() == Eigen::Success; ++t) {
+      const double c = std::cos(kTilts[t]), s = std::sin(kTilts[t]);
+      const Vector3 tilted[4] = {c * d0 + s * e1, c * d0 - s * e1, c * d0 + s * e2, c * d0 - s * e2};
+      for (const Vector3& d : tilted) {
+        const double k = along(d);
+        if (k > kept + 1e-6) {
+          kept = k;
+          best = d;
+        }
+      }
+    }
+    Vector6 b = Vector6::Zero();
+    b.head<3>() = v * best;
+    set_body_target(b);
+  }
+
+  void brake() { shaper_.set_target_qdot(Vector7::Zero()); }
+
+  /// Body twist in the probe frame of this tick (eq. (7)) to the tip twist in the base frame.
+  void set_body_target(const Vector6& b) {
+    Vector6 V;
+    V.head<3>() = T_.linear() * b.head<3>();
+    V.tail<3>() = T_.linear() * b.tail<3>();
+    shaper_.set_target_tip_twist(V);
+  }
+
+  /// The return's target this tick; true when the start pose is reached. Both paths aim the
+  /// tip at its start pose: the position error and the rotation vector of start_R R^T, each at
+  /// return_gain and bounded. A joint-space motion would not keep the tip off the skin on its
+  /// way (the joints' straight line bends the tip's path), and on the Cartesian path it would
+  /// never end: the robot's own inverse drops its null-space part.
+  bool return_step() {
+    const SessionSettings& s = settings_;
+    const Vector3 ep = start_T_.translation() - T_.translation();
+    const Eigen::AngleAxisd aa(start_T_.linear() * T_.linear().transpose());
+    const Vector3 er = aa.angle() * aa.axis();
+    if (ep.norm() <= s.home_tolerance_pos && aa.angle() <= s.home_tolerance_rot) return true;
+    Vector6 V;
+    Eigen::Vector3d v = s.return_gain * ep, w = s.return_gain * er;
+    saturate_norm(v, s.return_max_speed);
+    saturate_norm(w, s.return_max_rot);
+    V << v, w;
+    shaper_.set_target_tip_twist(V);
+    return false;
+  }
+
+  Status summarize(const SessionOutput& out, Status shaper_status) const {
+    if (state_ == SessionState::kFault) return Status::kFault;
+    if (shaper_status == Status::kNonFiniteInput) return Status::kNonFiniteInput;
+    if (out.flags.force_cap) return Status::kForceCapExceeded;
+    if (out.flags.force_stale && active()) return Status::kForceStale;
+    if (shaper_status == Status::kJointLimit || out.flags.start_refused) return Status::kJointLimit;
+    if (out.flags.perception_hold) return Status::kWatchdogTimeout;
+    if (shaper_status == Status::kNearSingular) return Status::kNearSingular;
+    if (state_ == SessionState::kLanding || state_ == SessionState::kScanning) return control_status_;
+    return Status::kOk;
+  }
+
+  SessionSettings settings_{};
+  ProbeController<double> ctrl_{};
+  JointSpaceShaper<double> shaper_{};
+  NormalMovingAverage<double> average_{};  // of the base-frame normals
+  PoseHistory history_{};
+  PerceptionMailbox mailbox_{};
+  PerceptionSnapshot snapshot_{};
+  ControlOutput<double> control_{};
+  Status control_status_ = Status::kOk;
+  SessionState state_ = SessionState::kHome;
+  FaultCause fault_ = FaultCause::kNone;
+  FaultMotion fault_motion_ = FaultMotion::kNone;
+  Eigen::Isometry3d T_ = Eigen::Isometry3d::Identity();        // base_T_probe at this tick's q
+  Eigen::Isometry3d start_T_ = Eigen::Isometry3d::Identity();  // at the start request
+  Vector3 start_tip_ = Vector3::Zero();
+  Vector3 anchor_ = Vector3::Zero();  // where the last contact was (leaving, fault retraction)
+  Vector7 prev_q_ = Vector7::Zero();
+  bool have_prev_q_ = false;
+  double frozen_travel_ = 0;  // commanded joint travel with q unchanged [rad]
+  double start_time_ = 0, last_control_ = nan(), last_normal_stamp_ = nan(), force_missing_since_ = nan();
+  double frame_min_dz_ = nan();
+  bool frame_pending_ = false;  // a usable frame not yet given to the laws
+  bool cap_latched_ = false;    // above the cap since the laws last saw the force
+  std::array<char, 200> refusal_{};
+};
+
+}  // namespace asee

@@ -1,0 +1,153 @@
+// SPDX-License-Identifier: MIT
+// ScanSession's settings, each described once (core/setting.hpp) as the controller's are: the
+// 1 kHz supervisor's timeouts and tiers, the retraction, the return home and the stream's
+// shares. validate_session() refuses what the session cannot run safely, with one line that
+// names the setting.
+#pragma once
+
+#include "asee/control/controller_settings.hpp"
+#include "asee/control/joint_space_shaper.hpp"
+#include "asee/core/setting.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace asee {
+
+/// Settings of ScanSession. Library choices, each with its reason.
+struct SessionSettings {
+  /// Which interface the command feeds (the shaper's path is set from it).
+  CommandPath path = CommandPath::kCartesianVelocity;
+  /// Joint positions stamped longer ago than this are stale: fault [s] (libfranka: every 1 ms).
+  double q_timeout = 0.005;
+  /// Commanded joint travel [rad] (the largest joint's) over which q reads bitwise the same:
+  /// the state is frozen, fault. A moving arm's encoders change every period.
+  double q_frozen_motion = 0.002;
+  /// A force reading older than this stops motion along the probe axis and teleop [s]
+  /// (the robot's wrench estimate arrives every 1 ms).
+  double force_timeout = 0.01;
+  /// A force reading missing this long in motion: fault, and the probe leaves the skin [s].
+  double force_lost = 0.1;
+  /// Hard tier: a contact force above this multiple of the controller's cap is a fault [-].
+  double hard_cap_factor = 1.5;
+  /// The slowest retraction, whatever the controller's retract_speed [m/s]: above the cap, on
+  /// the way off the skin, and in a fault.
+  double retract_floor = 0.02;
+  /// Extra retraction speed per newton above the cap [m/(N s)]: a deep press leaves faster.
+  double retract_gain = 0.005;
+  /// No new normal for this long: the tilt is held and teleop stops; the force law goes on [s].
+  double perception_hold = 0.25;
+  /// No new normal for this long: fault, and the probe leaves the skin [s].
+  double perception_lost = 1.0;
+  /// No new frame for this long: the laws run anyway, without a normal or a distance [s].
+  double stale_after = 0.1;
+  /// A frame captured longer ago than this is not used [s]; the probe's pose at the capture
+  /// time must still be in the session's pose history (kPoseHistory periods).
+  double frame_max_age = 0.25;
+  /// Half-extent of the box around the tip's start position, base-frame axes [m]: leaving it
+  /// is a fault.
+  double travel_box = 0.15;
+  /// After the finish request (or a fault), the probe retracts along its axis until the force
+  /// has been below the contact force over this much travel [m].
+  double leave_clearance = 0.01;
+  /// Return to the tip's start pose (both paths): gain on its pose error [1/s].
+  double return_gain = 1.0;
+  double return_max_speed = 0.05;     ///< tip speed bound on the return [m/s]
+  double return_max_rot = 0.3;        ///< tip angular speed bound on the return [rad/s]
+  double home_tolerance_pos = 0.001;  ///< tip within this of its start counts as home [m]
+  double home_tolerance_rot = 0.01;   ///< probe axis within this of its start counts as home [rad]
+  /// The 1 kHz stream's shares of the arm's limits (its `path` is overwritten by `path`).
+  JointShaperSettings shaper{};
+};
+
+/// Calls f(const SettingInfo&, field&) for every described setting of `s` (const to read only).
+/// The shaper's shares have lower ends below which the stream cannot follow the laws (the
+/// session's sweep measures both ends of each).
+template <class S, class F>
+void visit_session_settings(S& s, F&& f) {
+  f(SettingInfo{"session/q_timeout", "q-timeout", "s", "joint positions older than this: fault", Range::above(0, 0.1)},
+    s.q_timeout);
+  f(SettingInfo{"session/q_frozen_motion", "q-frozen-motion", "rad",
+                "commanded joint travel with q unchanged that counts as frozen: fault", Range::above(0, 0.1)},
+    s.q_frozen_motion);
+  f(SettingInfo{"session/force_timeout", "session-force-timeout", "s",
+                "an older force reading stops motion along the probe axis and teleop", Range::above(0, 0.1)},
+    s.force_timeout);
+  f(SettingInfo{"session/force_lost", "force-lost", "s", "force reading missing this long: fault, leave the skin",
+                Range::above(0, 1)},
+    s.force_lost);
+  f(SettingInfo{"session/hard_cap_factor", "hard-cap-factor", "1", "contact force above this times the cap: fault",
+                Range::closed(1.1, 3)},
+    s.hard_cap_factor);
+  f(SettingInfo{"session/retract_floor", "retract-floor", "m/s", "slowest retraction above the cap and off the skin",
+                Range::closed(0.005, 0.05)},
+    s.retract_floor);
+  f(SettingInfo{"session/retract_gain", "retract-gain", "m/(N s)", "extra retraction speed per newton above the cap",
+                Range::closed(0, 0.05)},
+    s.retract_gain);
+  f(SettingInfo{"session/perception_hold", "perception-hold", "s", "no new normal this long: tilt held, teleop off",
+                Range::above(0, 2)},
+    s.perception_hold);
+  f(SettingInfo{"session/perception_lost", "perception-lost", "s", "no new normal this long: fault, leave the skin",
+                Range::above(0, 10)},
+    s.perception_lost);
+  f(SettingInfo{"session/stale_after", "stale-after", "s", "no new frame this long: the laws run without one",
+                Range::above(0, 1)},
+    s.stale_after);
+  f(SettingInfo{"session/frame_max_age", "frame-max-age", "s", "a frame captured longer ago is not used",
+                Range::above(0, 0.5)},
+    s.frame_max_age);
+  f(SettingInfo{"session/travel_box", "travel-box", "m", "half-extent of the box around the tip's start: fault outside",
+                Range::above(0, 1)},
+    s.travel_box);
+  f(SettingInfo{"session/leave_clearance", "leave-clearance", "m", "retraction past the last contact before going home",
+                Range::closed(0.002, 0.1)},
+    s.leave_clearance);
+  f(SettingInfo{"session/return_gain", "session-return-gain", "1/s", "gain of the return to the start pose",
+                Range::above(0, 10)},
+    s.return_gain);
+  f(SettingInfo{"session/return_max_speed", "return-max-speed", "m/s", "tip speed bound on the return",
+                Range::above(0, 0.25)},
+    s.return_max_speed);
+  f(SettingInfo{"session/return_max_rot", "return-max-rot", "rad/s", "tip angular speed bound on the return",
+                Range::above(0, 1)},
+    s.return_max_rot);
+  f(SettingInfo{"session/home_tolerance_pos", "home-tolerance-pos", "m", "tip distance from its start counted as home",
+                Range::above(0, 0.05)},
+    s.home_tolerance_pos);
+  f(SettingInfo{"session/home_tolerance_rot", "home-tolerance-rot", "rad", "probe angle from its start counted as home",
+                Range::above(0, 0.2)},
+    s.home_tolerance_rot);
+  f(SettingInfo{"shaper/joint_fraction", "joint-fraction", "1", "share of the joint acceleration and jerk limits",
+                Range::closed(0.25, 1)},
+    s.shaper.joint_fraction);
+  f(SettingInfo{"shaper/cartesian_fraction", "cartesian-fraction", "1",
+                "share of the Cartesian acceleration and jerk limits", Range::closed(0.25, 1)},
+    s.shaper.cartesian_fraction);
+  f(SettingInfo{"shaper/cartesian_velocity_fraction", "cartesian-velocity-fraction", "1",
+                "share of the Cartesian velocity limits", Range::closed(0.05, 1)},
+    s.shaper.cartesian_velocity_fraction);
+  f(SettingInfo{"shaper/sync_fraction", "sync-fraction", "1", "share of each joint's acceleration the twist line uses",
+                Range::closed(0.5, 1)},
+    s.shaper.sync_fraction);
+  f(SettingInfo{"shaper/drift_fraction", "drift-fraction", "1", "share of a joint's room the drift of J^+ may take",
+                Range::closed(0.25, 0.75)},
+    s.shaper.drift_fraction);
+}
+
+/// Every described setting inside its range, then the rules between them and the controller's;
+/// "" when all hold, else one line naming the first that does not.
+template <class Scalar>
+std::string validate_session(const SessionSettings& s, const ProbeControllerSettings<Scalar>& c) {
+  if (std::string why = first_out_of_range([&s](auto&& f) { visit_session_settings(s, f); }); !why.empty()) return why;
+  if (std::string why = validate(c); !why.empty()) return why;
+  if (!(s.force_lost > s.force_timeout)) return "session/force_lost must exceed session/force_timeout";
+  if (!(s.perception_lost > s.perception_hold)) return "session/perception_lost must exceed session/perception_hold";
+  if (!(s.retract_floor <= c.safety.max_linear_speed))
+    return "session/retract_floor must not exceed safety/max_linear_speed";
+  if (!(s.frame_max_age >= s.stale_after)) return "session/frame_max_age must be at least session/stale_after";
+  if (!(std::fabs(s.shaper.period - 0.001) < 1e-12)) return "shaper period must be libfranka's 1 ms";
+  return {};
+}
+
+}  // namespace asee
