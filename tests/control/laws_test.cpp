@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <string>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -19,6 +20,12 @@ namespace {
 using asee::Status;
 using asee_test::rng_for;
 using asee_test::seed_count;
+
+// Hand-computed values: |actual - expected| <= 1e-12 |expected|, the rounding of a few double
+// operations and nothing looser.
+void expect_rel(double actual, double expected, const std::string& what) {
+  EXPECT_NEAR(actual, expected, 1e-12 * std::abs(expected)) << what;
+}
 
 // ---- moving average ---------------------------------------------------------------------
 
@@ -194,6 +201,37 @@ TYPED_TEST(OrientationLawTest, DerivativeOverDt) {
   EXPECT_NEAR(w(1), (a1 - a0) / dt, S(1e-3));
 }
 
+// Eq. (2) by hand at the default settings (K_p = 4 1/s, K_d = 0.05, |omega| <= 1 rad/s) and
+// dt = 1/30 s. n = (tan a, tan b, 1) has e_xz = atan2(tan a, 1) = a and e_yz = b.
+//   call 1, a = 0.10, b = -0.05, no derivative yet:
+//     omega_y = 4 (0.10) = 0.4,   omega_x = -(4 (-0.05)) = 0.2
+//   call 2, a = 0.08, b = -0.02: de_xz/dt = (0.08 - 0.10) 30 = -0.6, de_yz/dt = (-0.02 + 0.05) 30 = 0.9
+//     omega_y = 4 (0.08) + 0.05 (-0.6) = 0.32 - 0.03 = 0.29
+//     omega_x = -(4 (-0.02) + 0.05 (0.9)) = -(-0.08 + 0.045) = 0.035          (|omega| = 0.292)
+//   call 3, a = 0.30, b = 0: de_xz/dt = (0.30 - 0.08) 30 = 6.6, de_yz/dt = (0 + 0.02) 30 = 0.6
+//     omega_y = 4 (0.30) + 0.05 (6.6) = 1.2 + 0.33 = 1.53,  omega_x = -(0 + 0.05 (0.6)) = -0.03
+//     |omega| = sqrt(1.53^2 + 0.03^2) = sqrt(2.3418) = 1.530294 > 1: scaled to norm 1,
+//     omega = (-0.03, 1.53) / sqrt(2.3418) = (-0.0196041, 0.9998078)
+TEST(OrientationLaw, HandComputedStepsAtTheDefaults) {
+  using V3 = Eigen::Vector3d;
+  asee::OrientationLaw<double> law;
+  Eigen::Vector2d w;
+  bool sat = true;
+  const double dt = 1.0 / 30.0;
+  ASSERT_EQ(law.update(V3(std::tan(0.10), std::tan(-0.05), 1), dt, w, &sat), Status::kOk);
+  expect_rel(w(0), 0.2, "call 1 omega_x");
+  expect_rel(w(1), 0.4, "call 1 omega_y");
+  EXPECT_FALSE(sat);
+  ASSERT_EQ(law.update(V3(std::tan(0.08), std::tan(-0.02), 1), dt, w, &sat), Status::kOk);
+  expect_rel(w(0), 0.035, "call 2 omega_x");
+  expect_rel(w(1), 0.29, "call 2 omega_y");
+  EXPECT_FALSE(sat);
+  ASSERT_EQ(law.update(V3(std::tan(0.30), 0, 1), dt, w, &sat), Status::kOk);
+  expect_rel(w(0), -0.03 / std::sqrt(2.3418), "call 3 omega_x");
+  expect_rel(w(1), 1.53 / std::sqrt(2.3418), "call 3 omega_y");
+  EXPECT_TRUE(sat);
+}
+
 TYPED_TEST(OrientationLawTest, SaturatesKeepingDirection) {
   using S = TypeParam;
   asee::OrientationLawSettings s;
@@ -242,6 +280,52 @@ TEST(ForceLaw, ContinuousAtTheStageSwitch) {
     prev = v;
   }
   EXPECT_LT(max_jump_at_switch, s.kp_landing * 1e-4 * 1.01);  // no more than a regular step
+}
+
+// Eqs. (3)-(4) by hand at the default settings: d~ = 0.150 m, F~ = 3.5 N, K_p1 = 0.5 1/s,
+// K_p2 = 0.0015 m/(N s), w = 0.5, contact force 1 N, |v| <= 0.05 m/s; v_fz(0) = 0.
+//   1. landing,  min d_z = 0.19 >= d~, F_z = 0:
+//      v = 0.5 (0.19 - 0.15) + 0.0015 (3.5) = 0.02 + 0.00525 = 0.02525
+//      v_fz = 0.5 (0.02525) + 0.5 (0) = 0.012625
+//   2. landing,  min d_z = 0.17, F_z = 0:   v = 0.5 (0.02) + 0.00525 = 0.01525
+//      v_fz = 0.5 (0.01525) + 0.5 (0.012625) = 0.007625 + 0.0063125 = 0.0139375
+//   3. scanning, min d_z = 0.149 < d~, F_z = 2.0:   v = 0.0015 (3.5 - 2.0) = 0.00225
+//      v_fz = 0.5 (0.00225) + 0.5 (0.0139375) = 0.001125 + 0.00696875 = 0.00809375
+//   4. scanning, min d_z = 0.148, F_z = 4.3:   v = 0.0015 (3.5 - 4.3) = -0.0012
+//      v_fz = 0.5 (-0.0012) + 0.5 (0.00809375) = -0.0006 + 0.004046875 = 0.003446875
+//   A fresh law at min d_z = 0.30: v = 0.5 (0.15) + 0.00525 = 0.08025, saturated to 0.05;
+//      v_fz = 0.5 (0.05) = 0.025
+// At w = 0.5 eq. (3) cannot tell w from 1 - w, so steps 1-2 once more at w = 0.2:
+//      v_fz = 0.2 (0.02525) = 0.00505, then 0.2 (0.01525) + 0.8 (0.00505) = 0.00305 + 0.00404 = 0.00709
+TEST(ForceLaw, HandComputedStepsAtTheDefaults) {
+  using asee::ContactStage;
+  struct Step {
+    double min_dz, force_z;  // [m], [N]
+    ContactStage stage;
+    double v_fz;  // [m/s], by hand above
+  };
+  const Step steps[] = {{0.19, 0.0, ContactStage::kLanding, 0.012625},
+                        {0.17, 0.0, ContactStage::kLanding, 0.0139375},
+                        {0.149, 2.0, ContactStage::kScanning, 0.00809375},
+                        {0.148, 4.3, ContactStage::kScanning, 0.003446875}};
+  asee::ForceLaw<double> law;
+  double v = 0;
+  for (const Step& st : steps) {
+    const std::string what = "min_dz " + std::to_string(st.min_dz);
+    ASSERT_EQ(law.update(st.min_dz, st.force_z, v), Status::kOk) << what;
+    EXPECT_EQ(law.stage(), st.stage) << what;
+    expect_rel(v, st.v_fz, what);
+  }
+  asee::ForceLaw<double> fresh;
+  ASSERT_EQ(fresh.update(0.30, 0.0, v), Status::kOk);
+  expect_rel(v, 0.025, "saturated");
+  asee::ForceLawSettings s;
+  s.smoothing = 0.2;
+  asee::ForceLaw<double> w02(s);
+  ASSERT_EQ(w02.update(0.19, 0.0, v), Status::kOk);
+  expect_rel(v, 0.00505, "w = 0.2, step 1");
+  ASSERT_EQ(w02.update(0.17, 0.0, v), Status::kOk);
+  expect_rel(v, 0.00709, "w = 0.2, step 2");
 }
 
 TEST(ForceLaw, ContactForceEndsLandingAndHysteresis) {
