@@ -323,20 +323,69 @@ std::vector<StreamRun> random_runs(CommandPath path) {
   return runs;
 }
 
-// fr3_model()'s position-dependent bounds are libfranka 0.21.2's (less its tolerance), on a
-// grid over each joint's range and beyond.
+// fr3_model()'s position-dependent bounds against libfranka 0.21.2's own functions, one joint
+// at a time (the others at mid-range): over its range and 0.1 rad beyond (100001 positions,
+// step < 6.3e-5 rad), densely across each zero-speed band, q_max - qdot_offset^2 / (2 qddot_dec)
+// .. q_max and its mirror at q_min, from three band widths inside to one outside (20001
+// positions, step 0.7-2.3e-6 rad), and at every kink and limit with its neighbouring doubles.
+// Both are the data sheet's formula: they agree to within 1e-12 rad/s (numerics), and the model's
+// bound, less libfranka's tolerance as its functions subtract it, is never above libfranka's upper
+// bound nor below its lower one, at any position, by any amount.
 TEST(fr3_rate_limiting, ModelBoundsAreLibfrankaBounds) {
   const asee::RobotModel m = asee::fr3_model();
+  Array7 mid{};
+  for (int i = 0; i < 7; ++i) mid[i] = 0.5 * (m.q_min[i] + m.q_max[i]);
+  long samples = 0, looser = 0;
   double worst = 0;
-  for (int k = -200; k <= 1200; ++k) {
-    Array7 q{};
-    for (int i = 0; i < 7; ++i) q[i] = m.q_min[i] + (m.q_max[i] - m.q_min[i]) * k / 1000.0;
-    worst = std::max({worst, max_abs_diff(model_upper(m, q), libfranka_upper(q)),
-                      max_abs_diff(model_lower(m, q), libfranka_lower(q))});
+  std::string first_looser;
+  std::array<long, 7> zero_up{}, zero_lo{};  // samples inside the range where libfranka's bound is 0
+  const auto check = [&](int i, double x) {
+    Array7 q = mid;
+    q[i] = x;
+    const double mu = model_upper(m, q)[i], ml = model_lower(m, q)[i];
+    const double lu = libfranka_upper(q)[i], ll = libfranka_lower(q)[i];
+    const double tol = franka::kJointVelocityLimitsTolerance[i];
+    worst = std::max({worst, std::fabs(mu - lu), std::fabs(ml - ll)});
+    if (mu > lu || ml < ll) {
+      if (first_looser.empty())
+        first_looser = "joint " + std::to_string(i + 1) + " at q = " + std::to_string(x) + ": model [" +
+                       std::to_string(ml) + ", " + std::to_string(mu) + "], libfranka [" + std::to_string(ll) + ", " +
+                       std::to_string(lu) + "]";
+      ++looser;
+    }
+    if (lu == -tol && x <= m.q_max[i]) ++zero_up[i];
+    if (ll == tol && x >= m.q_min[i]) ++zero_lo[i];
+    ++samples;
+  };
+  const auto sweep = [&](int i, double from, double to, int n) {
+    for (int k = 0; k < n; ++k) check(i, from + (to - from) * k / (n - 1));
+  };
+  for (int i = 0; i < 7; ++i) {
+    const double band = m.qdot_offset[i] * m.qdot_offset[i] / (2.0 * m.qddot_dec[i]);  // zero-speed width [rad]
+    // Where the bound leaves qdot_max: -qdot_offset + sqrt(2 qddot_dec d) = qdot_max.
+    const double top = m.qdot_max[i] + m.qdot_offset[i];
+    const double kink = top * top / (2.0 * m.qddot_dec[i]);
+    sweep(i, m.q_min[i] - 0.1, m.q_max[i] + 0.1, 100001);
+    sweep(i, m.q_max[i] - 3 * band, m.q_max[i] + band, 20001);
+    sweep(i, m.q_min[i] - band, m.q_min[i] + 3 * band, 20001);
+    for (double x : {m.q_max[i], m.q_max[i] - band, m.q_max[i] - kink, m.q_min[i], m.q_min[i] + band,
+                     m.q_min[i] + kink}) {
+      check(i, std::nextafter(x, -1e9));
+      check(i, x);
+      check(i, std::nextafter(x, 1e9));
+    }
   }
-  std::printf("[ fr3 ] worst |robot_model bound - libfranka 0.21.2 bound| over 1401 positions per joint: %.3g rad/s\n",
-              worst);
+  std::printf("[ fr3 ] robot_model vs libfranka 0.21.2 bounds at %ld positions: worst |difference| %.3g rad/s, "
+              "%ld looser; zero-speed samples per joint (upper / lower):",
+              samples, worst, looser);
+  for (int i = 0; i < 7; ++i) std::printf(" %ld/%ld", zero_up[i], zero_lo[i]);
+  std::printf("\n");
   EXPECT_LE(worst, 1e-12);
+  EXPECT_EQ(looser, 0) << first_looser;
+  for (int i = 0; i < 7; ++i) {  // the sweep did sample each band densely
+    EXPECT_GE(zero_up[i], 4000) << "joint " << i + 1;
+    EXPECT_GE(zero_lo[i], 4000) << "joint " << i + 1;
+  }
 }
 
 TEST(fr3_rate_limiting, CartesianPathCommandsAreFixedPoints) {
