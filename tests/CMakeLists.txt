@@ -250,6 +250,8 @@ endif()
 # joint commands, compiled from the vendored sources in ASEE_VENDOR_DIR (never copied into the
 # project): 0.9.2 (Panda) from its tarball, 0.21.2 (FR3) from its folder. Both define the same
 # franka::limitRate symbols, so each robot has its own binary.
+# End-to-end, so not in the sanitizer pass (ASEE_LIBRARY_TESTS_ONLY): the control code it drives
+# runs there in control_rt.*.
 if(DEFINED ENV{ASEE_VENDOR_DIR})
   set(ASEE_VENDOR_DIR "$ENV{ASEE_VENDOR_DIR}" CACHE PATH "Third-party SDK sources read by the tests" FORCE)
 else()
@@ -282,10 +284,6 @@ else()
     add_test(NAME safety.sweep_${robot}_cartesian COMMAND ${name} --gtest_filter=Sweep.Cartesian)
     add_test(NAME safety.sweep_${robot}_joint COMMAND ${name} --gtest_filter=Sweep.Joint)
     set_tests_properties(safety.sweep_${robot}_cartesian safety.sweep_${robot}_joint PROPERTIES TIMEOUT 600 LABELS safety)
-    if(ASEE_ENABLE_SANITIZERS)  # memory errors, not coverage: the Release build sweeps 200 poses
-      set_tests_properties(safety.sweep_${robot}_cartesian safety.sweep_${robot}_joint PROPERTIES
-                           ENVIRONMENT ASEE_SWEEP_RUNS=24)
-    endif()
     set(ASEE_SAFETY_TARGETS ${ASEE_SAFETY_TARGETS} ${name} PARENT_SCOPE)
   endfunction()
 
