@@ -149,7 +149,7 @@ if(NOT ASEE_LIBRARY_TESTS_ONLY)
 endif()
 
 # pcl/real_data_test.cpp reads the recorded captures through asee::io.
-set(_asee_pcl_sources pcl/oracle_test.cpp pcl/benchmark_scene_test.cpp)
+set(_asee_pcl_sources pcl/oracle_test.cpp pcl/adapter_test.cpp pcl/benchmark_scene_test.cpp)
 set(_asee_pcl_libs)
 if(TARGET asee::io)
   list(APPEND _asee_pcl_sources pcl/real_data_test.cpp)

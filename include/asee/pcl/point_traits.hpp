@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: MIT
 // PCL adapter: asee's point traits for pcl::PointCloud<P> (any P with float x, y, z members,
-// e.g. PointXYZ, PointXYZRGBA, PointNormal) and for its shared pointers. The only place besides
-// include/asee/pcl/ where PCL may be included is the user's own code.
+// e.g. PointXYZ, PointXYZRGBA, PointNormal) and for its shared pointers: std::shared_ptr (PCL's
+// Ptr and ConstPtr from 1.11 on) and boost::shared_ptr (PCL's Ptr and ConstPtr up to 1.10, as on
+// Ubuntu 20.04 / ROS Noetic), each to a mutable or a const cloud. A null pointer is an empty
+// cloud. The boost ones exist only where <boost/shared_ptr.hpp> does (PCL <= 1.10 needs it, so it
+// is there with those); boost is never required. The only place besides include/asee/pcl/ where
+// PCL may be included is the user's own code.
 #pragma once
 
 #include "asee/points/traits.hpp"
@@ -9,6 +13,11 @@
 #include <pcl/point_cloud.h>
 
 #include <memory>
+
+#if __has_include(<boost/shared_ptr.hpp>)
+#include <boost/shared_ptr.hpp>
+#define ASEE_PCL_BOOST_SHARED_PTR 1
+#endif
 
 namespace asee {
 namespace traits {
@@ -33,25 +42,38 @@ struct Traits<pcl::PointCloud<P>> {
   static std::size_t height(const pcl::PointCloud<P>& c) { return c.height; }
 };
 
-template <class P>
-struct Traits<std::shared_ptr<pcl::PointCloud<P>>> {
-  using Cloud = std::shared_ptr<pcl::PointCloud<P>>;
-  static std::size_t size(const Cloud& c) { return c ? c->size() : 0; }
-  static Eigen::Vector3f point(const Cloud& c, std::size_t i) { return Traits<pcl::PointCloud<P>>::point(*c, i); }
-  static FloatXyz xyz(const Cloud& c) { return c ? Traits<pcl::PointCloud<P>>::xyz(*c) : FloatXyz{}; }
-  static std::size_t width(const Cloud& c) { return c ? c->width : 0; }
-  static std::size_t height(const Cloud& c) { return c ? c->height : 0; }
+namespace detail {
+
+/// Traits of a smart pointer `Ptr` to a pcl::PointCloud<P>: the cloud's, a null pointer empty.
+template <class Ptr, class P>
+struct PclCloudPtrTraits {
+  using Cloud = pcl::PointCloud<P>;
+  static std::size_t size(const Ptr& c) { return c ? c->size() : 0; }
+  static Eigen::Vector3f point(const Ptr& c, std::size_t i) { return Traits<Cloud>::point(*c, i); }
+  static FloatXyz xyz(const Ptr& c) { return c ? Traits<Cloud>::xyz(*c) : FloatXyz{}; }
+  static std::size_t width(const Ptr& c) { return c ? c->width : 0; }
+  static std::size_t height(const Ptr& c) { return c ? c->height : 0; }
 };
 
+}  // namespace detail
+
 template <class P>
-struct Traits<std::shared_ptr<const pcl::PointCloud<P>>> {
-  using Cloud = std::shared_ptr<const pcl::PointCloud<P>>;
-  static std::size_t size(const Cloud& c) { return c ? c->size() : 0; }
-  static Eigen::Vector3f point(const Cloud& c, std::size_t i) { return Traits<pcl::PointCloud<P>>::point(*c, i); }
-  static FloatXyz xyz(const Cloud& c) { return c ? Traits<pcl::PointCloud<P>>::xyz(*c) : FloatXyz{}; }
-  static std::size_t width(const Cloud& c) { return c ? c->width : 0; }
-  static std::size_t height(const Cloud& c) { return c ? c->height : 0; }
-};
+struct Traits<std::shared_ptr<pcl::PointCloud<P>>>
+    : detail::PclCloudPtrTraits<std::shared_ptr<pcl::PointCloud<P>>, P> {};
+
+template <class P>
+struct Traits<std::shared_ptr<const pcl::PointCloud<P>>>
+    : detail::PclCloudPtrTraits<std::shared_ptr<const pcl::PointCloud<P>>, P> {};
+
+#ifdef ASEE_PCL_BOOST_SHARED_PTR
+template <class P>
+struct Traits<boost::shared_ptr<pcl::PointCloud<P>>>
+    : detail::PclCloudPtrTraits<boost::shared_ptr<pcl::PointCloud<P>>, P> {};
+
+template <class P>
+struct Traits<boost::shared_ptr<const pcl::PointCloud<P>>>
+    : detail::PclCloudPtrTraits<boost::shared_ptr<const pcl::PointCloud<P>>, P> {};
+#endif
 
 }  // namespace traits
 }  // namespace asee
