@@ -45,14 +45,14 @@ target_link_libraries(asee_parallel INTERFACE asee Threads::Threads)
 # Opt-in file readers (include/asee/io: PCD, PLY, .npy, the rig JSON): the library plus
 # nlohmann_json, which parses the rig file. Without nlohmann_json there is no asee::io, and
 # asee::asee is unchanged (Eigen only).
-find_package(nlohmann_json 3.10 CONFIG QUIET)
+find_package(nlohmann_json 3.7 CONFIG QUIET)
 if(nlohmann_json_FOUND)
   add_library(asee_io INTERFACE)
   add_library(asee::io ALIAS asee_io)
   set_target_properties(asee_io PROPERTIES EXPORT_NAME io)
   target_link_libraries(asee_io INTERFACE asee nlohmann_json::nlohmann_json)
 else()
-  message(STATUS "asee: nlohmann_json (>= 3.10) not found; no asee::io, its tests skipped")
+  message(STATUS "asee: nlohmann_json (>= 3.7) not found; no asee::io, its tests skipped")
 endif()
 
 # ---- project-wide flags for our own binaries (never pushed on consumers) --------------------

@@ -6,10 +6,10 @@
 //   {"flange_T_cam": [16 numbers, row-major], "rotation_residual_rad": x, "translation_residual_m": y, "pairs": n}
 // Bad input prints one line "asee_handeye: <what> (line N)" on stderr and exits 1.
 #include "tool_cli.hpp"
+#include "tool_json.hpp"
 
 #include <asee/calib/hand_eye.hpp>
 
-#include <nlohmann/json.hpp>
 
 #include <cerrno>
 #include <cmath>
@@ -97,8 +97,8 @@ int main(int argc, char** argv) {
 
   std::printf("asee_handeye: %zu pose pairs, %zu relative motions, axis spread %.2f deg\n", r.poses, r.motions,
               r.axis_spread_rad * asee::kDegPerRad<double>);
-  nlohmann::ordered_json out;
-  out["flange_T_cam"] = nlohmann::ordered_json::array();
+  asee::tool::Json out;
+  out["flange_T_cam"] = asee::tool::Json::array();
   for (int i = 0; i < 16; ++i) out["flange_T_cam"].push_back(r.flange_T_cam.matrix()(i / 4, i % 4));
   out["rotation_residual_rad"] = r.rotation_residual_rad;
   out["translation_residual_m"] = r.translation_residual_m;

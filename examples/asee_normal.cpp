@@ -5,6 +5,7 @@
 // stage did and, on its last line, a JSON object with the probe normal.
 // Exit codes: 0 valid estimate; 2 invalid estimate (the status says why); 1 bad input.
 #include "tool_cli.hpp"
+#include "tool_json.hpp"
 
 #include <asee/io/cloud_file.hpp>
 #include <asee/io/rig_json.hpp>
@@ -12,7 +13,6 @@
 #include <asee/pipeline/perception_settings.hpp>
 #include <asee/version.hpp>
 
-#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -24,9 +24,9 @@ namespace {
 constexpr const char* kTool = "asee_normal";
 
 /// A normal as a JSON list, rounded to 1e-6 (the precision the tool always printed), or null.
-nlohmann::ordered_json vec(const Eigen::Vector3f& v, bool valid) {
+asee::tool::Json vec(const Eigen::Vector3f& v, bool valid) {
   if (!valid) return nullptr;
-  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  asee::tool::Json a = asee::tool::Json::array();
   for (int i = 0; i < 3; ++i) a.push_back(std::round(static_cast<double>(v[i]) * 1e6) / 1e6);
   return a;
 }
@@ -85,13 +85,13 @@ int main(int argc, char** argv) {
   std::printf("  estimate: %s, %zu points in the ROI, %zu used, spread %.2f deg, %.2f ms\n", to_string(e.status),
               e.points_in_roi, e.points_used, e.spread_deg, r.timings.total * 1e3);
 
-  nlohmann::ordered_json out;
+  asee::tool::Json out;
   out["status"] = to_string(e.status);
   out["normal_probe"] = vec(e.normal_probe, e.valid());
   out["normal_cam1"] = vec(e.normal_cam1, e.valid());
   out["points_in_roi"] = e.points_in_roi;
-  out["stage_counts"] = nlohmann::ordered_json::object();
+  out["stage_counts"] = asee::tool::Json::object();
   visit_counts(s, [&out](const char* name, std::size_t n) { out["stage_counts"][name] = n; });
-  std::printf("%s\n", out.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace).c_str());
+  std::printf("%s\n", out.dump(-1, ' ', false, asee::tool::Json::error_handler_t::replace).c_str());
   return e.valid() ? 0 : 2;
 }

@@ -13,10 +13,10 @@
 #include "app/report.hpp"
 #include "app/soak.hpp"
 #include "tool_cli.hpp"
+#include "tool_json.hpp"
 
 #include <asee/version.hpp>
 
-#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdlib>
@@ -31,14 +31,14 @@ constexpr const char* kTool = "asee_reference_app";
 [[noreturn]] void bad(const std::string& what) { asee::tool::fail(kTool, what); }
 
 /// Sets obj[key] = v when v is finite; false (nothing written) otherwise.
-bool put(nlohmann::ordered_json& obj, const char* key, double v) {
+bool put(asee::tool::Json& obj, const char* key, double v) {
   if (!std::isfinite(v)) return false;
   obj[key] = v;
   return true;
 }
 
 /// Writes `j` and a newline to `path`; a failure to write is bad().
-void write_json(const nlohmann::ordered_json& j, const std::string& path) {
+void write_json(const asee::tool::Json& j, const std::string& path) {
   std::ofstream f(path);
   f << j.dump() << '\n';
   if (!f) bad("cannot write '" + path + "'");
@@ -60,7 +60,7 @@ int run_soak_cli(double seconds, const asee::sim::RigSettings& rs, bool width_gi
   std::printf("soak: %.0f s simulated in %.1f s wall (%.1fx real time), %d fault episodes, %s\n", r.sim_s, r.wall_s,
               r.sim_s / r.wall_s, r.faults, c.summary().c_str());
   if (!json_path.empty()) {
-    nlohmann::ordered_json soak;
+    asee::tool::Json soak;
     soak["commands"] = c.commands;
     soak["faults"] = r.faults;
     soak["limit_violations"] = c.limit_violations();
@@ -266,7 +266,7 @@ int main(int argc, char** argv) {
                      force.error_true_n.status == Status::kOk;
   if (!json_path.empty()) {
     // Every value a number: a metric the goals need that could not be measured fails the run.
-    nlohmann::ordered_json j, o;
+    asee::tool::Json j, o;
     all_numbers &= put(o, "residual_deg_mean", a1.residual_deg.mean);
     all_numbers &= put(o, "residual_deg_std", a1.residual_deg.std);
     all_numbers &= put(o, "response_s_mean", a1.response_s.mean);
@@ -307,7 +307,7 @@ int main(int argc, char** argv) {
     j["sim"] = std::move(o);
     o = {};
     for (const app::Verdict& vd : v.all()) {
-      nlohmann::ordered_json e;
+      asee::tool::Json e;
       put(e, "value", vd.value);
       put(e, "limit", vd.limit);
       e["met"] = vd.met;

@@ -6,7 +6,9 @@
 //   "probe_box_min", "probe_box_max" (optional, both or neither): 3-vectors [m], min <= max.
 // Other keys are ignored. The text is parsed by nlohmann_json (strict RFC 8259: no comments, no
 // NaN, UTF-8 strings); on top of it a key given twice in one object and nesting deeper than
-// kRigJsonMaxDepth are refused, so a rig file never means two things. Needs asee::io.
+// kRigJsonMaxDepth are refused, so a rig file never means two things. Needs asee::io, and
+// nlohmann_json 3.7 or newer (Ubuntu 20.04's, ROS Noetic's): it uses only the parser-callback
+// parse, get_ref, find and the exception types, which 3.7 has; docs/io.md says what needs which.
 #pragma once
 
 #include "asee/core/rigid_motion.hpp"
@@ -16,6 +18,10 @@
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
+
+#if NLOHMANN_JSON_VERSION_MAJOR < 3 || (NLOHMANN_JSON_VERSION_MAJOR == 3 && NLOHMANN_JSON_VERSION_MINOR < 7)
+#error "asee/io/rig_json.hpp needs nlohmann_json >= 3.7 (Ubuntu 20.04 / ROS Noetic ship 3.7.3)"
+#endif
 
 #include <cmath>
 #include <limits>
@@ -88,7 +94,8 @@ inline ReadResult parse_rig_text(std::string_view text, Json& out) {
     return true;  // keep every value
   };
   try {
-    out = Json::parse(text.begin(), text.end(), refuse, /*allow_exceptions=*/true, /*ignore_comments=*/false);
+    // Comments stay refused: 3.9's ignore_comments defaults to false, and 3.7 has no such flag.
+    out = Json::parse(text.begin(), text.end(), refuse, /*allow_exceptions=*/true);
   } catch (const RigJsonRefusal& r) {
     return rig_fail(r.what);
   } catch (const Json::exception& e) {
