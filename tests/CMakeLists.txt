@@ -217,10 +217,11 @@ endif()
 
 # ---- libFuzzer targets: tests/fuzz/run_fuzzers.sh builds them with clang-14 in
 # <build>/fuzz (a separate clang build dir) and runs each for ASEE_FUZZ_SECONDS on a copy of its
-# seed corpus. Not registered in sanitizer builds (the fuzzers carry ASan + UBSan themselves).
+# seed corpus. Not registered in sanitizer builds (the fuzzers carry ASan + UBSan themselves),
+# nor with ASEE_LIBRARY_TESTS_ONLY (a clang build of its own and minutes of fuzzing).
 find_program(ASEE_FUZZ_CXX NAMES clang++-14)
 set(ASEE_FUZZ_SECONDS 30 CACHE STRING "fuzz.all: fuzzing time per target [s]")
-if(ASEE_FUZZ_CXX AND NOT ASEE_ENABLE_SANITIZERS)
+if(ASEE_FUZZ_CXX AND NOT ASEE_ENABLE_SANITIZERS AND NOT ASEE_LIBRARY_TESTS_ONLY)
   add_test(NAME fuzz.all
     COMMAND ${CMAKE_COMMAND} -E env ASEE_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz CXX_FUZZ=${ASEE_FUZZ_CXX}
             ASEE_FUZZ_SECONDS=${ASEE_FUZZ_SECONDS} ASEE_FUZZ_JOBS=2
