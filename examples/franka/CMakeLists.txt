@@ -44,10 +44,10 @@ if(ASEE_FRANKA_FOUND)
       "bad_path|--ip,127.0.0.1,--cam1,@CLOUD@,--path,torque|--path: must be 'cartesian' or 'joint', got 'torque'"
       "missing_value|--ip|--ip: 1 required"
       "unknown_flag|--ip,127.0.0.1,--cam1,@CLOUD@,--speed,2|unknown option '--speed'"
-      "bad_number|--ip,127.0.0.1,--cam1,@CLOUD@,--max-travel,1e9|--max-travel: expects a number in"
+      "bad_number|--ip,127.0.0.1,--cam1,@CLOUD@,--travel-box,1e9|--travel-box: expects a number in"
       "cam2_count|--ip,127.0.0.1,--cam1,@CLOUD@,--cam1,@CLOUD@,--cam2,@CLOUD@|--cam2 given 1 times, --cam1 2 times"
       "force_over_cap|--ip,127.0.0.1,--cam1,@CLOUD@,--force-ref,12|force/force_ref must be below safety/force_cap"
-      "home_outside_fr3|--ip,127.0.0.1,--cam1,@CLOUD@,--robot,fr3,--q-home,0,0,0,-2,0,0.3,0|q_home: joint 6 lies outside"
+      "session_rule|--ip,127.0.0.1,--cam1,@CLOUD@,--perception-hold,1.5,--perception-lost,1|session/perception_lost must exceed session/perception_hold"
       "missing_capture|--ip,127.0.0.1,--cam1,/nonexistent/cam1.pcd|cannot open '/nonexistent/cam1.pcd': "
       "no_robot|--ip,127.0.0.1,--cam1,@CLOUD@|franka::Exception: ")
     foreach(_case IN LISTS _asee_cli_cases)

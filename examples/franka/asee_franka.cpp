@@ -28,7 +28,6 @@
 #include "asee/pipeline/pipeline.hpp"
 #include "asee_franka/operator_requests.hpp"
 #include "asee_franka/options.hpp"
-#include "asee_franka/perception_mailbox.hpp"
 #include "asee_franka/prepare_robot.hpp"
 #include "asee_franka/replay_perception.hpp"
 #include "asee_franka/scan_loop.hpp"
@@ -90,8 +89,8 @@ int main(int argc, char** argv) {
   }
 
   // Perception thread: replayed captures (see the file comment of replay_perception.hpp).
-  static PerceptionMailbox mailbox;
-  ReplayPerception replay(mailbox, steady_seconds);
+  static asee::ScanSession session;  // configured below; the perception thread publishes into its mailbox
+  ReplayPerception replay(session.mailbox(), steady_seconds);
   if (replay.pipeline.set_rig(cam1_T_cam2.cast<float>(), cam1_T_probe.cast<float>()) != asee::Status::kOk)
     fail("the rig's transforms are not rigid motions");
   if (rig.probe_box_min && rig.probe_box_max) {
@@ -100,22 +99,20 @@ int main(int argc, char** argv) {
   }
   if (!replay.load(opt.cam1, opt.cam2, error)) fail(error);
 
-  // Control: workflow and laws (control half of asee::Pipeline), shaped at 1 kHz.
-  static asee::Pipeline<> pipeline;
-  if (pipeline.set_rig(cam1_T_cam2, cam1_T_probe, flange_T_probe) != asee::Status::kOk)
+  // Control: the scan session (workflow, laws and 1 kHz supervisor). asee::Pipeline::set_rig
+  // gives the controller the rig's flange_T_probe and d~; the session takes them and the arm.
+  static asee::Pipeline<> rig_pipeline;
+  if (rig_pipeline.set_rig(cam1_T_cam2, cam1_T_probe, flange_T_probe) != asee::Status::kOk)
     fail("the rig's transforms give controller settings asee rejects");
-  {
-    asee::ProbeControllerSettings<double> cs = opt.controller;  // validated in parse_options
-    cs.robot = model;  // the arm's limits bound every command of the laws
-    if (pipeline.set_controller_settings(cs) != asee::Status::kOk) fail("controller settings rejected with the rig's d~");
-    pipeline.workflow.settings = opt.workflow;
-  }
-  ScanLoopSettings ls;
-  ls.path = opt.path;
-  ls.max_travel = opt.max_travel;
+  asee::ProbeControllerSettings<double> cs = opt.controller;  // validated in parse_options
+  cs.robot = model;  // the arm's limits bound every command of the laws
+  cs.flange_T_probe = rig_pipeline.controller.settings().flange_T_probe;
+  cs.force.d_threshold = rig_pipeline.controller.settings().force.d_threshold;
+  if (const std::string why = asee::validate_session(opt.session, cs); !why.empty()) fail(why);
+  if (session.configure(cs, opt.session) != asee::Status::kOk) fail("session settings rejected");
   StartupSettings ss;
   ss.max_rest_force = opt.max_rest_force;
-  ss.collision_force = 2.0 * pipeline.controller.settings().safety.force_cap;
+  ss.collision_force = 2.0 * cs.safety.force_cap;
 
   std::printf("asee_franka: %s, %s path, %zu replayed frame(s) at %.0f Hz\n", model.name,
               opt.path == asee::CommandPath::kJointVelocity ? "joint velocity" : "Cartesian velocity", opt.cam1.size(),
@@ -134,14 +131,15 @@ int main(int argc, char** argv) {
     std::thread(console).detach();
     std::printf("asee_franka: type 'start' to land and scan, 'finish' to return home, 'stop' to stop\n");
 
-    ScanLoop loop(model, ls, pipeline, mailbox, g_requests, loop_clock);
+    ScanLoop loop(session, g_requests, loop_clock);
     std::atomic<bool> running{true};
     std::thread status([&] {
       while (running) {
         std::this_thread::sleep_for(std::chrono::seconds(1));
         const LoopTelemetry& t = loop.telemetry();
-        std::printf("asee_franka: %s, F_z %.2f N, travel %.3f m, %llu frames, %llu control steps\n",
-                    asee::to_string(static_cast<asee::WorkflowState>(t.state.load())), t.force_z.load(),
+        std::printf("asee_franka: %s (fault: %s), F_z %.2f N, travel %.3f m, %llu frames, %llu control steps\n",
+                    asee::to_string(static_cast<asee::SessionState>(t.state.load())),
+                    asee::to_string(static_cast<asee::FaultCause>(t.fault.load())), t.force_z.load(),
                     t.travel.load(), static_cast<unsigned long long>(t.perception_results.load()),
                     static_cast<unsigned long long>(t.control_steps.load()));
       }
@@ -161,7 +159,8 @@ int main(int argc, char** argv) {
     running = false;
     status.join();
     replay.stop();
-    std::printf("asee_franka: motion ended: %s\n", to_string(loop.end()));
+    std::printf("asee_franka: motion ended: %s (%s)\n", to_string(loop.end()),
+                asee::to_string(static_cast<asee::FaultCause>(loop.telemetry().fault.load())));
   } catch (const franka::Exception& e) {
     replay.stop();
     std::fprintf(stderr, "asee_franka: franka::Exception: %s\n", e.what());

@@ -8,7 +8,7 @@
 #include "asee/control/controller_settings.hpp"
 #include "asee/control/joint_space_shaper.hpp"
 #include "asee/core/asee2_rig.hpp"
-#include "asee/pipeline/workflow_settings.hpp"
+#include "asee/session/session_settings.hpp"
 #include "asee/robot/robot_model.hpp"
 #include "tool_cli.hpp"
 
@@ -35,12 +35,12 @@ struct Options {
   std::vector<std::string> cam1, cam2;
   std::string rig;
   double replay_rate = 30.0;    ///< [Hz]
-  double max_travel = 0.15;     ///< [m]
   double max_rest_force = 1.0;  ///< [N]
   /// The library's settings, from their one description (controller_settings.hpp,
-  /// workflow_settings.hpp); the rig's flange_T_probe and d~ and the arm's limits are set apart.
+  /// session_settings.hpp); the rig's flange_T_probe and d~, the arm's limits and the session's
+  /// path (--path) are set apart.
   asee::ProbeControllerSettings<double> controller{};
-  asee::WorkflowSettings workflow{};
+  asee::SessionSettings session{};
 };
 
 /// Fills `o` from argv (CLI11, with the tools' validators: examples/tool_cli.hpp); false with a
@@ -75,14 +75,11 @@ inline bool parse_options(int argc, const char* const* argv, Options& o, std::st
   app.add_option("--replay-rate", o.replay_rate, "frames per second the captures are replayed at [Hz]")
       ->check(cli::number_in(1.0, 90.0))
       ->capture_default_str();
-  app.add_option("--max-travel", o.max_travel, "the motion stops when the probe tip is this far from where it started [m]")
-      ->check(cli::number_in(0.005, 0.5))
-      ->capture_default_str();
   app.add_option("--max-rest-force", o.max_rest_force, "refuse to start if |F_z| at rest exceeds this (load not set in Desk) [N]")
       ->check(cli::number_in(0.0, 5.0))
       ->capture_default_str();
   cli::add_settings(app, [&o](auto&& f) { asee::visit_controller_settings(o.controller, f); }, "Control options");
-  cli::add_settings(app, [&o](auto&& f) { asee::visit_workflow_settings(o.workflow, f); }, "Workflow options");
+  cli::add_settings(app, [&o](auto&& f) { asee::visit_session_settings(o.session, f); }, "Session options");
   auto unknown = [&app]() -> std::string {
     const std::string u = cli::unparsed(app);
     return u.empty() ? u : u + " (see --help)";
@@ -119,9 +116,8 @@ inline bool parse_options(int argc, const char* const* argv, Options& o, std::st
   o.controller.robot = asee::robot_model(o.robot);
   // d~ is the rig's (Pipeline::set_rig); the default rig's stands in until the rig file is read.
   o.controller.force.d_threshold = asee::asee2::cam1_T_probe<double>().translation().z();
-  error = asee::validate(o.controller);
-  if (error.empty())
-    error = asee::validate_workflow(o.workflow, o.controller.robot, o.controller.joint_guard.limit_margin);
+  o.session.path = o.path;
+  error = asee::validate_session(o.session, o.controller);
   if (!error.empty()) error += " (see --help)";
   return error.empty();
 }

@@ -45,7 +45,7 @@
 namespace {
 
 using asee::CommandPath;
-using asee::WorkflowState;
+using asee::SessionState;
 using asee_franka_test::MockRobot;
 using asee_franka_test::Vector7;
 namespace ri = research_interface::robot;
@@ -165,10 +165,12 @@ void run_scan(CommandPath path, RunRecord& rec) {
     ASSERT_EQ(pipeline.set_controller_settings(cs), asee::Status::kOk);
   }
   MockRobot robot_side(q0, skin_below(q0), pipeline.controller.settings().force.d_threshold);
-  asee_franka::PerceptionMailbox mailbox;
+  static asee::ScanSession session;  // 40 kB of pose history: not on the stack
+  asee::SessionSettings ss;
+  ss.path = path;
+  ASSERT_EQ(session.configure(pipeline.controller.settings(), ss), asee::Status::kOk);
+  asee::PerceptionMailbox& mailbox = session.mailbox();
   asee_franka::OperatorRequests requests;
-  asee_franka::ScanLoopSettings ls;
-  ls.path = path;
 
   constexpr std::size_t kMaxTicks = 40000;
   rec.filtered.assign(kMaxTicks, {});
@@ -246,7 +248,7 @@ void run_scan(CommandPath path, RunRecord& rec) {
           })
           .spinOnce();
 
-      asee_franka::ScanLoop loop(model, ls, pipeline, mailbox, requests, asee_franka::robot_time);
+      asee_franka::ScanLoop loop(session, requests, asee_franka::robot_time);
       bool finish_sent = false, start_sent = false;
       double scanning_since = -1, t0 = -1;
       auto operator_and_record = [&](const franka::RobotState& s) -> std::size_t {
@@ -257,11 +259,12 @@ void run_scan(CommandPath path, RunRecord& rec) {
           requests.start = true;
           start_sent = true;
         }
-        const auto st = static_cast<WorkflowState>(loop.telemetry().state.load());
-        if (st == WorkflowState::kLanding && rec.t_landing < 0) rec.t_landing = t - t0;
-        if (st == WorkflowState::kScanning && rec.t_scanning < 0) rec.t_scanning = t - t0;
-        if (st == WorkflowState::kReturning && rec.t_returning < 0) rec.t_returning = t - t0;
-        if (st == WorkflowState::kScanning && scanning_since < 0) scanning_since = t;
+        const auto st = static_cast<SessionState>(loop.telemetry().state.load());
+        if (st == SessionState::kLanding && rec.t_landing < 0) rec.t_landing = t - t0;
+        if (st == SessionState::kScanning && rec.t_scanning < 0) rec.t_scanning = t - t0;
+        // Leaving the skin, then the return to the start pose.
+        if (st == SessionState::kLeaving && rec.t_returning < 0) rec.t_returning = t - t0;
+        if (st == SessionState::kScanning && scanning_since < 0) scanning_since = t;
         if (!finish_sent && scanning_since >= 0 && t - scanning_since >= 2.5) {
           requests.finish = true;  // the operator is done
           finish_sent = true;
@@ -269,7 +272,7 @@ void run_scan(CommandPath path, RunRecord& rec) {
           rec.true_force_at_finish = true_force.load();
           rec.misalignment_at_finish = misalignment.load();
         }
-        if (st == WorkflowState::kScanning) rec.max_force = std::max(rec.max_force, loop.telemetry().force_z.load());
+        if (st == SessionState::kScanning) rec.max_force = std::max(rec.max_force, loop.telemetry().force_z.load());
         rec.max_travel = std::max(rec.max_travel, loop.telemetry().travel.load());
         if (t - t0 > 30.0) requests.stop = true;  // the test's own deadline
         return std::size_t(s.time.toMSec() - first_id.load());

@@ -121,7 +121,7 @@ TEST(Options, GoodCommandLine) {
   asee_franka::Options o;
   std::string err;
   ASSERT_TRUE(parse({"--ip", "172.16.0.2", "--robot", "fr3", "--path", "joint", "--cam1", "a.npy", "--cam1", "b.npy",
-                     "--cam2", "c.npy", "--cam2", "d.npy", "--max-travel", "0.1"},
+                     "--cam2", "c.npy", "--cam2", "d.npy", "--travel-box", "0.1"},
                     o, err))
       << err;
   EXPECT_EQ(o.ip, "172.16.0.2");
@@ -129,7 +129,8 @@ TEST(Options, GoodCommandLine) {
   EXPECT_EQ(o.path, asee::CommandPath::kJointVelocity);
   EXPECT_EQ(o.cam1.size(), 2u);
   EXPECT_EQ(o.cam2.size(), 2u);
-  EXPECT_DOUBLE_EQ(o.max_travel, 0.1);
+  EXPECT_DOUBLE_EQ(o.session.travel_box, 0.1);
+  EXPECT_EQ(o.session.path, asee::CommandPath::kJointVelocity);
   EXPECT_DOUBLE_EQ(o.replay_rate, 30.0);
 }
 

@@ -336,6 +336,9 @@ class ScanSession {
 
   SessionState state() const { return state_; }
   FaultCause fault() const { return fault_; }
+  /// In a fault, its safe motion (off the skin, or braking) is over: reset_fault is taken once
+  /// the arm is at rest.
+  bool fault_motion_over() const { return state_ == SessionState::kFault && fault_motion_done(); }
   /// Why the last start was refused ("" when none was): names the joint and its soft limit.
   const char* refusal() const { return refusal_.data(); }
   /// The last control step's output (the laws' body twist, stage, flags and status).
@@ -346,6 +349,8 @@ class ScanSession {
   const SessionSettings& settings() const { return settings_; }
   /// The tip's pose at the start request (the return's goal), base frame.
   const Eigen::Isometry3d& start_pose() const { return start_T_; }
+  /// base_T_probe at the last tick's joints (the library's kinematics).
+  const Eigen::Isometry3d& pose() const { return T_; }
 
  private:
   enum class FaultMotion : std::uint8_t { kNone = 0, kBrake, kRetract, kDone };
