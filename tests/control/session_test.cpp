@@ -1,0 +1,268 @@
+// SPDX-License-Identifier: MIT
+// ScanSession's tick on its own: the states, the supervisor's reactions within the tick, the
+// refusals and the settings it refuses, with scripted inputs (joints integrated from the joint
+// path's own command, forces and frames written by the test). Its safety against an independent
+// arm is the sweep's (tests/safety/session_sweep.cpp). Built with EIGEN_RUNTIME_NO_MALLOC live:
+// the whole scripted scan runs with Eigen's allocations forbidden.
+#ifndef EIGEN_RUNTIME_NO_MALLOC
+#define EIGEN_RUNTIME_NO_MALLOC
+#endif
+#ifdef NDEBUG
+#undef NDEBUG
+#endif
+
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "asee/core/asee2_rig.hpp"
+#include "asee/pipeline/workflow.hpp"
+#include "asee/session/scan_session.hpp"
+
+// File-local names in a namespace of the file's own: the control tests are one unity TU.
+namespace session_test {
+
+using asee::FaultCause;
+using asee::SessionState;
+using asee::Status;
+using Vector7 = Eigen::Matrix<double, 7, 1>;
+
+asee::ProbeControllerSettings<double> rig_settings() {
+  asee::ProbeControllerSettings<double> c;
+  c.flange_T_probe = asee::asee2::flange_T_probe<double>();
+  c.force.d_threshold = asee::asee2::cam1_T_probe<double>().translation().z();
+  return c;
+}
+
+// The scripted world: the joints follow the joint path's command exactly; the force and the
+// frames are what the test says.
+struct Script {
+  asee::ScanSession& session;
+  asee::SessionInput in{};
+  asee::SessionOutput out{};
+  double t = 0;
+  double next_frame = 0;
+  double force = 0.1;             // [N], along the probe
+  double min_dz = 0.2;            // [m]
+  Eigen::Vector3f normal = Eigen::Vector3f::UnitZ();
+  bool frames = true;
+
+  explicit Script(asee::ScanSession& s) : session(s) { in.q = asee::WorkflowSettings{}.q_home; }
+
+  void tick() {
+    if (frames && t + 1e-9 >= next_frame) {
+      next_frame += 1.0 / 30.0;
+      asee::PerceptionSnapshot p;
+      p.cam1_stamp = p.cam2_stamp = t;
+      p.result.counts.cam1_in = p.result.counts.cam2_in = 100;
+      p.result.estimate.status = Status::kOk;
+      p.result.estimate.normal_probe = normal.normalized();
+      p.result.min_dz = float(min_dz);
+      session.mailbox().publish(p);
+    }
+    in.now = in.q_stamp = in.force_stamp = t;
+    in.force_z = force;
+    session.tick(in, out);
+    in.request = asee::SessionRequest{};
+    in.q += out.qdot * 1e-3;
+    t += 1e-3;
+  }
+  void run(double seconds) {
+    for (const double end = t + seconds; t < end - 1e-9;) tick();
+  }
+  // Probe-tip velocity along the probe axis [m/s] (> 0: into the body).
+  double v_axis() const { return out.tip_twist_base.head<3>().dot(session.pose().linear().col(2)); }
+};
+
+struct NoMallocScope {
+  NoMallocScope() { Eigen::internal::set_is_malloc_allowed(false); }
+  ~NoMallocScope() { Eigen::internal::set_is_malloc_allowed(true); }
+};
+
+asee::SessionSettings joint_path() {
+  asee::SessionSettings s;
+  s.path = asee::CommandPath::kJointVelocity;
+  return s;
+}
+
+TEST(ScanSession, WholeScanWithoutAnAllocation) {
+  static asee::ScanSession session;
+  ASSERT_EQ(session.configure(rig_settings(), joint_path()), Status::kOk);
+  Script w(session);
+  NoMallocScope guard;
+  w.run(0.2);
+  EXPECT_EQ(w.out.state, SessionState::kHome);
+  EXPECT_TRUE(w.out.qdot.isZero(0.0));  // at home: exactly no motion
+  w.in.request.start = true;
+  w.run(0.5);
+  EXPECT_EQ(w.out.state, SessionState::kLanding);
+  EXPECT_GT(w.v_axis(), 0.0);  // approaching on distance (eq. (4), first case)
+  w.force = 2.0;               // touching: above the contact force
+  w.run(0.2);
+  EXPECT_EQ(w.out.state, SessionState::kScanning);
+  w.in.request.finish = true;
+  w.run(0.1);
+  EXPECT_EQ(w.out.state, SessionState::kLeaving);
+  EXPECT_LT(w.v_axis(), 0.0);  // off the skin along the normal (here the probe axis)
+  w.force = 0.1;
+  w.run(6.0);
+  EXPECT_EQ(w.out.state, SessionState::kHome);
+  EXPECT_LE((w.session.pose().translation() - w.session.start_pose().translation()).norm(),
+            w.session.settings().home_tolerance_pos + 1e-4);
+}
+
+// Configures the session on the joint path, starts it and presses at 3 N: true once scanning.
+bool start_scanning(Script& w) {
+  if (w.session.configure(rig_settings(), joint_path()) != Status::kOk) return false;
+  w.in.request.start = true;
+  w.force = 3.0;
+  w.run(1.0);
+  return w.out.state == SessionState::kScanning;
+}
+
+TEST(ScanSession, ForceAboveTheCapRetractsInTheSameTick) {
+  static asee::ScanSession session;
+  Script w(session);
+  ASSERT_TRUE(start_scanning(w));
+  w.frames = false;  // no frame: the laws would not see the reading until stale_after
+  w.force = 12.0;    // above the 10 N cap, below the 15 N hard tier
+  w.tick();
+  EXPECT_TRUE(w.out.flags.force_cap);
+  EXPECT_EQ(w.out.status, Status::kForceCapExceeded);
+  // The stream turns toward the retraction at once and moves out within a few periods.
+  double v = 1;
+  for (int k = 0; k < 20 && v >= 0; ++k) {
+    w.tick();
+    v = w.v_axis();
+  }
+  EXPECT_LT(v, 0.0);
+  w.run(0.2);
+  EXPECT_LT(w.v_axis(), -0.9 * w.session.settings().retract_floor);
+}
+
+TEST(ScanSession, EachFaultHasItsCauseAndEndsOnlyOnReset) {
+  struct Case {
+    FaultCause cause;
+    void (*inject)(Script&);
+  };
+  const Case cases[] = {
+      {FaultCause::kForceHardLimit, [](Script& w) { w.force = 16.0; }},
+      {FaultCause::kForceLost, [](Script& w) { w.force = std::nan(""); }},
+      {FaultCause::kPerceptionLost, [](Script& w) { w.frames = false; }},
+      {FaultCause::kStopRequested, [](Script& w) { w.in.request.stop = true; }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(asee::to_string(c.cause));
+    static asee::ScanSession session;
+    Script w(session);
+    ASSERT_TRUE(start_scanning(w));
+    c.inject(w);
+    w.run(1.5);
+    EXPECT_EQ(w.out.state, SessionState::kFault);
+    EXPECT_EQ(w.out.fault, c.cause);
+    EXPECT_EQ(w.out.status, Status::kFault);
+    w.force = 0.1;
+    w.frames = true;
+    w.run(3.0);  // the safe motion ends, then rest
+    EXPECT_TRUE(w.out.qdot.isZero(0.0));
+    EXPECT_EQ(w.out.state, SessionState::kFault);  // no reset asked: still a fault
+    w.in.request.reset_fault = true;
+    w.tick();
+    EXPECT_EQ(w.out.state, SessionState::kHome);
+  }
+}
+
+TEST(ScanSession, StaleOrFrozenJointsBrake) {
+  for (const bool frozen : {false, true}) {
+    SCOPED_TRACE(frozen ? "frozen" : "stale");
+    static asee::ScanSession session;
+    ASSERT_EQ(session.configure(rig_settings(), joint_path()), Status::kOk);
+    Script w(session);
+    w.in.request.start = true;
+    w.run(0.3);
+    ASSERT_EQ(w.out.state, SessionState::kLanding);
+    const Vector7 stuck = w.in.q;
+    const double stamp = w.t;
+    for (int k = 0; k < 300 && w.out.state != SessionState::kFault; ++k) {
+      w.in.q = stuck;
+      w.in.now = w.in.force_stamp = w.t;
+      w.in.q_stamp = frozen ? w.t : stamp;
+      w.in.force_z = w.force;
+      w.session.tick(w.in, w.out);
+      w.t += 1e-3;
+    }
+    EXPECT_EQ(w.out.fault, frozen ? FaultCause::kRobotStateFrozen : FaultCause::kRobotStateStale);
+    if (!frozen) {
+      EXPECT_NEAR(w.t - stamp, w.session.settings().q_timeout + 1e-3, 1.5e-3);
+    }
+  }
+}
+
+TEST(ScanSession, RefusesAStartInsideASoftBand) {
+  static asee::ScanSession session;
+  ASSERT_EQ(session.configure(rig_settings(), joint_path()), Status::kOk);
+  Script w(session);
+  const asee::RobotModel m = asee::panda_model();
+  w.in.q(3) = m.q_max[3] - 0.01;  // joint 4, 0.01 rad from its limit: inside the 0.05 rad band
+  w.in.request.start = true;
+  w.tick();
+  EXPECT_TRUE(w.out.flags.start_refused);
+  EXPECT_EQ(w.out.state, SessionState::kHome);
+  EXPECT_EQ(w.out.status, Status::kJointLimit);
+  EXPECT_NE(std::string(session.refusal()).find("joint 4 at "), std::string::npos) << session.refusal();
+  w.run(0.1);
+  EXPECT_TRUE(w.out.qdot.isZero(0.0));
+}
+
+TEST(ScanSession, ValidateNamesTheSettingItRefuses) {
+  const auto c = rig_settings();
+  asee::SessionSettings s;
+  EXPECT_EQ(asee::validate_session(s, c), "");
+  s.shaper.cartesian_fraction = 0.1;
+  EXPECT_NE(asee::validate_session(s, c).find("shaper/cartesian_fraction"), std::string::npos);
+  s = asee::SessionSettings{};
+  s.perception_lost = 0.1;
+  EXPECT_NE(asee::validate_session(s, c).find("session/perception_lost must exceed"), std::string::npos);
+  s = asee::SessionSettings{};
+  s.retract_floor = 0.04;
+  auto c2 = c;
+  c2.safety.max_linear_speed = 0.03;
+  c2.safety.retract_speed = 0.01;
+  EXPECT_NE(asee::validate_session(s, c2).find("session/retract_floor"), std::string::npos);
+  static asee::ScanSession session;
+  s.shaper.cartesian_fraction = 0.1;
+  EXPECT_EQ(session.configure(c, s), Status::kInvalidArgument);
+}
+
+// ControlInput::normal_smoothed: the caller's mean replaces the moving average.
+TEST(ProbeController, ASmoothedNormalReplacesTheMovingAverage) {
+  asee::ProbeController<double> ctrl(rig_settings());
+  asee::ControlInput<double> in;
+  asee::ControlOutput<double> out;
+  in.q = asee::WorkflowSettings{}.q_home;
+  in.force_z = 0.0;
+  in.force_time = 0.0;
+  in.min_dz = 0.2;
+  in.dt = 1.0 / 30.0;
+  in.normal_valid = true;
+  in.normal_smoothed = true;
+  // Three frames leaning toward +x, then one toward -x: the window-7 moving average would still
+  // lean toward +x (mean n_x ~ +0.07: omega_y > 0); the caller's mean replaces it (omega_y < 0).
+  for (int k = 0; k < 4; ++k) {
+    in.normal_probe = Eigen::Vector3d(k < 3 ? 0.1 : -0.02, 0.0, 1.0).normalized();
+    in.normal_time = in.now = in.force_time = k / 30.0;
+    ctrl.update(in, out);
+  }
+  EXPECT_LT(out.twist_body(4), 0.0);  // omega_y < 0 turns z toward -x (eq. (2))
+  in.normal_smoothed = false;
+  asee::ProbeController<double> plain(rig_settings());
+  for (int k = 0; k < 4; ++k) {
+    in.normal_probe = Eigen::Vector3d(k < 3 ? 0.1 : -0.02, 0.0, 1.0).normalized();
+    in.normal_time = in.now = in.force_time = k / 30.0;
+    plain.update(in, out);
+  }
+  EXPECT_GT(out.twist_body(4), 0.0);  // the same frames through the moving average
+}
+
+}  // namespace session_test
