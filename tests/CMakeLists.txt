@@ -120,6 +120,10 @@ add_test(NAME package.find_package_consumer
     -DASEE_CXX_COMPILER=${CMAKE_CXX_COMPILER} -DASEE_CONSUMER_PCL=${PCL_FOUND}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(package.find_package_consumer PROPERTIES TIMEOUT 600 COST 200)
+add_test(NAME package.readme_snippet
+  COMMAND ${CMAKE_COMMAND} -DREADME=${PROJECT_SOURCE_DIR}/README.md
+    -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer/readme_session.cpp
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_readme_snippet.cmake)
 endif()
 
 asee_add_test(asee_perception_test SOURCES perception/stages_test.cpp perception/filters_test.cpp

@@ -11,6 +11,9 @@ option(ASEE_CONSUMER_PCL "build consumer_pcl_stages with asee::pcl" OFF)
 find_package(asee 0.1 CONFIG REQUIRED)
 add_executable(consumer_app main.cpp)
 target_link_libraries(consumer_app PRIVATE asee::asee)
+# The README's ScanSession snippet (package.readme_snippet checks the README holds these lines).
+add_executable(consumer_readme_session readme_session.cpp)
+target_link_libraries(consumer_readme_session PRIVATE asee::asee)
 # The opt-in two-thread stages through their own target.
 add_executable(consumer_parallel parallel.cpp)
 target_link_libraries(consumer_parallel PRIVATE asee::parallel)

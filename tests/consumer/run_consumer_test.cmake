@@ -29,6 +29,7 @@ run_step("configure" ${CMAKE_COMMAND} -S "${ASEE_CONSUMER_SOURCE}" -B "${build}"
   -DASEE_CONSUMER_EXPECT_IO=${expect_io} -DASEE_CONSUMER_PCL=${ASEE_CONSUMER_PCL})
 run_step("build" ${CMAKE_COMMAND} --build "${build}" --parallel 2)
 run_step("run" "${build}/consumer_app")
+run_step("run the README's session snippet" "${build}/consumer_readme_session")
 run_step("run parallel" "${build}/consumer_parallel")
 if(ASEE_CONSUMER_PCL)
   run_step("run pcl stages" "${build}/consumer_pcl_stages")
