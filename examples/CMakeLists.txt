@@ -26,6 +26,11 @@ target_link_libraries(asee_handeye PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_
 asee_add_example(asee_normal asee_normal.cpp)
 target_link_libraries(asee_normal PRIVATE asee::io CLI11::CLI11)
 
+# asee_custom_stage: a pipeline with a voxel grid and a normal estimator of the user's own
+# (custom_stage/), whose settings come out as its flags; on a synthetic frame pair.
+asee_add_example(asee_custom_stage asee_custom_stage.cpp)
+target_link_libraries(asee_custom_stage PRIVATE CLI11::CLI11)
+
 # asee_settings: every setting from its one description; docs/settings.md is its output.
 asee_add_example(asee_settings asee_settings.cpp)
 target_link_libraries(asee_settings PRIVATE CLI11::CLI11)

@@ -4,7 +4,7 @@
 #include <asee/asee.hpp>
 #include <asee/pipeline/perception_pipeline.hpp>
 
-#include "sim/depth_camera.hpp"
+#include "sim/tilted_plane.hpp"
 #include "tool_cli.hpp"
 
 #include <cstdio>
@@ -19,16 +19,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   tool::parse(cl, argc, argv);
   // Ground truth: a plane through the probe tip whose normal is tilted about probe x.
-  const Eigen::Isometry3d cam1_T_probe = asee2::cam1_T_probe<double>();
-  const Eigen::Vector3d truth_probe =
-      Eigen::AngleAxisd(tilt_deg * kRadPerDeg<double>, Eigen::Vector3d::UnitX()) * Eigen::Vector3d::UnitZ();
-  sim::Scene scene;
-  scene.add<sim::Plane>(cam1_T_probe.translation(), -(cam1_T_probe.linear() * truth_probe));
-  sim::DepthCamera camera;
-  std::mt19937_64 rng(7);
   OrganizedCloud cam1, cam2;
-  camera.render_cloud(scene, Eigen::Isometry3d::Identity(), cam1, rng);
-  camera.render_cloud(scene, asee2::cam1_T_cam2<double>(), cam2, rng);
+  const Eigen::Vector3d truth_probe = sim::render_tilted_plane(tilt_deg, cam1, cam2);
 
   PerceptionPipeline<> pipeline;  // the paper's chain with its defaults
   pipeline.estimator.settings.method = NormalMethod::kPaper;

@@ -4,6 +4,8 @@
 // or float64), each in its own camera's frame, and the rig's transforms, then prints what each
 // stage did and, on its last line, a JSON object with the probe normal.
 // Exit codes: 0 valid estimate; 2 invalid estimate (the status says why); 1 bad input.
+// It reaches its pipeline's settings only through their description (visit_perception_settings),
+// so a pipeline with stages of your own in `Perception` below gets its stages' flags.
 #include "tool_cli.hpp"
 
 #include <asee/io/cloud_file.hpp>
@@ -18,10 +20,12 @@
 #include <cstdio>
 #include <string>
 #include <type_traits>
+#include <utility>
 
 namespace {
 
 constexpr const char* kTool = "asee_normal";
+using Perception = asee::PerceptionPipeline<>;  // the paper's stages; any slot may be your own
 
 /// A normal as a JSON list, rounded to 1e-6 (the precision the tool always printed), or null.
 nlohmann::ordered_json vec(const Eigen::Vector3f& v, bool valid) {
@@ -37,7 +41,8 @@ int main(int argc, char** argv) {
   using namespace asee;
   namespace cli = asee::tool;
   std::string cam1_path, cam2_path, rig_path;
-  PerceptionPipeline<> p;
+  Perception p;
+  const auto settings = [&p](auto&& f) { visit_perception_settings(p, f); };
 
   CLI::App app{"asee_normal: the perception pipeline on recorded captures: the probe normal from one or two clouds",
                kTool};
@@ -48,7 +53,7 @@ int main(int argc, char** argv) {
   app.add_option("--cam2", cam2_path, "camera 2's cloud, in camera 2's frame [m] (optional)")->type_name("FILE");
   app.add_option("--rig", rig_path, "the rig's transforms, JSON (see below)")->type_name("FILE")->required();
   // Every perception setting, from its one description (asee/pipeline/perception_settings.hpp).
-  cli::add_settings(app, [&p](auto&& f) { visit_perception_settings(p, f); }, "Stage options");
+  cli::add_settings(app, settings, "Stage options");
   app.footer(
       "The rig JSON holds cam1_T_cam2 and cam1_T_probe (4x4 row-major nested lists) [m], optionally\n"
       "flange_T_probe, and probe_box_min / probe_box_max (3-vectors, probe frame) [m].\n"
@@ -61,10 +66,15 @@ int main(int argc, char** argv) {
   io::RigConfig rig;
   if (const io::ReadResult r = io::read_rig_json_file(rig_path, rig); !r.ok) cli::fail(kTool, r.error);  // it names the file
   if (p.set_rig(rig.cam1_T_cam2, rig.cam1_T_probe) != Status::kOk) cli::fail(kTool, rig_path + ": the transforms are not rigid motions");
-  // The rig file's probe box, unless the command line gives one.
+  // The rig file's probe box, unless the command line gives one: the settings of those keys.
   if (rig.probe_box_min && rig.probe_box_max && app.count("--box-min") + app.count("--box-max") == 0) {
-    p.probe_exclusion.settings.box_min_probe = *rig.probe_box_min;
-    p.probe_exclusion.settings.box_max_probe = *rig.probe_box_max;
+    for (const auto& [key, corner] : {std::pair{"probe_exclusion/box_min_probe", *rig.probe_box_min},
+                                      std::pair{"probe_exclusion/box_max_probe", *rig.probe_box_max}}) {
+      const bool found = with_setting(settings, key, [&corner](auto&& field) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(field)>, Eigen::Vector3f>) field = corner;
+      });
+      if (!found) std::printf("  the rig's %s is not a setting of this pipeline: ignored\n", key);
+    }
   }
   if (const std::string why = validate_perception(p); !why.empty()) cli::fail(kTool, why + " (see --help)");
   io::CloudData c1, c2;
@@ -72,9 +82,13 @@ int main(int argc, char** argv) {
   if (!cam2_path.empty()) {
     if (const io::ReadResult r = io::read_cloud_file(cam2_path, c2); !r.ok) cli::fail(kTool, r.error);
   }
+  std::string method = "-";  // the estimator/method setting's name, when the estimator has one
+  with_setting(settings, "estimator/method", [&method](auto&& field) {
+    if constexpr (is_choice<decltype(field)>) method = field.name(field.value);
+  });
   std::printf("asee_normal %s: cam1 %s (%zu x %zu), cam2 %s (%zu x %zu), estimator '%s'\n", ASEE_VERSION_STRING,
               cam1_path.c_str(), c1.width, c1.height, cam2_path.empty() ? "-" : cam2_path.c_str(), c2.width, c2.height,
-              to_string(p.estimator.settings.method));
+              method.c_str());
   const PerceptionResult& r = p.process(c1.points, c2.points);
   const StageCounts& s = r.counts;
   std::printf("  z-crop: %zu -> %zu (cam1), %zu -> %zu (cam2); downsample: %zu, %zu; fused %zu; probe excluded -> %zu;"

@@ -124,8 +124,15 @@ endif()
 
 asee_add_test(asee_perception_test SOURCES perception/stages_test.cpp perception/filters_test.cpp
                                            perception/normals_test.cpp perception/parallel_test.cpp
+                                           perception/contract_test.cpp
                                    LIBS asee::parallel)
 target_link_libraries(asee_perception_test PRIVATE asee_sim)
+# The stage contract's compile-time messages: a slot filled wrongly names the slot and the member.
+add_test(NAME perception.contract_messages
+  COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DSRC=${CMAKE_CURRENT_SOURCE_DIR}/perception/contract/slot_cases.cpp
+          "-DINCLUDES=${PROJECT_SOURCE_DIR}/include;$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/perception/contract/run_slot_cases.cmake)
+set_tests_properties(perception.contract_messages PROPERTIES COST 60)
 
 # The vectorised kernels against plain oracles (the stages, and each detail/ kernel against its
 # plain reference), three times: as built (AVX-512/AVX2/SSE2 on x86-64, whichever the CPU runs),
@@ -203,6 +210,9 @@ if(ASEE_BUILD_EXAMPLES)
   target_link_libraries(asee_tools_test PRIVATE asee_sim)
   target_compile_definitions(asee_tools_test PRIVATE ASEE_NORMAL_BIN="$<TARGET_FILE:asee_normal>")
   add_dependencies(asee_tools_test asee_normal)
+  # A pipeline with stages of the user's own (examples/asee_custom_stage.cpp): their flags.
+  add_test(NAME tools.custom_stage
+           COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:asee_custom_stage> -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/run_custom_stage.cmake)
 endif()
 
 # ---- the reference app on its default scenes: its goals, measured by the app ----------------------

@@ -5,6 +5,8 @@
 // frame), its status (asee/normal_status), min(d_z) (asee/min_dz [m]) and per-stage counts and
 // timings (asee/diagnostics). Clouds are read in place through asee_ros::PointCloud2View.
 // An invalid estimate publishes its status and diagnostics but no normal (never a NaN normal).
+// Its ~params are its pipeline's settings as they describe themselves (visit_perception_settings),
+// so a pipeline with stages of your own in `Perception` below reads their parameters too.
 #include "asee_ros/params.hpp"
 #include "asee_ros/point_cloud2_view.hpp"
 
@@ -25,8 +27,11 @@
 
 #include <cmath>
 #include <sstream>
+#include <string>
 
 namespace {
+
+using Perception = asee::PerceptionPipeline<>;  // the paper's stages; any slot may be your own
 
 using asee_ros::read_bool;
 using asee_ros::read_count;
@@ -42,7 +47,7 @@ struct NodeParams {
 };
 
 /// Library settings from ~params, named as their description names them (docs/settings.md).
-bool load(const ros::NodeHandle& p, asee::PerceptionPipeline<>& pl, NodeParams& np) {
+bool load(const ros::NodeHandle& p, Perception& pl, NodeParams& np) {
   bool ok = true;
   Eigen::Isometry3f cam1_T_cam2 = pl.rig().cam1_T_cam2, cam1_T_probe = pl.rig().cam1_T_probe;
   ok &= read_transform(p, "cam1_T_cam2", cam1_T_cam2);
@@ -75,7 +80,7 @@ class PerceptionNode {
     pub_diag_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("asee/diagnostics", 5);
   }
 
-  asee::PerceptionPipeline<>& pipeline() { return pipeline_; }
+  Perception& pipeline() { return pipeline_; }
   NodeParams& params() { return np_; }
 
   void on_pair(const sensor_msgs::PointCloud2ConstPtr& c1, const sensor_msgs::PointCloud2ConstPtr& c2) {
@@ -135,7 +140,7 @@ class PerceptionNode {
   }
 
   NodeParams np_;
-  asee::PerceptionPipeline<> pipeline_;
+  Perception pipeline_;
   ros::Publisher pub_normal_, pub_status_, pub_min_dz_, pub_diag_;
 };
 
@@ -159,8 +164,12 @@ int main(int argc, char** argv) {
   using boost::placeholders::_1;
   using boost::placeholders::_2;
   sync.registerCallback(boost::bind(&PerceptionNode::on_pair, &node, _1, _2));
-  ROS_INFO("asee_perception_node: estimator '%s', waiting for %s and %s",
-           asee::to_string(node.pipeline().estimator.settings.method), sub1.getTopic().c_str(),
+  std::string method = "-";  // the estimator/method setting's name, when the estimator has one
+  asee::with_setting([&node](auto&& f) { asee::visit_perception_settings(node.pipeline(), f); }, "estimator/method",
+                     [&method](auto&& field) {
+                       if constexpr (asee::is_choice<decltype(field)>) method = field.name(field.value);
+                     });
+  ROS_INFO("asee_perception_node: estimator '%s', waiting for %s and %s", method.c_str(), sub1.getTopic().c_str(),
            sub2.getTopic().c_str());
   ros::spin();
   return 0;

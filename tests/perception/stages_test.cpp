@@ -240,6 +240,12 @@ TEST(StageContract, AcceptsEachStageInItsSlotAndRefusesOthers) {
   static_assert(c::is_voxel_grid<asee::VoxelGrid> && c::is_estimator<asee::NormalEstimator>);
   static_assert(!c::is_outlier<asee::Downsample> && !c::is_sampler<asee::StatisticalOutlierRemoval>);
   static_assert(!c::is_exclusion<asee::Downsample> && !c::is_estimator<asee::Downsample>);
+  // The optional members: the library's stages describe their settings (fusion has none), the
+  // probe exclusion takes the pre-crop's prism and the estimator names its region.
+  static_assert(c::has_settings<asee::ZCrop> && c::has_settings<asee::VoxelGrid> && !c::has_settings<asee::Fusion>);
+  static_assert(c::has_check<asee::ProbeExclusion> && !c::has_check<asee::Downsample>);
+  static_assert(c::takes_precrop<asee::ProbeExclusion> && c::has_precrop<asee::NormalEstimator>);
+  static_assert(!c::has_precrop<asee::TipSurfaceNormal>);
   EXPECT_TRUE(c::is_outlier<asee::StatisticalOutlierRemoval>);
   EXPECT_FALSE(c::is_outlier<asee::ProbeExclusion>);
 }

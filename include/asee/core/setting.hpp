@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: MIT
 // One setting as every front end shows it: the key (the ROS parameter and the docs row), the
 // command-line flag, the unit, one line of what it does and where its default comes from, and
-// the valid range. The settings tables (perception_settings.hpp, controller_settings.hpp) list
-// each setting once, visited by one function; the tools' flags, the ROS parameter reading, the
-// generated docs/settings.md and validate() all come from them.
+// the valid range. Each setting is described once: a perception stage describes its own in its
+// visit_settings (pipeline/stage_contract.hpp), which visit_perception_settings walks; the
+// controller's and the workflow's have one table each (controller_settings.hpp,
+// workflow_settings.hpp). The tools' flags, the ROS parameter reading, the generated
+// docs/settings.md and validate() all come from them.
 #pragma once
 
 #include <Eigen/Core>
@@ -48,6 +50,9 @@ inline std::string to_string(const Range& r) {
   return std::string(r.lo_open ? "(" : "[") + num(r.lo) + ", " + num(r.hi) + (r.hi_open || std::isinf(r.hi) ? ")" : "]");
 }
 
+/// The upper end of a count's range ("as many as there are") [points].
+inline constexpr double kMaxSettingCount = 1e8;
+
 struct SettingInfo {
   const char* key;   ///< "group/name": the ROS parameter (~key) and the docs row
   const char* flag;  ///< command-line flag without "--", or nullptr when the tools do not offer it
@@ -70,7 +75,15 @@ struct Choice {
 namespace setting_detail {
 template <class T>
 inline constexpr bool is_number = std::is_arithmetic_v<T> && !std::is_same_v<T, bool>;
+template <class T>
+struct is_choice : std::false_type {};
+template <class E>
+struct is_choice<Choice<E>> : std::true_type {};
 }  // namespace setting_detail
+
+/// T (cv and references ignored) is a Choice<E>.
+template <class T>
+inline constexpr bool is_choice = setting_detail::is_choice<std::remove_cv_t<std::remove_reference_t<T>>>::value;
 
 /// "<key> = <value> is outside <range> [<unit>]" for the first component of `v` outside
 /// info.range, or "" when all are inside (numbers and Eigen vectors; other types pass).
@@ -90,6 +103,20 @@ std::string out_of_range(const SettingInfo& info, const T& v) {
   } else {
     return {};
   }
+}
+
+/// Calls g(field) with the field of the setting named `key` among those a visitor (a callable
+/// taking the per-setting function) hands out; false when it hands out none of that key. g is
+/// compiled for every setting's type, so it tests the type it is given (if constexpr).
+template <class Visit, class G>
+bool with_setting(Visit&& visit, const std::string& key, G&& g) {
+  bool found = false;
+  visit([&](const SettingInfo& info, auto&& field) {
+    if (found || key != info.key) return;
+    found = true;
+    g(field);
+  });
+  return found;
 }
 
 /// out_of_range of the first setting a visitor (a callable taking the per-setting function)

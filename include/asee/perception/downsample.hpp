@@ -7,6 +7,7 @@
 // Cost is O(N), independent of n.
 #pragma once
 
+#include "asee/core/setting.hpp"
 #include "asee/core/stage_result.hpp"
 
 #include <algorithm>
@@ -37,6 +38,17 @@ class Downsample {
     std::size_t max_points = 35000;  ///< points kept per camera [points]
     std::uint64_t seed = 0x5eed;     ///< sampling seed; equal seeds give equal selections
   } settings;
+
+  /// Its settings' one description (pipeline/stage_contract.hpp): f(SettingInfo, field).
+  template <class Self, class F>
+  static void visit_settings(Self& self, F&& f) {
+    f(SettingInfo{"downsample/max_points", "max-points", "points", "downsample: points kept per camera (paper)",
+                  Range::closed(1, kMaxSettingCount)},
+      self.settings.max_points);
+    f(SettingInfo{"downsample/seed", "seed", "1", "downsample: sampling seed; equal seeds give equal selections",
+                  Range::closed(0, 4294967295.0)},
+      self.settings.seed);
+  }
 
   /// Selects from `in` (e.g. ZCrop's indices) into `out` (capacity reused).
   StageResult apply(const std::vector<std::uint32_t>& in, std::vector<std::uint32_t>& out) const {

@@ -4,10 +4,13 @@
 // on narrow and curved anatomy and as accurate on planes (see the reference app's tables).
 #pragma once
 
+#include "asee/core/setting.hpp"
 #include "asee/perception/roi_normal.hpp"
 #include "asee/perception/tip_surface_normal.hpp"
 
 #include <cstring>
+#include <string>
+#include <type_traits>
 
 namespace asee {
 
@@ -40,6 +43,37 @@ class NormalEstimator {
   } settings;
   RoiNormal paper;       ///< the paper's estimator; its own settings (local radius) apply
   TipSurfaceNormal tip;  ///< the tip surface fit; its own settings apply
+
+  /// Its settings' one description (pipeline/stage_contract.hpp): f(SettingInfo, field); the
+  /// method comes as a Choice<NormalMethod>, then the ROI, the tip fit's and the paper's own.
+  template <class Self, class F>
+  static void visit_settings(Self& self, F&& f) {
+    using Method = std::conditional_t<std::is_const_v<Self>, const NormalMethod, NormalMethod>;
+    f(SettingInfo{"estimator/method", "estimator", "",
+                  "normal estimator: 'tip' (surface fit at the tip) or 'paper' (ROI average, eq. 1)"},
+      Choice<Method>{self.settings.method, &to_string, &parse_normal_method, "'tip' or 'paper'"});
+    auto& roi = self.settings.roi;
+    f(SettingInfo{"roi/half_x", "roi-half-x", "m", "ROI half width along probe x, both estimators (Sec. II-C: 10 cm ROI)",
+                  Range::above(0, 1)},
+      roi.half_x);
+    f(SettingInfo{"roi/half_y", "roi-half-y", "m", "ROI half width along probe y", Range::above(0, 1)}, roi.half_y);
+    f(SettingInfo{"roi/min_points", "min-points", "points", "paper estimator: fewest local normals for an estimate",
+                  Range::closed(1, kMaxSettingCount)},
+      roi.min_points);
+    TipSurfaceNormal::visit_settings(self.tip, f);
+    RoiNormal::visit_settings(self.paper, f);
+  }
+  /// The rules between its settings: "" when they hold.
+  std::string check_settings() const { return tip.check_settings(); }
+
+  /// The ROI pre-crop's half extents in the probe frame's x and y [m] (pipeline roi_precrop):
+  /// the ROI, dilated by `margin` [m] plus how far beyond the ROI the method reads (the paper's
+  /// average: its local-normal radius; the tip fit reads only ROI points).
+  Eigen::Vector2f precrop_half_extent(float margin) const {
+    const bool paper_method = settings.method == NormalMethod::kPaper;
+    const float reach = margin + (paper_method ? paper.settings.local.radius : 0.0f);
+    return Eigen::Vector2f(settings.roi.half_x + reach, settings.roi.half_y + reach);
+  }
 
   /// cloud_cam1 [m]; cam1_T_probe maps points from the probe (tip) frame into cam1 [m];
   /// cameras, when given, each point's voxel cameras (the tip fit takes out the offset between

@@ -6,6 +6,7 @@
 // in the same pass. The kernels and their plain reference: detail/probe_exclusion_kernels.hpp.
 #pragma once
 
+#include "asee/core/setting.hpp"
 #include "asee/core/stage_result.hpp"
 #include "asee/perception/detail/probe_exclusion_kernels.hpp"
 #include "asee/points/fused_cloud.hpp"
@@ -13,6 +14,7 @@
 #include <Eigen/Geometry>
 
 #include <limits>
+#include <string>
 
 namespace asee {
 
@@ -25,6 +27,24 @@ class ProbeExclusion {
     Eigen::Vector3f box_min_probe = Eigen::Vector3f(-0.035f, -0.015f, -0.25f);
     Eigen::Vector3f box_max_probe = Eigen::Vector3f(0.035f, 0.015f, 0.001f);
   } settings;
+
+  /// Its settings' one description (pipeline/stage_contract.hpp): f(SettingInfo, field).
+  template <class Self, class F>
+  static void visit_settings(Self& self, F&& f) {
+    f(SettingInfo{"probe_exclusion/box_min_probe", "box-min", "m",
+                  "probe exclusion: box corner in the probe frame (a C1-6-sized head with a 5 mm margin)",
+                  Range::closed(-1, 1)},
+      self.settings.box_min_probe);
+    f(SettingInfo{"probe_exclusion/box_max_probe", "box-max", "m", "probe exclusion: the opposite corner",
+                  Range::closed(-1, 1)},
+      self.settings.box_max_probe);
+  }
+  /// The rule between its settings: "" when it holds.
+  std::string check_settings() const {
+    return (settings.box_min_probe.array() <= settings.box_max_probe.array()).all()
+               ? std::string()
+               : "probe_exclusion/box_min_probe must not exceed box_max_probe in any axis";
+  }
 
   /// No prism: every point outside the box is kept.
   static Eigen::Vector2f keep_all() { return Eigen::Vector2f::Constant(std::numeric_limits<float>::infinity()); }

@@ -4,6 +4,7 @@
 // local normal first flipped so that z >= 0 in the probe frame (eq. 1), the mean renormalized.
 #pragma once
 
+#include "asee/core/setting.hpp"
 #include "asee/perception/local_normals.hpp"
 #include "asee/perception/normal_estimate.hpp"
 
@@ -25,6 +26,20 @@ class RoiNormal {
   struct Settings {
     LocalNormals::Settings local;
   } settings;
+
+  /// Its settings' one description (pipeline/stage_contract.hpp): f(SettingInfo, field). The
+  /// ROI is the caller's (NormalEstimator describes it).
+  template <class Self, class F>
+  static void visit_settings(Self& self, F&& f) {
+    f(SettingInfo{"local/radius", "normal-radius", "m",
+                  "paper estimator: local-normal neighbourhood radius (this library's choice, 3 voxels)",
+                  Range::above(0, 1)},
+      self.settings.local.radius);
+    f(SettingInfo{"local/min_neighbours", "min-neighbours", "points",
+                  "paper estimator: fewer neighbours give no local normal (a plane needs 3)",
+                  Range::closed(3, kMaxSettingCount)},
+      self.settings.local.min_neighbours);
+  }
 
   /// cloud_cam1: the filtered, fused cloud in cam1 [m]; cam1_T_probe maps points from the probe
   /// (tip) frame into cam1 [m] (the rig's); roi: where, around the probe axis, to average.

@@ -7,6 +7,7 @@
 // TwoThreadExecution in asee/parallel (the same kept points, but for last-bit rounding).
 #pragma once
 
+#include "asee/core/setting.hpp"
 #include "asee/core/stage_result.hpp"
 #include "asee/search/grid_index.hpp"
 #include "asee/search/knn_select.hpp"
@@ -40,6 +41,17 @@ class BasicStatisticalOutlierRemoval {
     std::size_t k = 50;   ///< neighbours per point [points] (the PCL chain of the paper's setup)
     double std_mul = 1.0;  ///< threshold in standard deviations [1]
   } settings;
+
+  /// Its settings' one description (pipeline/stage_contract.hpp): f(SettingInfo, field).
+  template <class Self, class F>
+  static void visit_settings(Self& self, F&& f) {
+    f(SettingInfo{"outlier_removal/k", "sor-k", "points",
+                  "outlier removal: neighbours per point (the paper's PCL chain)", Range::closed(1, 1000)},
+      self.settings.k);
+    f(SettingInfo{"outlier_removal/std_mul", "sor-std", "1",
+                  "outlier removal: threshold in standard deviations (the paper's PCL chain)", Range::closed(-10, 100)},
+      self.settings.std_mul);
+  }
 
   /// Filters `points` into `kept` (indices into points). With fewer than k + 1 finite points,
   /// each point uses all the others. Non-finite points (an organized cloud's holes) are skipped

@@ -26,6 +26,7 @@
 // the ROI live here; step 2 is region_growing.hpp, steps 3-5 surface_fits.hpp.
 #pragma once
 
+#include "asee/core/setting.hpp"
 #include "asee/perception/normal_estimate.hpp"
 #include "asee/perception/region_growing.hpp"
 #include "asee/perception/roi_normal.hpp"
@@ -34,6 +35,7 @@
 #include "asee/search/grid_index.hpp"
 
 #include <limits>
+#include <string>
 
 namespace asee {
 
@@ -50,6 +52,43 @@ class TipSurfaceNormal {
     /// between the cameras; with fewer it is not taken out; 0 never takes it out [voxels].
     std::size_t min_shared_voxels = 6;
   } settings;
+
+  /// Its settings' one description (pipeline/stage_contract.hpp): f(SettingInfo, field). The
+  /// ROI is the caller's (NormalEstimator describes it).
+  template <class Self, class F>
+  static void visit_settings(Self& self, F&& f) {
+    auto& s = self.settings;
+    f(SettingInfo{"tip/seed_radius", "seed-radius", "m", "tip estimator: seeds within this distance of the probe axis",
+                  Range::above(0, 1)},
+      s.seed_radius);
+    f(SettingInfo{"tip/seed_fallback_radius", "seed-fallback-radius", "m",
+                  "tip estimator: ... or within this one when none is (0: no fallback)", Range::closed(0, 1)},
+      s.seed_fallback_radius);
+    f(SettingInfo{"tip/connect_radius", "connect-radius", "m",
+                  "tip estimator: region-growing neighbour distance (at least 2 voxel edges)", Range::above(0, 1)},
+      s.connect_radius);
+    f(SettingInfo{"tip/fit_radius", "fit-radius", "m", "tip estimator: points within this distance of the axis are fitted",
+                  Range::above(0, 1)},
+      s.fit_radius);
+    f(SettingInfo{"tip/fit_sigma", "fit-sigma", "m", "tip estimator: Gaussian weight width over the distance to the axis",
+                  Range::above(0, 1)},
+      s.fit_sigma);
+    f(SettingInfo{"tip/min_fit_points", "min-fit-points", "points",
+                  "tip estimator: fewer fitted points give kTooFewPoints (a plane needs 3)",
+                  Range::closed(3, kMaxSettingCount)},
+      s.min_fit_points);
+    f(SettingInfo{"tip/min_shared_voxels", "min-shared-voxels", "voxels",
+                  "tip estimator: voxels with both cameras' points needed to take out camera 2's offset (0: never)",
+                  Range::closed(0, kMaxSettingCount)},
+      s.min_shared_voxels);
+  }
+  /// The rule between its settings: "" when it holds. (Its reach against the voxel edge is a
+  /// rule between two stages: validate_perception.)
+  std::string check_settings() const {
+    return settings.seed_fallback_radius == 0.0f || settings.seed_fallback_radius >= settings.seed_radius
+               ? std::string()
+               : "tip/seed_fallback_radius must be 0 or at least tip/seed_radius";
+  }
 
   /// cloud_cam1: the filtered, fused cloud in cam1 [m]; cam1_T_probe maps points from the probe
   /// (tip) frame into cam1 [m] (the rig's); roi: the search region around the probe axis;

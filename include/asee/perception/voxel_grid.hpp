@@ -12,6 +12,7 @@
 // cameras' means (cameras()), from which the tip fit takes out a cam1_T_cam2 calibration error.
 #pragma once
 
+#include "asee/core/setting.hpp"
 #include "asee/core/stage_result.hpp"
 #include "asee/perception/detail/voxel_grid_kernels.hpp"
 #include "asee/points/fused_cloud.hpp"
@@ -32,6 +33,17 @@ class VoxelGrid {
     float leaf = 0.004f;  ///< voxel edge [m]; the paper gives none, 4 mm is this library's choice
     std::size_t min_points_per_voxel = 1;  ///< voxels with fewer points are dropped [points]
   } settings;
+
+  /// Its settings' one description (pipeline/stage_contract.hpp): f(SettingInfo, field).
+  template <class Self, class F>
+  static void visit_settings(Self& self, F&& f) {
+    f(SettingInfo{"voxel_grid/leaf", "leaf", "m", "voxel grid: voxel edge (this library's choice; the paper gives none)",
+                  Range::above(0, 1)},
+      self.settings.leaf);
+    f(SettingInfo{"voxel_grid/min_points_per_voxel", "min-points-per-voxel", "points",
+                  "voxel grid: voxels with fewer points are dropped", Range::closed(1, kMaxSettingCount)},
+      self.settings.min_points_per_voxel);
+  }
 
   /// Non-finite input points are skipped. `out` capacity is reused.
   template <class Cloud>

@@ -5,12 +5,14 @@
 // and their plain reference: detail/z_crop_kernels.hpp.
 #pragma once
 
+#include "asee/core/setting.hpp"
 #include "asee/core/stage_result.hpp"
 #include "asee/perception/detail/z_crop_kernels.hpp"
 #include "asee/points/traits.hpp"
 
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace asee {
@@ -21,6 +23,19 @@ class ZCrop {
     float z_min = 0.02f;  ///< nearest kept depth [m]
     float z_max = 0.25f;  ///< farthest kept depth [m]
   } settings;
+
+  /// Its settings' one description (pipeline/stage_contract.hpp): f(SettingInfo, field).
+  template <class Self, class F>
+  static void visit_settings(Self& self, F&& f) {
+    f(SettingInfo{"z_crop/z_min", "z-min", "m", "z-crop: nearest kept depth (paper, Sec. II-C)", Range::closed(0, 10)},
+      self.settings.z_min);
+    f(SettingInfo{"z_crop/z_max", "z-max", "m", "z-crop: farthest kept depth (paper, Sec. II-C)", Range::closed(0, 10)},
+      self.settings.z_max);
+  }
+  /// The rule between its settings: "" when it holds.
+  std::string check_settings() const {
+    return settings.z_min < settings.z_max ? std::string() : "z_crop/z_min must be below z_crop/z_max";
+  }
 
   /// kept receives the indices of the kept points, in input order (capacity is reused).
   template <class Cloud>

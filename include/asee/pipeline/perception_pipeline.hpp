@@ -5,7 +5,7 @@
 // defaults to the tip surface fit (the most accurate on narrow, curved anatomy) and takes the
 // paper's ROI average with estimator.settings.method = NormalMethod::kPaper. Opt-in,
 // roi_precrop restricts the voxel grid, outlier removal and estimator to the points that can
-// reach the ROI.
+// reach the ROI (when the estimator says which region it reads: stage_contract.hpp).
 // Each stage is a public member whose `settings` may be changed between frames. All buffers are
 // members and reused, so after the first frames of a given size nothing is allocated.
 #pragma once
@@ -85,15 +85,30 @@ struct PerceptionResult {
 template <class Crop = ZCrop, class Sampler = Downsample, class Fuse = Fusion, class Exclude = ProbeExclusion,
           class Voxel = VoxelGrid, class Outlier = StatisticalOutlierRemoval, class Estimator = NormalEstimator>
 class PerceptionPipeline {
-  // Each slot's shape (asee/pipeline/stage_contract.hpp); crop and fusion are checked in
-  // process(), against the cloud types it is given.
-  static_assert(contract::is_sampler<Sampler>, "Sampler: StageResult apply(const Indices&, Indices&)");
+  // Each slot's shape (asee/pipeline/stage_contract.hpp), one message per slot naming its
+  // member; crop and fusion are checked in process(), against the cloud types it is given.
+  static_assert(contract::is_sampler<Sampler>,
+                "PerceptionPipeline slot Sampler (member downsample) needs "
+                "StageResult apply(const std::vector<std::uint32_t>& in, std::vector<std::uint32_t>& out)");
   static_assert(contract::is_exclusion<Exclude>,
-                "Exclude: StageResult apply(FusedCloud&, const Isometry3f& cam1_T_probe[, const Eigen::Vector2f&])");
-  static_assert(contract::is_voxel_grid<Voxel>, "Voxel: StageResult apply(const FusedCloud&, Points&)");
-  static_assert(contract::is_outlier<Outlier>, "Outlier: StageResult apply(const Points&, Indices& kept)");
+                "PerceptionPipeline slot Exclude (member probe_exclusion) needs "
+                "StageResult apply(FusedCloud& cloud_cam1, const Eigen::Isometry3f& cam1_T_probe)");
+  static_assert(contract::is_voxel_grid<Voxel>,
+                "PerceptionPipeline slot Voxel (member voxel_grid) needs "
+                "StageResult apply(const FusedCloud& in, std::vector<Eigen::Vector3f>& out)");
+  static_assert(contract::is_outlier<Outlier>,
+                "PerceptionPipeline slot Outlier (member outlier_removal) needs "
+                "StageResult apply(const std::vector<Eigen::Vector3f>& in, std::vector<std::uint32_t>& kept)");
   static_assert(contract::is_estimator<Estimator>,
-                "Estimator: NormalEstimate apply(const Points&, const Isometry3f& cam1_T_probe)");
+                "PerceptionPipeline slot Estimator (member estimator) needs NormalEstimate "
+                "apply(const std::vector<Eigen::Vector3f>& cloud_cam1, const Eigen::Isometry3f& cam1_T_probe)");
+  static_assert(!contract::misshapen_precrop<Estimator>,
+                "PerceptionPipeline slot Estimator (member estimator): precrop_half_extent must be "
+                "Eigen::Vector2f precrop_half_extent(float margin) const");
+  static_assert(contract::optional_members_fit<Crop>() && contract::optional_members_fit<Sampler>() &&
+                contract::optional_members_fit<Fuse>() && contract::optional_members_fit<Exclude>() &&
+                contract::optional_members_fit<Voxel>() && contract::optional_members_fit<Outlier>() &&
+                contract::optional_members_fit<Estimator>());
 
  public:
   Crop crop;
@@ -129,17 +144,36 @@ class PerceptionPipeline {
   /// full chain's own seed-to-seed spread there: 0.06 deg rms), 0.04-0.08 / 0.36 deg on a forearm
   /// (spread 0.11 rms); BenchmarkScenes.RoiPrecropNormalAgreesWithTheFullChain holds it. min_dz is
   /// then taken over the cropped region (the skin near the probe: 0.6 mm nearer on that torso).
+  /// The pre-crop asks the estimator for the region it reads (precrop_half_extent(margin)) and
+  /// hands it to the exclusion's apply(cloud, cam1_T_probe, keep_half_xy_probe); with a stage
+  /// that lacks either there is none (kRoiPrecrop false: no roi_precrop setting is offered,
+  /// process() never crops, and validate_perception refuses enabled = true).
   struct RoiPrecropSettings {
     bool enabled = false;
     float margin = 0.05f;  ///< dilation of the ROI [m]
   } roi_precrop;
+  static constexpr bool kRoiPrecrop = contract::has_precrop<Estimator> && contract::takes_precrop<Exclude>;
 
-  /// The pre-crop's half extents in the probe frame's x and y [m] (ROI + margin + estimator reach).
+  /// The pre-crop's half extents in the probe frame's x and y [m]: the estimator's, for
+  /// roi_precrop.margin (the default estimator: ROI + margin + its reach).
   Eigen::Vector2f roi_precrop_half_extent() const {
-    const bool paper = estimator.settings.method == NormalMethod::kPaper;
-    const RoiSettings& roi = estimator.settings.roi;
-    const float reach = roi_precrop.margin + (paper ? estimator.paper.settings.local.radius : 0.0f);
-    return Eigen::Vector2f(roi.half_x + reach, roi.half_y + reach);
+    static_assert(contract::has_precrop<Estimator>,
+                  "PerceptionPipeline slot Estimator (member estimator) has no "
+                  "Eigen::Vector2f precrop_half_extent(float margin) const: no ROI pre-crop");
+    return estimator.precrop_half_extent(roi_precrop.margin);
+  }
+
+  /// Calls f(stage) for each slot's stage, in the chain's order (crop ... estimator); Self is
+  /// this pipeline type, const when the stages are only read.
+  template <class Self, class F>
+  static void visit_stages(Self& p, F&& f) {
+    f(p.crop);
+    f(p.downsample);
+    f(p.fusion);
+    f(p.probe_exclusion);
+    f(p.voxel_grid);
+    f(p.outlier_removal);
+    f(p.estimator);
   }
 
   /// The rig's transforms [m], held here once and handed to the stages that use them (fusion:
@@ -164,9 +198,12 @@ class PerceptionPipeline {
   template <class Cloud1, class Cloud2>
   const PerceptionResult& process(const Cloud1& cam1, const Cloud2& cam2) {
     static_assert(contract::is_crop<Crop, Cloud1> && contract::is_crop<Crop, Cloud2>,
-                  "Crop: StageResult apply(const Cloud&, Indices& kept) for both clouds");
+                  "PerceptionPipeline slot Crop (member crop) needs "
+                  "StageResult apply(const Cloud& cloud, std::vector<std::uint32_t>& kept) for both clouds' types");
     static_assert(contract::is_fusion<Fuse, Cloud1, Cloud2>,
-                  "Fuse: StageResult apply(cloud1, const Indices&, cloud2, const Indices&, FusedCloud&)");
+                  "PerceptionPipeline slot Fuse (member fusion) needs StageResult apply(const Cloud1&, "
+                  "const std::vector<std::uint32_t>& sel1, const Cloud2&, const std::vector<std::uint32_t>& sel2, "
+                  "const Eigen::Isometry3f& cam1_T_cam2, FusedCloud& out)");
     using clock = std::chrono::steady_clock;
     PerceptionResult& r = result_;
     r = PerceptionResult{};
@@ -184,9 +221,7 @@ class PerceptionPipeline {
     const StageResult f = fusion.apply(cam1, sel1_, cam2, sel2_, rig_.cam1_T_cam2, fused_);
     r.counts.fused = f.points_out;
     const auto t3 = clock::now();
-    const StageResult e = roi_precrop.enabled
-                              ? probe_exclusion.apply(fused_, rig_.cam1_T_probe, roi_precrop_half_extent())
-                              : probe_exclusion.apply(fused_, rig_.cam1_T_probe);
+    const StageResult e = exclude_probe();
     r.counts.after_probe_exclusion = e.points_out;
     const auto t4 = clock::now();
     const StageResult v = voxel_grid.apply(fused_, voxels_);
@@ -249,6 +284,14 @@ class PerceptionPipeline {
   const PerceptionResult& last() const { return result_; }
 
  private:
+  /// Stage e, with the ROI pre-crop when it is on (and the stages offer it).
+  StageResult exclude_probe() {
+    if constexpr (kRoiPrecrop) {
+      if (roi_precrop.enabled) return probe_exclusion.apply(fused_, rig_.cam1_T_probe, roi_precrop_half_extent());
+    }
+    return probe_exclusion.apply(fused_, rig_.cam1_T_probe);
+  }
+
   Rig rig_;
   PerceptionResult result_;
   std::vector<std::uint32_t> idx1_, idx2_, sel1_, sel2_, kept_;
