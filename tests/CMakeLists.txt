@@ -215,12 +215,20 @@ if(ASEE_BUILD_EXAMPLES)
            COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE:asee_custom_stage> -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/run_custom_stage.cmake)
 endif()
 
-# ---- the reference app on its default scenes: its goals, measured by the app ----------------------
+# ---- the reference app on its default scenes: its goals, against the test's own list ------------
 if(ASEE_BUILD_EXAMPLES)
   add_test(NAME app.reference_app_goals
     COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:asee_reference_app> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/app_results
             -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_reference_app.cmake)
   set_tests_properties(app.reference_app_goals PROPERTIES TIMEOUT 1500 LABELS app COST 350)
+  # The goals check itself, on the committed results with one defect at a time (python3 runs the
+  # stand-in app).
+  find_program(ASEE_PYTHON3 python3)
+  if(ASEE_PYTHON3)
+    add_test(NAME app.reference_app_goals_check
+      COMMAND ${CMAKE_COMMAND} -DRESULTS=${PROJECT_SOURCE_DIR}/examples/results -DOUT=${CMAKE_CURRENT_BINARY_DIR}/goals_check
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_goals_check.cmake)
+  endif()
   add_test(NAME app.reference_app_cli
     COMMAND ${CMAKE_COMMAND} -DAPP=$<TARGET_FILE:asee_reference_app> -P ${CMAKE_CURRENT_SOURCE_DIR}/app/run_reference_app_cli.cmake)
 endif()

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
-// The reference app's goals, in one place. The app judges its results against them, prints the
-// verdicts in its table and writes them to summary.json ("goals": value, limit, met); the
-// app-goals ctest reads those verdicts and types no threshold of its own.
+// The reference app's goals, in one place for the app. The app judges its results against them,
+// prints the verdicts in its table and writes them to summary.json ("goals": value, limit, met).
+// The app-goals ctest (tests/app/run_reference_app.cmake) types its own copy of each name and
+// limit, and fails when summary.json lacks a goal, holds another limit, or a figure is off it:
+// a change here is a change there.
 #pragma once
 
 #include <cmath>

@@ -1,7 +1,26 @@
 # SPDX-License-Identifier: MIT
 # Runs asee_reference_app on its default scenes, in the default D405-faithful world and in the
 # ideal one (--ideal: white k_z noise, rigid skin, exact calibration), and checks each run's goals
-# in its JSON summary, and that the figures were written. Inputs: -DAPP=<binary> -DOUT=<dir>.
+# in its JSON summary against the list below, and that the figures were written. Inputs:
+# -DAPP=<binary> -DOUT=<dir>.
+#
+# The goals, typed here and not read from the app: summary.json's name under "goals", the largest
+# value that meets it, and where else summary.json holds the figure the goal judges ("-": only
+# under "goals"), whose |figure| must meet the limit too. examples/app/goals.hpp is the app's
+# copy and must say the same: a goal missing from summary.json, one this list lacks, another
+# limit, or a value or figure off its goal fails.
+set(goal_list
+  "a1_residual_deg|0.5|a1 residual_deg_mean"          # A1 residual, mean [deg]
+  "a1_response_s|1.0|a1 response_s_mean"              # A1 response time, mean [s]
+  "a2_error_deg|2.0|a2 error_deg_mean"                # A2, 12 targets, mean [deg]
+  "a3_chamfer_mm|1.0|a3 chamfer_mm"                   # A3 Chamfer distance [mm]
+  "force_error_mean_abs_n|0.05|force error_n_mean"    # |true force error mean| [N]
+  "force_error_std_n|0.15|force error_n_std"          # true force error std [N]
+  "forearm_indented_mean_deg|1.5|-"                   # tip, forearm, skin dimpled 2-5 mm, mean [deg]
+  "forearm_indented_max_deg|3.0|-"                    # ... max [deg]
+  "torso_indented_mean_deg|1.2|-"                     # tip, torso, skin dimpled 2-5 mm, mean [deg]
+  "torso_indented_max_deg|2.5|-"                      # ... max [deg]
+  "forearm_tip_deg|3.0|estimators forearm_tip_deg_mean")  # tip, forearm 0-1.5 cm off the ridge [deg]
 file(REMOVE_RECURSE "${OUT}")
 set(failed "")
 function(get var)
@@ -27,24 +46,61 @@ if(NOT rc EQUAL 0)
   message(FATAL_ERROR "asee_reference_app ${flags} exited ${rc}: ${err}")
 endif()
 file(READ "${dir}/summary.json" j)
-# The app's own verdicts (examples/app/goals.hpp holds the limits; none is typed here).
-string(JSON n_goals LENGTH "${j}" goals)
-goal(${n_goals} GREATER 0 "summary.json has no goals")
+# Each goal of the list: present, a number, within this list's limit, judged by the app against
+# the same limit, and the figure it judges within the limit too.
 set(verdicts "")
-math(EXPR last "${n_goals} - 1")
-foreach(i RANGE ${last})
-  string(JSON key MEMBER "${j}" goals ${i})
-  string(JSON met GET "${j}" goals ${key} met)
-  string(JSON value ERROR_VARIABLE no_value GET "${j}" goals ${key} value)
-  string(JSON limit GET "${j}" goals ${key} limit)
-  if(no_value)
-    set(value "not measured")
+set(listed "")
+foreach(entry IN LISTS goal_list)
+  string(REPLACE "|" ";" entry "${entry}")
+  list(GET entry 0 key)
+  list(GET entry 1 limit)
+  list(GET entry 2 figure)
+  list(APPEND listed "${key}")
+  string(JSON value ERROR_VARIABLE missing GET "${j}" goals ${key} value)
+  if(missing)
+    string(APPEND failed "${world}: goal ${key} missing from summary.json; ")
+    continue()
   endif()
+  string(JSON app_limit ERROR_VARIABLE no_limit GET "${j}" goals ${key} limit)
+  string(JSON met ERROR_VARIABLE no_met GET "${j}" goals ${key} met)
   string(APPEND verdicts "${key} ${value} (<= ${limit}); ")
-  if(NOT met)
-    string(APPEND failed "${world}: ${key} ${value} > ${limit}; ")
+  if(NOT value MATCHES "^-?[0-9]")
+    string(APPEND failed "${world}: ${key} not measured (${value}); ")
+  elseif(value LESS 0 OR value GREATER limit)
+    string(APPEND failed "${world}: ${key} = ${value}, goal <= ${limit}; ")
+  endif()
+  if(no_limit OR NOT app_limit EQUAL limit)
+    string(APPEND failed "${world}: the app judges ${key} against ${app_limit}, this test against ${limit}; ")
+  endif()
+  if(no_met OR NOT met)
+    string(APPEND failed "${world}: the app says ${key} is not met; ")
+  endif()
+  if(NOT figure STREQUAL "-")
+    string(REPLACE " " ";" path "${figure}")
+    string(REPLACE " " "." figure "${figure}")
+    string(JSON x ERROR_VARIABLE no_figure GET "${j}" ${path})
+    if(no_figure OR NOT x MATCHES "^-?[0-9]")
+      string(APPEND failed "${world}: ${figure} missing from summary.json; ")
+    elseif(x GREATER limit OR x LESS -${limit})
+      string(APPEND failed "${world}: ${figure} = ${x}, goal |${figure}| <= ${limit}; ")
+    endif()
   endif()
 endforeach()
+# A goal the app judges that the list does not hold would go unchecked here.
+string(JSON n_goals ERROR_VARIABLE no_goals LENGTH "${j}" goals)
+if(no_goals)
+  set(n_goals 0)
+endif()
+if(n_goals GREATER 0)
+  math(EXPR last "${n_goals} - 1")
+  foreach(i RANGE ${last})
+    string(JSON key MEMBER "${j}" goals ${i})
+    list(FIND listed "${key}" at)
+    if(at EQUAL -1)
+      string(APPEND failed "${world}: summary.json has goal ${key}, which this test does not list; ")
+    endif()
+  endforeach()
+endif()
 get(all_met goals_met)
 goal("${all_met}" STREQUAL "ON" "goals_met is ${all_met}")
 foreach(fig fig_a1_normal_error.png fig_force_profile.png fig_normal_vs_indentation.png a1_normal_error.csv
