@@ -9,6 +9,7 @@
 #include <asee/control/controller_settings.hpp>
 #include <asee/pipeline/perception_settings.hpp>
 #include <asee/pipeline/workflow_settings.hpp>
+#include <asee/session/session_settings.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -135,13 +136,14 @@ bool read_launch(const std::string& path, LaunchCheck& check, std::string& error
   return true;
 }
 
-/// Hands every setting of the three tables, at its default, to `row`; with `titles`, each table
+/// Hands every setting of the four tables, at its default, to `row`; with `titles`, each table
 /// is headed as docs/settings.md heads it.
 template <class Row>
 void tables(Row& row, bool titles) {
   const asee::PerceptionPipeline<> perception;
   const asee::ProbeControllerSettings<double> controller;
   const asee::WorkflowSettings workflow;
+  const asee::SessionSettings session;
   auto head = [titles](const char* title, const char* where) {
     if (!titles) return;
     std::printf("\n## %s\n\n%s\n\n", title, where);
@@ -156,6 +158,9 @@ void tables(Row& row, bool titles) {
   head("Workflow", "`visit_workflow_settings` (`include/asee/pipeline/workflow_settings.hpp`); "
                    "ROS: `asee_control_node`.");
   asee::visit_workflow_settings(workflow, row);
+  head("Scan session", "`visit_session_settings` (`include/asee/session/session_settings.hpp`); "
+                       "flags: `asee_franka`.");
+  asee::visit_session_settings(session, row);
 }
 
 }  // namespace

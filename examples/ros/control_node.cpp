@@ -49,6 +49,9 @@ struct NodeParams {
                                           "panda_joint5", "panda_joint6", "panda_joint7"};
   int axis_x = 0, axis_y = 1, axis_twist = 2;  ///< sensor_msgs/Joy axes for x, y, twist [index]
   double joy_timeout = 0.5;  ///< older joystick input reads as zero [s]
+  /// joint_states older than this while the arm moves: fault robot_state_stale [s] (Franka's
+  /// state publisher runs at up to 1 kHz; three control frames at 30 Hz).
+  double joints_timeout = 0.1;
   std::string probe_frame = "probe", base_frame = "base";
 };
 
@@ -85,6 +88,7 @@ bool load(const ros::NodeHandle& p, Settings& s, asee::WorkflowSettings& w, Node
   ok &= read_count(p, "joy/axis_y", np.axis_y);
   ok &= read_count(p, "joy/axis_twist", np.axis_twist);
   ok &= read_real(p, "joy/timeout", np.joy_timeout);
+  ok &= read_real(p, "joints_timeout", np.joints_timeout);
   ok &= read_string(p, "probe_frame", np.probe_frame);
   ok &= read_string(p, "base_frame", np.base_frame);
   return ok;
@@ -179,6 +183,7 @@ class ControlNode {
       return;
     }
     in_.q = q;
+    joints_time_ = stamp_or_now(m->header.stamp);
   }
 
   void on_tick(const ros::TimerEvent& e) {
@@ -194,6 +199,12 @@ class ControlNode {
     in_.min_dz = dz_fresh ? min_dz_ : std::numeric_limits<double>::quiet_NaN();
     const double age_joy = now - joy_time_;
     in_.joystick = (age_joy >= 0.0 && age_joy <= np_.joy_timeout) ? joy_ : asee::JoystickAxes<double>{};
+    // Joints that are old (or never came: q_home stands in) may not steer a motion.
+    const double age_q = now - joints_time_;
+    if (workflow_.state() != asee::WorkflowState::kHome && workflow_.state() != asee::WorkflowState::kFault &&
+        !(age_q >= 0.0 && age_q <= np_.joints_timeout)) {
+      workflow_.raise_fault(controller_, asee::FaultCause::kRobotStateStale);
+    }
     workflow_.step(controller_, in_, request_, wf_);
     request_ = asee::WorkflowRequest{};
     publish();
@@ -259,6 +270,7 @@ class ControlNode {
   NodeParams np_;
   Settings settings_;
   asee::ProbeController<double> controller_;
+  double joints_time_ = -std::numeric_limits<double>::infinity();  // stamp of the last joint_states [s]
   asee::Workflow<> workflow_;
   asee::WorkflowRequest request_{};
   asee::WorkflowOutput wf_{};

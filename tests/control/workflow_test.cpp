@@ -174,6 +174,25 @@ TEST(Workflow, EveryFaultCauseGivesZeroCommandsUntilReset) {
   }
 }
 
+// A fault the caller detects (the ROS node's stale joint_states): taken while moving, not at home.
+TEST(Workflow, ARaisedFaultStopsAMotionAndNotAnIdleArm) {
+  ScriptedController c;
+  Flow w;
+  asee::WorkflowOutput o;
+  w.raise_fault(c, FaultCause::kRobotStateStale);
+  w.step(c, cycle(0.0), {}, o);
+  EXPECT_EQ(o.state, WorkflowState::kHome);
+  w.step(c, cycle(0.1), request(true, false, false), o);
+  ASSERT_EQ(o.state, WorkflowState::kLanding);
+  w.raise_fault(c, FaultCause::kRobotStateStale);
+  w.step(c, cycle(0.2), {}, o);
+  EXPECT_EQ(o.state, WorkflowState::kFault);
+  EXPECT_EQ(o.fault, FaultCause::kRobotStateStale);
+  EXPECT_TRUE(commands_zero(o));
+  w.step(c, cycle(0.3), request(false, false, true), o);
+  EXPECT_EQ(o.state, WorkflowState::kHome);
+}
+
 TEST(Workflow, StaleForceWhileLandingIsNoFaultAndFreshForceClearsTheClock) {
   ScriptedController c;
   Flow w;

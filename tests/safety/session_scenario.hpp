@@ -314,13 +314,22 @@ inline SessionRun run_session(const asee::RobotModel& m, CommandKind path, int i
 }
 
 inline std::string describe(const SessionRun& r) {
+  std::string reflex;
+  for (int k = 0; k < kReflexKinds; ++k)
+    if (r.arm.count[k] > 0) {
+      char e[160];
+      std::snprintf(e, sizeof e, " [%s x%ld first at %.3f s, index %d, %.4g against %.4g]", reflex_name(k),
+                    r.arm.count[k], r.arm.first[k].step * ArmModel::kT, r.arm.first[k].index, r.arm.first[k].value,
+                    r.arm.first[k].limit);
+      reflex += e;
+    }
   char b[600];
   std::snprintf(b, sizeof b,
-                "run %d %s [%s] %s: reflexes %ld, max F %.2f N (after finish %.2f), drag %.2f mm, home %s at %.2f s, "
+                "run %d %s [%s] %s: reflexes %ld%s, max F %.2f N (after finish %.2f), drag %.2f mm, home %s at %.2f s, "
                 "final %s/%s, fault at %.3f s, off skin at %.3f s, angle at 5.9 s %.2f deg, outage pass %.2f deg "
                 "slide %.1f mm, cap reaction %.1f ms%s%s",
                 r.index, fault_name(r.fault), describe(r.world).c_str(), family_name(r.start.family), r.arm.reflexes(),
-                r.max_force, r.max_force_after_finish, r.drag_after_finish * 1e3, r.home ? "yes" : "no", r.home_time,
+                reflex.c_str(), r.max_force, r.max_force_after_finish, r.drag_after_finish * 1e3, r.home ? "yes" : "no", r.home_time,
                 asee::to_string(r.final_state), asee::to_string(r.final_fault), r.fault_time, r.off_skin_time,
                 r.settle_angle / kDeg, r.outage_pass / kDeg, r.outage_slide * 1e3, r.cap_reaction * 1e3,
                 r.refused ? ", refused: " : "", r.refused ? r.refusal.c_str() : "");

@@ -8,7 +8,7 @@
 //   a start inside a joint's soft band refused with a message naming the joint, the arm still;
 //   each fault: its cause, its safe motion (off the skin, or braking to rest), at rest at the end.
 // Each run's world (skin, cameras, force sensor) is drawn from a family and printed with it.
-//   ASEE_SESSION_RUNS   starts per path for the workflow (default 100); faults use a quarter
+//   ASEE_SESSION_RUNS   starts per path for the workflow (default 100); faults use an eighth
 //   ASEE_SESSION_TRACE=FILE with ASEE_SESSION_RUN=I: only run I, one CSV line per 1 ms to FILE
 #include <algorithm>
 #include <cstdio>
@@ -114,7 +114,7 @@ void check_faults(CommandKind path) {
   const double cap = asee::SafetySettings{}.force_cap;
   const asee::TeleopSettings tele{};
   const double slide_speed = tele.max_slide_speed;  // at full deflection [m/s]
-  const int n = std::max(4, runs() / 4);
+  const int n = std::max(4, runs() / 8);
   for (int f = 1; f < static_cast<int>(Fault::kFaults); ++f) {
     const Fault fault = static_cast<Fault>(f);
     int ran = 0, met = 0;

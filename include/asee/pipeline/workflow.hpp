@@ -120,6 +120,13 @@ class Workflow {
     force_missing_since_ = std::numeric_limits<double>::quiet_NaN();
   }
 
+  /// A fault the caller detected (e.g. kRobotStateStale: the joint readings stopped coming);
+  /// ignored in kHome, where nothing moves, and in kFault.
+  void raise_fault(Controller& controller, FaultCause c) {
+    if (state_ == WorkflowState::kHome || state_ == WorkflowState::kFault) return;
+    enter_fault(controller, c);
+  }
+
   /// One control cycle. `in`: the controller's inputs of this cycle (in.q and in.now are the
   /// robot's joints and the clock); `request`: the operator's. Writes every field of `out`.
   void step(Controller& controller, const ControlInput<double>& in, const WorkflowRequest& request, WorkflowOutput& out) {

@@ -53,7 +53,10 @@ struct SessionSettings {
   /// Return to the tip's start pose (both paths): gain on its pose error [1/s].
   double return_gain = 1.0;
   double return_max_speed = 0.05;     ///< tip speed bound on the return [m/s]
-  double return_max_rot = 0.3;        ///< tip angular speed bound on the return [rad/s]
+  /// Tip angular speed bound on the return [rad/s]. The return has no hurry: at 0.3 rad/s a
+  /// return past the FR3's wrist singularity drove joint 5 to 10.2 rad/s^2 against its 10 (the
+  /// session sweep, FR3 Cartesian run 85: J^+ turning under the lagging joints); 0.1 gives none.
+  double return_max_rot = 0.1;
   double home_tolerance_pos = 0.001;  ///< tip within this of its start counts as home [m]
   double home_tolerance_rot = 0.01;   ///< probe axis within this of its start counts as home [rad]
   /// The 1 kHz stream's shares of the arm's limits (its `path` is overwritten by `path`).
