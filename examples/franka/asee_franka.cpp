@@ -4,10 +4,10 @@
 //   perception  replays capture files through asee's PerceptionPipeline (replay_perception.hpp;
 //               on a real rig: the integrator's RealSense driver) and posts each result to a
 //               lock-free mailbox;
-//   control     franka::Robot::control at 1 kHz with ScanLoop (scan_loop.hpp): the workflow and
-//               control laws on each new perception result, the JointSpaceShaper every period,
-//               libfranka's own rate limiter and low-pass left at their defaults;
-//   operator    reads start / finish / reset / stop from stdin; Ctrl-C stops.
+//   control     franka::Robot::control at 1 kHz with ScanLoop (scan_loop.hpp), a thin driver
+//               around asee::ScanSession; libfranka's own rate limiter and low-pass left at
+//               their defaults; after a reflex, 'recover' runs automaticErrorRecovery;
+//   operator    reads start / finish / reset / recover / stop from stdin; Ctrl-C stops.
 // Before any motion, prepare_robot() makes the robot's EE and K frames the probe tip and refuses
 // to start unless the robot's O_T_EE matches asee's kinematics and the force at rest is small.
 // On a franka::Exception the program prints it and exits 1; the robot has stopped by then.
@@ -58,8 +58,9 @@ void console() {
     else if (line == "finish") g_requests.finish = true;
     else if (line == "reset") g_requests.reset_fault = true;
     else if (line == "stop") g_requests.stop = true;
+    else if (line == "recover") g_requests.recover = true;
     else if (!line.empty())
-      std::fprintf(stderr, "asee_franka: unknown command '%s' (start | finish | reset | stop)\n", line.c_str());
+      std::fprintf(stderr, "asee_franka: unknown command '%s' (start | finish | reset | recover | stop)\n", line.c_str());
   }
 }
 
@@ -131,36 +132,65 @@ int main(int argc, char** argv) {
     std::thread(console).detach();
     std::printf("asee_franka: type 'start' to land and scan, 'finish' to return home, 'stop' to stop\n");
 
-    ScanLoop loop(session, g_requests, loop_clock);
-    std::atomic<bool> running{true};
-    std::thread status([&] {
-      while (running) {
-        std::this_thread::sleep_for(std::chrono::seconds(1));
-        const LoopTelemetry& t = loop.telemetry();
-        std::printf("asee_franka: %s (fault: %s), F_z %.2f N, travel %.3f m, %llu frames, %llu control steps\n",
-                    asee::to_string(static_cast<asee::SessionState>(t.state.load())),
-                    asee::to_string(static_cast<asee::FaultCause>(t.fault.load())), t.force_z.load(),
-                    t.travel.load(), static_cast<unsigned long long>(t.perception_results.load()),
-                    static_cast<unsigned long long>(t.control_steps.load()));
+    // One motion per pass; after a reflex (franka::ControlException: the robot stopped itself)
+    // the operator decides: 'recover' runs automaticErrorRecovery and a new motion from home (the
+    // session starts again from where the arm is), 'stop' ends the program. A lost connection
+    // (franka::NetworkException) is never retried here: it ends the program.
+    for (bool more = true; more;) {
+      ScanLoop loop(session, g_requests, loop_clock);
+      std::atomic<bool> running{true};
+      std::thread status([&] {
+        while (running) {
+          std::this_thread::sleep_for(std::chrono::seconds(1));
+          const LoopTelemetry& t = loop.telemetry();
+          std::printf("asee_franka: %s (fault: %s), F_z %.2f N, travel %.3f m, %llu frames, %llu control steps\n",
+                      asee::to_string(static_cast<asee::SessionState>(t.state.load())),
+                      asee::to_string(static_cast<asee::FaultCause>(t.fault.load())), t.force_z.load(),
+                      t.travel.load(), static_cast<unsigned long long>(t.perception_results.load()),
+                      static_cast<unsigned long long>(t.control_steps.load()));
+        }
+      });
+      const auto stop_status = [&] {
+        running = false;
+        status.join();
+      };
+      // libfranka 0.9.x's defaults: ControllerMode::kJointImpedance, limit_rate = true,
+      // cutoff_frequency = kDefaultCutoffFrequency (100 Hz). From 0.10 limit_rate defaults to
+      // false: the session's shaper keeps every command inside the arm's limits, so libfranka's
+      // limiter changes nothing either way (docs/franka.md).
+      try {
+        if (opt.path == asee::CommandPath::kJointVelocity)
+          robot.control([&](const franka::RobotState& s, franka::Duration d) { return loop.joint(s, d); });
+        else
+          robot.control([&](const franka::RobotState& s, franka::Duration d) { return loop.cartesian(s, d); });
+        stop_status();
+        std::printf("asee_franka: motion ended: %s (%s)\n", to_string(loop.end()),
+                    asee::to_string(static_cast<asee::FaultCause>(loop.telemetry().fault.load())));
+        more = false;
+      } catch (const franka::ControlException& e) {
+        stop_status();
+        std::fprintf(stderr, "asee_franka: the robot stopped the motion (franka::ControlException: %s); "
+                     "type 'recover' to run its error recovery, 'stop' to quit\n", e.what());
+        g_requests.recover = false;
+        while (!g_requests.recover.load() && !g_requests.stop.load())
+          std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        if (g_requests.stop.load()) {
+          replay.stop();
+          return 1;
+        }
+        robot.automaticErrorRecovery();
+        session.reset();  // home, the stream at rest; 'start' begins a new scan from here
+        std::printf("asee_franka: recovered; type 'start' to scan again\n");
+      } catch (...) {
+        stop_status();
+        throw;
       }
-    });
-    // libfranka's defaults: ControllerMode::kJointImpedance, limit_rate = true (0.9.x),
-    // cutoff_frequency = kDefaultCutoffFrequency (100 Hz).
-    try {
-      if (opt.path == asee::CommandPath::kJointVelocity)
-        robot.control([&](const franka::RobotState& s, franka::Duration d) { return loop.joint(s, d); });
-      else
-        robot.control([&](const franka::RobotState& s, franka::Duration d) { return loop.cartesian(s, d); });
-    } catch (...) {
-      running = false;
-      status.join();
-      throw;
     }
-    running = false;
-    status.join();
     replay.stop();
-    std::printf("asee_franka: motion ended: %s (%s)\n", to_string(loop.end()),
-                asee::to_string(static_cast<asee::FaultCause>(loop.telemetry().fault.load())));
+  } catch (const franka::NetworkException& e) {
+    replay.stop();
+    std::fprintf(stderr, "asee_franka: franka::Exception: the connection to the robot failed: %s\n", e.what());
+    return 1;
   } catch (const franka::Exception& e) {
     replay.stop();
     std::fprintf(stderr, "asee_franka: franka::Exception: %s\n", e.what());

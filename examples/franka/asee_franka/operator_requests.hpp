@@ -12,6 +12,7 @@ struct OperatorRequests {
   std::atomic<bool> finish{false};       ///< landing/scanning -> return home
   std::atomic<bool> reset_fault{false};  ///< fault -> home
   std::atomic<bool> stop{false};         ///< brake to rest now and end the motion (never cleared)
+  std::atomic<bool> recover{false};      ///< after a reflex: franka::Robot::automaticErrorRecovery, then a new motion
   static_assert(std::atomic<bool>::is_always_lock_free, "requests may be set from a signal handler");
 };
 

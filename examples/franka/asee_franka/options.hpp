@@ -23,7 +23,7 @@ constexpr const char* kFooter =
     "the distance it acts on come from the recordings, not from the scene in front of the probe. Put\n"
     "your RealSense driver in place of the replay (asee_franka/replay_perception.hpp) before any\n"
     "contact with a person.\n"
-    "Operator commands on stdin, one per line: start | finish | reset | stop (Ctrl-C: stop).\n"
+    "Operator commands on stdin, one per line: start | finish | reset | recover | stop (Ctrl-C: stop).\n"
     "Exit: 0 motion ended normally, 1 bad arguments, a refused start or a franka::Exception.";
 
 struct Options {
