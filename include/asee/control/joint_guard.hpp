@@ -28,8 +28,8 @@ struct JointGuardSettings {
   double velocity_fraction = 0.5;
   /// Soft limit inside each joint position limit [rad]: no command moves a joint past
   /// q_max - limit_margin or below q_min + limit_margin. 0.05 rad lies outside the FR3's
-  /// zero-velocity bands (at most 0.036 rad wide), so the robot's own bound is never the
-  /// one that stops the joint.
+  /// zero-velocity bands (at most 0.0113 rad wide, joint 4, in libfranka 0.21.2), so the
+  /// robot's own bound is never the one that stops the joint.
   double limit_margin = 0.05;
   /// Braking toward the soft limit [rad/s^2]: |q_dot| <= sqrt(2 brake_acc d), d the distance
   /// left to the soft limit. Below the 1 kHz shaper's joint acceleration, so it can follow.
