@@ -319,6 +319,10 @@ else()
         set_tests_properties(safety.session_${robot}_${_what}_${_path} PROPERTIES TIMEOUT 600 LABELS safety)
       endforeach()
     endforeach()
+    add_test(NAME safety.session_${robot}_share_ends_cartesian COMMAND ${name} --gtest_filter=Session.ShareEndsCartesian)
+    add_test(NAME safety.session_${robot}_share_ends_joint COMMAND ${name} --gtest_filter=Session.ShareEndsJoint)
+    set_tests_properties(safety.session_${robot}_share_ends_cartesian safety.session_${robot}_share_ends_joint
+                         PROPERTIES TIMEOUT 600 LABELS safety)
     set(ASEE_SAFETY_TARGETS ${ASEE_SAFETY_TARGETS} ${name} PARENT_SCOPE)
   endfunction()
 

@@ -4,9 +4,13 @@
 // (safety/session_scenario.hpp), on both command paths. Asserted for every run:
 //   0 reflexes (joint limits, libfranka's own limitRate, non-finite commands);
 //   the true force never above the controller's cap (but for the body rising into the probe);
-//   the workflow: home again after the finish, no drag along the skin after it (<= 1 mm);
-//   a start inside a joint's soft band refused with a message naming the joint, the arm still;
-//   each fault: its cause, its safe motion (off the skin, or braking to rest), at rest at the end.
+//   a start inside a joint's soft band or near a singularity refused with a message saying so,
+//   the arm still;
+//   at both ends of each of the stream's shares that validate_session accepts: 0 reflexes and the
+//   force at or below the cap.
+// Measured and counted, printed, not yet asserted (they do not hold in every run): home again
+// after the finish, no drag along the skin after it (<= 1 mm), and each fault's own goal (its
+// cause, its timing, its safe motion).
 // Each run's world (skin, cameras, force sensor) is drawn from a family and printed with it.
 //   ASEE_SESSION_RUNS   starts per path for the workflow (default 100); faults use an eighth
 //   ASEE_SESSION_TRACE=FILE with ASEE_SESSION_RUN=I: only run I, one CSV line per 1 ms to FILE
@@ -145,5 +149,55 @@ TEST(Session, WorkflowCartesian) { check_workflow(CommandKind::kCartesian); }
 TEST(Session, WorkflowJoint) { check_workflow(CommandKind::kJoint); }
 TEST(Session, FaultsCartesian) { check_faults(CommandKind::kCartesian); }
 TEST(Session, FaultsJoint) { check_faults(CommandKind::kJoint); }
+
+}  // namespace
+
+namespace {
+
+// Every end of the stream's shares that validate_session accepts: 0 reflexes and the force at or
+// below the cap over the workflow's starts (ASEE_SESSION_RUNS / 5 per end and path).
+void check_share_ends(CommandKind path) {
+  const asee::RobotModel m = robot();
+  const double cap = asee::SafetySettings{}.force_cap;
+  struct End {
+    const char* name;
+    double asee::JointShaperSettings::*field;
+    double lo, hi;
+  };
+  const End ends[] = {
+      {"joint_fraction", &asee::JointShaperSettings::joint_fraction, 0.25, 1.0},
+      {"cartesian_fraction", &asee::JointShaperSettings::cartesian_fraction, 0.25, 1.0},
+      {"cartesian_velocity_fraction", &asee::JointShaperSettings::cartesian_velocity_fraction, 0.05, 1.0},
+      {"sync_fraction", &asee::JointShaperSettings::sync_fraction, 0.5, 1.0},
+      {"drift_fraction", &asee::JointShaperSettings::drift_fraction, 0.25, 0.75},
+  };
+  const int n = std::max(4, runs() / 5);
+  for (const End& e : ends) {
+    for (const double v : {e.lo, e.hi}) {
+      asee::SessionSettings ss;
+      ss.shaper.*(e.field) = v;
+      ASSERT_EQ(asee::validate_session(ss, controller_settings(m)), "") << e.name << " = " << v;
+      int scanned = 0;
+      double worst = 0;
+      long reflexes = 0;
+      for (int i = 0; i < n; ++i) {
+        const SessionRun r = run_session(m, path, i, Fault::kNone, SessionScenario{}, &ss);
+        SCOPED_TRACE(std::string(e.name) + " = " + std::to_string(v) + ": " + describe(r));
+        ASSERT_TRUE(r.configured);
+        EXPECT_EQ(r.arm.reflexes(), 0);
+        EXPECT_LE(r.max_force, cap);
+        if (!r.refused) ++scanned;
+        worst = std::max(worst, r.max_force);
+        reflexes += r.arm.reflexes();
+      }
+      std::printf("session %s %s shaper/%s = %g: %d runs, %d scanned, worst force %.2f N, %ld reflex samples\n",
+                  m.name, path == CommandKind::kCartesian ? "cartesian" : "joint", e.name, v, n, scanned, worst,
+                  reflexes);
+    }
+  }
+}
+
+TEST(Session, ShareEndsCartesian) { check_share_ends(CommandKind::kCartesian); }
+TEST(Session, ShareEndsJoint) { check_share_ends(CommandKind::kJoint); }
 
 }  // namespace
