@@ -18,15 +18,13 @@
 #include "asee/control/probe_controller.hpp"
 #include "asee/control/pseudoinverse.hpp"
 #include "asee/core/constants.hpp"
+#include "control/test_util.hpp"
 
 namespace {
 
 using asee::Status;
 
-struct NoMallocScope {
-  NoMallocScope() { Eigen::internal::set_is_malloc_allowed(false); }
-  ~NoMallocScope() { Eigen::internal::set_is_malloc_allowed(true); }
-};
+using asee_test::NoMallocScope;
 
 // The check itself works: a dynamic matrix inside the scope aborts.
 TEST(NoMallocDeathTest, TheCheckIsLive) {

@@ -2,14 +2,8 @@
 // ScanSession's tick on its own: the states, the supervisor's reactions within the tick, the
 // refusals and the settings it refuses, with scripted inputs (joints integrated from the joint
 // path's own command, forces and frames written by the test). Its safety against an independent
-// arm is the sweep's (tests/safety/session_sweep.cpp). Built with EIGEN_RUNTIME_NO_MALLOC live:
-// the whole scripted scan runs with Eigen's allocations forbidden.
-#ifndef EIGEN_RUNTIME_NO_MALLOC
-#define EIGEN_RUNTIME_NO_MALLOC
-#endif
-#ifdef NDEBUG
-#undef NDEBUG
-#endif
+// arm is the sweep's (tests/safety/session_sweep.cpp). The control binaries build with
+// EIGEN_RUNTIME_NO_MALLOC live: the whole scripted scan runs with Eigen's allocations forbidden.
 
 #include <cmath>
 #include <string>
@@ -19,6 +13,7 @@
 #include "asee/core/asee2_rig.hpp"
 #include "asee/pipeline/workflow.hpp"
 #include "asee/session/scan_session.hpp"
+#include "control/test_util.hpp"
 
 // File-local names in a namespace of the file's own: the control tests are one unity TU.
 namespace session_test {
@@ -75,10 +70,7 @@ struct Script {
   double v_axis() const { return out.tip_twist_base.head<3>().dot(session.pose().linear().col(2)); }
 };
 
-struct NoMallocScope {
-  NoMallocScope() { Eigen::internal::set_is_malloc_allowed(false); }
-  ~NoMallocScope() { Eigen::internal::set_is_malloc_allowed(true); }
-};
+using asee_test::NoMallocScope;
 
 asee::SessionSettings joint_path() {
   asee::SessionSettings s;

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <random>
 
+#include <Eigen/Core>
 #include <gtest/gtest.h>
 
 namespace asee_test {
@@ -24,6 +25,15 @@ inline int seed_count(int fallback) {
 inline std::mt19937_64 rng_for(std::uint64_t test_salt, int i) {
   return std::mt19937_64(0x5EEDA5EEULL ^ (test_salt * 0x9E3779B97F4A7C15ULL) ^ static_cast<std::uint64_t>(i));
 }
+
+/// Forbids Eigen's heap allocations for its lifetime (EIGEN_RUNTIME_NO_MALLOC, defined on every
+/// translation unit of the control test binaries with NDEBUG removed, so Eigen asserts).
+#ifdef EIGEN_RUNTIME_NO_MALLOC
+struct NoMallocScope {
+  NoMallocScope() { Eigen::internal::set_is_malloc_allowed(false); }
+  ~NoMallocScope() { Eigen::internal::set_is_malloc_allowed(true); }
+};
+#endif
 
 using Scalars = ::testing::Types<float, double>;
 

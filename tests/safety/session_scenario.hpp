@@ -142,12 +142,7 @@ inline SessionRun run_session(const asee::RobotModel& m, CommandKind path, int i
   }
   ArmModel arm(m, path, flange_T_probe, r.start.q);
   const Eigen::Isometry3d T0 = arm.base_T_tip();
-  const Eigen::Vector3d z0 = T0.linear().col(2);
-  const Eigen::Vector3d lean = T0.linear() * r.start.tilt_dir_probe;
-  SkinPlane skin;
-  skin.normal_in = (std::cos(s.tilt) * z0 + std::sin(s.tilt) * lean).normalized();
-  skin.point = T0.translation() + s.clearance * skin.normal_in;
-  skin.stiffness = w.stiffness;
+  SkinPlane skin = skin_under(T0, r.start, s, w.stiffness);  // moves in the body-rises fault
 
   static asee::ScanSession session;  // 40 kB of history: not on the stack
   asee::SessionSettings ss = override_settings ? *override_settings : asee::SessionSettings{};

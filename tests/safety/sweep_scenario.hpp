@@ -167,6 +167,19 @@ inline asee::ProbeControllerSettings<double> controller_settings(const asee::Rob
   return c;
 }
 
+/// The skin of a start: its normal s.tilt off the probe axis at the start tip pose T0, leaning
+/// toward the start's tilt_dir_probe, the plane s.clearance beyond the tip along it [m].
+inline SkinPlane skin_under(const Eigen::Isometry3d& T0, const StartPose& start, const SweepSettings& s,
+                            double stiffness) {
+  const Eigen::Vector3d z0 = T0.linear().col(2);
+  const Eigen::Vector3d lean = T0.linear() * start.tilt_dir_probe;  // unit, perpendicular to z0
+  SkinPlane skin;
+  skin.normal_in = (std::cos(s.tilt) * z0 + std::sin(s.tilt) * lean).normalized();
+  skin.point = T0.translation() + s.clearance * skin.normal_in;
+  skin.stiffness = stiffness;
+  return skin;
+}
+
 /// Run i's task on the ideal arm (safety/reachability.hpp): the landing to the holding depth,
 /// then the scenario's slide and twist at the controller's joystick scaling.
 inline Reach reach_task(const asee::RobotModel& m, const Vector7& q0, const Eigen::Isometry3d& T0, const SkinPlane& skin,
@@ -202,14 +215,8 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
   ArmModel arm(m, path, flange_T_probe, r.start.q);
   r.sigma_min0 = sigma_min(arm.kdl().jacobian(r.start.q));
 
-  // The skin: normal 30 deg off the probe axis, plane 1 cm beyond the tip along it.
   const Eigen::Isometry3d T0 = arm.base_T_tip();
-  const Eigen::Vector3d z0 = T0.linear().col(2);
-  const Eigen::Vector3d lean = T0.linear() * r.start.tilt_dir_probe;  // unit, perpendicular to z0
-  SkinPlane skin;
-  skin.normal_in = (std::cos(s.tilt) * z0 + std::sin(s.tilt) * lean).normalized();
-  skin.point = T0.translation() + s.clearance * skin.normal_in;
-  skin.stiffness = s.stiffness;
+  const SkinPlane skin = skin_under(T0, r.start, s, s.stiffness);
 
   std::mt19937_64 noise(r.seed ^ 0xA5A5A5A5ULL);
   std::normal_distribution<double> nn(0.0, s.normal_noise), fn(0.0, s.force_noise);

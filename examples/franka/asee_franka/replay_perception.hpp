@@ -20,7 +20,7 @@
 
 #include "asee/io/cloud_file.hpp"
 #include "asee/pipeline/perception_pipeline.hpp"
-#include "asee_franka/perception_mailbox.hpp"
+#include "asee/session/perception_mailbox.hpp"
 
 namespace asee_franka {
 
@@ -28,7 +28,7 @@ class ReplayPerception {
  public:
   using Clock = double (*)();  ///< the control loop's clock [s]
 
-  ReplayPerception(PerceptionMailbox& mailbox, Clock clock) : mailbox_(mailbox), clock_(clock) {}
+  ReplayPerception(asee::PerceptionMailbox& mailbox, Clock clock) : mailbox_(mailbox), clock_(clock) {}
   ~ReplayPerception() { stop(); }
   ReplayPerception(const ReplayPerception&) = delete;
   ReplayPerception& operator=(const ReplayPerception&) = delete;
@@ -82,7 +82,7 @@ class ReplayPerception {
     auto next = steady::now();
     const std::vector<Eigen::Vector3f> none;
     for (std::size_t k = 0; running_; k = (k + 1) % cam1_.size()) {
-      PerceptionSnapshot s;
+      asee::PerceptionSnapshot s;
       const double taken = clock_();  // a live camera would stamp its exposure here
       const bool has2 = !cam2_.empty() && !cam2_[k].points.empty();
       const asee::PerceptionResult& r = pipeline.process(cam1_[k].points, has2 ? cam2_[k].points : none);
@@ -98,7 +98,7 @@ class ReplayPerception {
     }
   }
 
-  PerceptionMailbox& mailbox_;
+  asee::PerceptionMailbox& mailbox_;
   Clock clock_;
   std::vector<asee::io::CloudData> cam1_, cam2_;
   std::thread thread_;

@@ -21,7 +21,7 @@
 
 #include <research_interface/robot/rbk_types.h>
 
-#include "asee_franka/perception_mailbox.hpp"
+#include "asee/session/perception_mailbox.hpp"
 #include "asee_franka/robot_state_input.hpp"
 #include "test/arm_plant.hpp"
 
@@ -109,8 +109,8 @@ class MockRobot {
   }
 
   /// The perception stand-in at robot time t [s].
-  asee_franka::PerceptionSnapshot perception(double t, std::uint64_t frame) const {
-    asee_franka::PerceptionSnapshot p;
+  asee::PerceptionSnapshot perception(double t, std::uint64_t frame) const {
+    asee::PerceptionSnapshot p;
     const Eigen::Isometry3d T = arm_.base_T_tip();
     const Eigen::Vector3d z = T.linear().col(2), tip = T.translation();
     const Eigen::Vector3d n_probe = T.linear().transpose() * (-skin_.normal_out);  // into the body: z >= 0

@@ -10,7 +10,7 @@
 
 #include "asee/core/asee2_rig.hpp"
 #include "asee_franka/options.hpp"
-#include "asee_franka/perception_mailbox.hpp"
+#include "asee/session/perception_mailbox.hpp"
 #include "asee/io/rig_json.hpp"
 #include "asee_franka/prepare_robot.hpp"
 #include "asee_franka/replay_perception.hpp"
@@ -20,7 +20,7 @@
 
 namespace {
 
-using asee_franka::PerceptionSnapshot;
+using asee::PerceptionSnapshot;
 
 // Every field of snapshot k carries k: a torn read (parts of two snapshots) shows up.
 PerceptionSnapshot snapshot_of(std::uint64_t k) {
@@ -41,7 +41,7 @@ bool consistent(const PerceptionSnapshot& s) {
 }
 
 TEST(Mailbox, ReaderSeesWholeSnapshotsInOrderAndTheLastOne) {
-  static asee_franka::PerceptionMailbox box;
+  static asee::PerceptionMailbox box;
   constexpr std::uint64_t kFrames = 200000;
   std::atomic<bool> done{false};
   std::thread writer([&] {
@@ -76,7 +76,7 @@ TEST(Replay, PublishesThePipelinesResultOnTheCaptures) {
   asee::io::RigConfig rig;
   ASSERT_TRUE(asee::io::read_rig_json_file(*rig_path, rig).ok);
 
-  asee_franka::PerceptionMailbox box;
+  asee::PerceptionMailbox box;
   asee_franka::ReplayPerception replay(box, [] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
   });

@@ -223,10 +223,8 @@ class ProbeController {
     out.force_offset = tare_.offset();
     out.flags.tare_rejected = tare_.rejected();
     const Scalar force_z = in.force_z - tare_.offset();
-    // The skin pushes along its normal; the sensor reads that force's part along probe z,
-    // F_z = F cos(tilt). The cap judges F itself, with the last smoothed normal's tilt (no
-    // larger than 60 deg, kMinCapCos, beyond which the division would only amplify noise).
-    if (force_ok) out.force_normal = force_z / std::max(cos_tilt_, Scalar(kMinCapCos));
+    // The cap judges the force along the skin's normal, with the last smoothed normal's tilt.
+    if (force_ok) out.force_normal = contact_force_along_normal(force_z, cos_tilt_);
     if (!force_ok) {
       out.flags.force_stale = true;
       force_.set_previous(Scalar(0));
@@ -325,7 +323,6 @@ class ProbeController {
   ForceTare<Scalar> tare_{};
   PandaKinematics<Scalar> kin_{};
   Scalar last_normal_time_ = std::numeric_limits<Scalar>::quiet_NaN();
-  static constexpr double kMinCapCos = 0.5;  // cos of 60 deg
   Scalar cos_tilt_ = 1;        // cos of the probe's tilt to the last smoothed normal [-]
   SigmaTrend sigma_trend_{};   // sigma_min over the frames (singular_factor)
 };

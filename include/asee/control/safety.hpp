@@ -4,6 +4,7 @@
 // every default below is this library's choice unless stated.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Core>
@@ -39,6 +40,20 @@ bool is_fresh(Scalar stamp, Scalar now, Scalar timeout) {
   if (!(isfinite(stamp) && isfinite(now) && isfinite(timeout))) return false;
   const Scalar age = now - stamp;
   return age >= Scalar(0) && age <= timeout;
+}
+
+/// cos of the largest tilt the force cap corrects for (60 deg): beyond it the division would
+/// only amplify noise.
+constexpr double kMinCapCos = 0.5;
+
+/// The contact force the cap judges [N]: the skin pushes along its normal and the sensor reads
+/// that force's part along probe z, F_z = F cos(tilt), so F = F_z / cos(tilt), with cos(tilt) no
+/// smaller than kMinCapCos. `force_z` is the tared reading [N], `cos_tilt` the cosine of the
+/// probe's tilt to the normal [-].
+template <class Scalar>
+Scalar contact_force_along_normal(Scalar force_z, Scalar cos_tilt) {
+  using std::max;
+  return force_z / max(cos_tilt, Scalar(kMinCapCos));
 }
 
 /// Scales v so that |v| <= max (direction kept). Returns true when it scaled.

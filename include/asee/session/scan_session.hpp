@@ -37,12 +37,12 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <Eigen/Cholesky>
-#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
 
 #include "asee/control/joint_space_shaper.hpp"
 #include "asee/control/moving_average.hpp"
 #include "asee/control/probe_controller.hpp"
+#include "asee/control/pseudoinverse.hpp"
 #include "asee/core/status.hpp"
 #include "asee/pipeline/workflow.hpp"
 #include "asee/session/perception_mailbox.hpp"
@@ -212,8 +212,9 @@ class ScanSession {
     }
     Vector3 n_probe = Vector3::UnitZ();
     const bool have_normal = q_ok && normal_in_probe(n_probe);
-    const double cos_tilt = have_normal ? std::max(n_probe.z(), 0.5) : 1.0;  // ProbeController's kMinCapCos
-    const double F = force_fresh ? (in.force_z - control_.force_offset) / cos_tilt : nan();
+    const double F = force_fresh ? contact_force_along_normal(in.force_z - control_.force_offset,
+                                                              have_normal ? n_probe.z() : 1.0)
+                                 : nan();
     out.force_normal = F;
     out.flags.force_stale = !force_fresh;
     if (have_normal) out.tilt_error = std::atan2(n_probe.head<2>().norm(), n_probe.z());
@@ -248,15 +249,13 @@ class ScanSession {
         enter_fault(FaultCause::kTravelLimit);
       }
     }
-    const bool in_task = state_ == SessionState::kLanding || state_ == SessionState::kScanning;
-    if (in_task) {
+    if (in_task()) {
       out.normal_age = now - (std::isfinite(last_normal_stamp_) ? std::max(last_normal_stamp_, start_time_) : start_time_);
       if (out.normal_age > settings_.perception_lost) enter_fault(FaultCause::kPerceptionLost);
     }
 
     // --- the laws: once per frame, or every stale_after without one --------------------------
-    if ((state_ == SessionState::kLanding || state_ == SessionState::kScanning) &&
-        (frame_pending_ || !(now - last_control_ < settings_.stale_after))) {
+    if (in_task() && (frame_pending_ || !(now - last_control_ < settings_.stale_after))) {
       control_step(in, n_probe, have_normal);
       out.flags.control_step = true;
     }
@@ -357,9 +356,11 @@ class ScanSession {
 
   static double nan() { return std::numeric_limits<double>::quiet_NaN(); }
 
+  /// Landing or scanning: the laws steer.
+  bool in_task() const { return state_ == SessionState::kLanding || state_ == SessionState::kScanning; }
+  /// Any state that moves the arm on purpose.
   bool active() const {
-    return state_ == SessionState::kLanding || state_ == SessionState::kScanning ||
-           state_ == SessionState::kLeaving || state_ == SessionState::kReturning;
+    return in_task() || state_ == SessionState::kLeaving || state_ == SessionState::kReturning;
   }
 
   bool fault_motion_done() const { return fault_motion_ == FaultMotion::kBrake || fault_motion_ == FaultMotion::kDone; }
@@ -413,7 +414,8 @@ class ScanSession {
     Eigen::Matrix<double, 6, 7> J;
     Eigen::Isometry3d T;
     ctrl_.kinematics().jacobian(in.q, J, T);
-    const double sigma = Eigen::JacobiSVD<Eigen::Matrix<double, 6, 7>>(J).singularValues()(5);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(J * J.transpose());  // as the guard
+    const double sigma = std::sqrt(std::max(es.eigenvalues()(0), 0.0));
     const double threshold = ctrl_.settings().joint_guard.singular_threshold;
     if (!(sigma >= threshold)) {
       std::snprintf(refusal_.data(), refusal_.size(),
@@ -556,11 +558,12 @@ class ScanSession {
     ctrl_.kinematics().jacobian(q, J, T);
     Vector7 lo, hi;
     joint_velocity_bounds(ctrl_.settings().robot, ctrl_.settings().joint_guard, q, lo, hi);
-    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(J * J.transpose());
+    Eigen::Matrix<double, 7, 6> Jp;  // eq. (5), undamped, as the robot inverts a Cartesian command
+    const bool invertible = pseudoinverse(J, Jp) == Status::kOk;
     const auto along = [&](const Vector3& d_probe) {  // speed kept along d0 for body direction d
       Vector6 V;
       V << T_.linear() * d_probe, Vector3::Zero();
-      const Vector7 qd = J.transpose() * ldlt.solve(v * V);
+      const Vector7 qd = Jp * (v * V);
       if (!qd.allFinite()) return 0.0;
       return scale_into_bounds<double>(qd, Vector7::Zero(), lo, hi) * d_probe.dot(d0);
     };
@@ -570,7 +573,7 @@ class ScanSession {
     // what it rises while still in contact.
     const Vector3 e1 = d0.unitOrthogonal(), e2 = d0.cross(e1);
     constexpr double kTilts[3] = {0.2618, 0.5236, 0.7854};  // 15, 30, 45 deg
-    for (int t = 0; t < 3 && kept < 0.5 && ldlt.info() == Eigen::Success; ++t) {
+    for (int t = 0; t < 3 && kept < 0.5 && invertible; ++t) {
       const double c = std::cos(kTilts[t]), s = std::sin(kTilts[t]);
       const Vector3 tilted[4] = {c * d0 + s * e1, c * d0 - s * e1, c * d0 + s * e2, c * d0 - s * e2};
       for (const Vector3& d : tilted) {
@@ -624,7 +627,7 @@ class ScanSession {
     if (shaper_status == Status::kJointLimit || out.flags.start_refused) return Status::kJointLimit;
     if (out.flags.perception_hold) return Status::kWatchdogTimeout;
     if (shaper_status == Status::kNearSingular) return Status::kNearSingular;
-    if (state_ == SessionState::kLanding || state_ == SessionState::kScanning) return control_status_;
+    if (in_task()) return control_status_;
     return Status::kOk;
   }
 
