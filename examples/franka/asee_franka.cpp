@@ -122,7 +122,9 @@ int main(int argc, char** argv) {
               "not on the scene in front of the probe\n");
   try {
     franka::Robot robot(opt.ip);
-    const StartupReport rep = prepare_robot(robot, model, flange_T_probe, ss);
+    if (!rig.load)
+      std::printf("asee_franka: the rig file gives no 'load': the mount's mass must be set in Desk\n");
+    const StartupReport rep = prepare_robot(robot, model, flange_T_probe, ss, rig.load);
     if (!rep.ok) fail(rep.error);
     std::printf("asee_franka: end effector = probe tip (O_T_EE vs asee: %.2e m, %.2e rad); F_z at rest %.2f N\n",
                 rep.position_error, rep.rotation_error, rep.rest_force_z);

@@ -119,6 +119,25 @@ TEST(RigJson, SmallNonOrthonormalityIsRepaired) {
   EXPECT_EQ(cfg.cam1_T_cam2.translation(), Eigen::Vector3f(0.1f, 0.2f, 0.3f));
 }
 
+const std::string kZero3 = "[[0, 0, 0], [0, 0, 0], [0, 0, 0]]";
+
+// The mount's payload, as franka::Robot::setLoad takes it.
+TEST(RigJson, ReadsTheMountsLoad) {
+  RigConfig cfg;
+  ASSERT_TRUE(read_rig_json(rig_with(""), cfg).ok);
+  EXPECT_FALSE(cfg.load.has_value());
+  const ReadResult r = read_rig_json(
+      rig_with(", \"load\": {\"mass\": 0.62, \"center_of_mass\": [0.001, -0.002, 0.085], "
+               "\"inertia\": [[1.2e-3, 1e-5, 0], [1e-5, 1.1e-3, 0], [0, 0, 4e-4]]}"),
+      cfg);
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_TRUE(cfg.load.has_value());
+  EXPECT_EQ(cfg.load->mass, 0.62);
+  EXPECT_EQ(cfg.load->flange_c_load, Eigen::Vector3d(0.001f, -0.002f, 0.085f));  // read as floats
+  EXPECT_EQ(cfg.load->inertia(0, 1), 1e-5);
+  EXPECT_EQ(cfg.load->inertia(2, 2), 4e-4);
+}
+
 TEST(RigJson, RejectsInvalidConfigs) {
   const std::string I = "[[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]";
   auto doc = [&](const std::string& a, const std::string& b, const std::string& extra = "") {
@@ -138,6 +157,18 @@ TEST(RigJson, RejectsInvalidConfigs) {
       doc(I, I, ", \"probe_box_min\": [0, 0, 0]"),                                        // min without max
       doc(I, I, ", \"probe_box_min\": [0, 0, 0], \"probe_box_max\": [1, -1, 1]"),         // min > max
       doc(I, I, ", \"probe_box_min\": [0, 0], \"probe_box_max\": [1, 1, 1]"),             // 2-vector
+      doc(I, I, ", \"load\": 1"),                                                         // load not an object
+      doc(I, I, ", \"load\": {\"mass\": 0, \"center_of_mass\": [0, 0, 0.1], \"inertia\": " + kZero3 + "}"),
+      doc(I, I, ", \"load\": {\"mass\": 3.5, \"center_of_mass\": [0, 0, 0.1], \"inertia\": " + kZero3 + "}"),
+      doc(I, I, ", \"load\": {\"mass\": 1, \"center_of_mass\": [0, 0, 0.6], \"inertia\": " + kZero3 + "}"),
+      doc(I, I, ", \"load\": {\"mass\": 1, \"center_of_mass\": [0, 0, 0.1]}"),                 // no inertia
+      doc(I, I, ", \"load\": {\"mass\": 1, \"inertia\": " + kZero3 + "}"),                      // no centre
+      doc(I, I, ", \"load\": {\"mass\": 1, \"center_of_mass\": [0, 0, 0.1], \"inertia\": " + kZero3 +
+                    ", \"masss\": 1}"),                                                      // a misspelt key
+      doc(I, I, ", \"load\": {\"mass\": 1, \"center_of_mass\": [0, 0, 0.1], \"inertia\": "
+                "[[1e-3, 1e-4, 0], [0, 1e-3, 0], [0, 0, 1e-3]]}"),                             // not symmetric
+      doc(I, I, ", \"load\": {\"mass\": 1, \"center_of_mass\": [0, 0, 0.1], \"inertia\": "
+                "[[1e-3, 0, 0], [0, -1e-3, 0], [0, 0, 1e-3]]}"),                               // indefinite
       doc(I, I, ", \"flange_T_probe\": 5"),                                               // bad optional
       doc(I, I, ", \"flange_T_probe\": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]"),  // unterminated
       "{\"cam1_T_cam2\": " + I,

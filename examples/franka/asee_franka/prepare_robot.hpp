@@ -1,18 +1,20 @@
 // SPDX-License-Identifier: MIT
 // Before the first motion: make the robot's end effector (EE) and stiffness frame (K) the probe
-// tip, set the robot's own collision thresholds, read one state and refuse to start unless it
-// agrees with asee's model of the rig. Network commands: never call this inside a control loop.
+// tip, set the robot's own collision thresholds and the mount's load from the rig file, read one
+// state and refuse to start unless it agrees with asee's model of the rig. Network commands: never call this inside a control loop.
 #pragma once
 
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <Eigen/Geometry>
 #include <franka/robot.h>
 
 #include "asee/control/panda_kinematics.hpp"
+#include "asee/io/rig_json.hpp"
 #include "asee/robot/robot_model.hpp"
 #include "asee_franka/robot_state_input.hpp"
 
@@ -110,16 +112,26 @@ inline StartupReport check_startup_state(const franka::RobotState& s, const asee
   return r;
 }
 
-/// Configures the robot for the scan and checks it (see the file comment). libfranka errors
-/// (network, a rejected command) propagate as franka::Exception.
+/// Configures the robot for the scan and checks it (see the file comment): with the rig's
+/// `load`, the mount becomes the robot's payload (Robot::setLoad), so that its weight is not
+/// read as a contact force; without it the mount must be set in Desk, and the force at rest is
+/// checked either way. libfranka errors (network, a rejected command) propagate as
+/// franka::Exception.
 inline StartupReport prepare_robot(franka::Robot& robot, const asee::RobotModel& m,
-                                   const Eigen::Isometry3d& flange_T_probe, const StartupSettings& set) {
+                                   const Eigen::Isometry3d& flange_T_probe, const StartupSettings& set,
+                                   const std::optional<asee::io::RigLoad>& load = std::nullopt) {
   const franka::RobotState s0 = read_state(robot);
   std::array<double, 6> force{};
   force.fill(set.collision_force);
   robot.setCollisionBehavior(set.collision_torque, set.collision_torque, force, force);
   robot.setEE(ne_T_ee_for_probe(s0, flange_T_probe));           // EE = probe tip
   robot.setK(column_major_of(Eigen::Isometry3d::Identity()));  // K = EE
+  if (load) {
+    std::array<double, 9> inertia{};  // column-major
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) inertia[static_cast<std::size_t>(3 * c + r)] = load->inertia(r, c);
+    robot.setLoad(load->mass, {load->flange_c_load.x(), load->flange_c_load.y(), load->flange_c_load.z()}, inertia);
+  }
   return check_startup_state(read_state(robot), m, flange_T_probe, set);
 }
 

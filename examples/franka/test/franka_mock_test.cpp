@@ -68,10 +68,20 @@ asee_franka_test::SkinSpring skin_below(const Vector7& q0) {
   return s;
 }
 
-// Server script for prepare_robot(): a state, the three setters, a state with the new EE.
-void serve_prepare(RobotMockServer& server, MockRobot& robot, bool honour_set_ee, std::uint64_t& id) {
+/// What the robot side received as SetLoad.
+struct LoadRecord {
+  bool received = false;
+  double mass = 0;
+  std::array<double, 3> F_x_Cload{};
+  std::array<double, 9> I_load{};
+};
+
+// Server script for prepare_robot(): a state, the three setters (and SetLoad when `load` is
+// given, recorded there), a state with the new EE.
+void serve_prepare(RobotMockServer& server, MockRobot& robot, bool honour_set_ee, std::uint64_t& id,
+                   LoadRecord* load = nullptr) {
   server
-      .generic([&, honour_set_ee](Socket& tcp, Socket& udp) {
+      .generic([&, honour_set_ee, load](Socket& tcp, Socket& udp) {
         id = server.sequenceNumber();
         send_state(udp, robot.state(++id, ri::RobotMode::kIdle, ri::MotionGeneratorMode::kIdle,
                                     ri::ControllerMode::kJointImpedance));
@@ -86,6 +96,14 @@ void serve_prepare(RobotMockServer& server, MockRobot& robot, bool honour_set_ee
           robot.set_ee_T_k(asee_franka::pose_of(r.EE_T_K));
           return ri::SetEEToK::Response(ri::SetEEToK::Status::kSuccess);
         });
+        if (load != nullptr)
+          server.handleCommand<ri::SetLoad>(tcp, [load](const ri::SetLoad::Request& r) {
+            load->received = true;
+            load->mass = r.m_load;
+            load->F_x_Cload = r.F_x_Cload;
+            load->I_load = r.I_load;
+            return ri::SetLoad::Response(ri::SetLoad::Status::kSuccess);
+          });
         send_state(udp, robot.state(++id, ri::RobotMode::kIdle, ri::MotionGeneratorMode::kIdle,
                                     ri::ControllerMode::kJointImpedance));
       })
@@ -367,6 +385,39 @@ TEST(mock, JointVelocityScan) {
   run_scan(CommandPath::kJointVelocity, r);
   if (HasFatalFailure()) return;
   expect_scan("joint velocity path", r, 7);
+}
+
+// The rig file's load reaches the robot as its payload: mass, centre of mass in the flange frame,
+// inertia column-major, as libfranka's setLoad documents them.
+TEST(mock, SetsTheRigsLoad) {
+  const Vector7 q0 = asee_franka_test::ready_pose();
+  MockRobot robot_side(q0, skin_below(q0), 0.179);
+  asee::io::RigConfig rig;
+  ASSERT_TRUE(asee::io::read_rig_json(
+                  "{\"cam1_T_cam2\": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]], "
+                  "\"cam1_T_probe\": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]], \"load\": {\"mass\": 0.62, "
+                  "\"center_of_mass\": [0.001, -0.002, 0.085], \"inertia\": [[1.2e-3, 1e-5, 2e-5], [1e-5, 1.1e-3, 0], "
+                  "[2e-5, 0, 4e-4]]}}",
+                  rig)
+                  .ok);
+  LoadRecord got;
+  asee_franka::StartupReport rep;
+  {
+    RobotMockServer server;
+    {
+      franka::Robot robot("127.0.0.1", franka::RealtimeConfig::kIgnore);
+      std::uint64_t id = 0;
+      serve_prepare(server, robot_side, true, id, &got);
+      rep = asee_franka::prepare_robot(robot, asee::panda_model(), asee::asee2::flange_T_probe<double>(),
+                                       asee_franka::StartupSettings{}, rig.load);
+    }
+  }
+  EXPECT_TRUE(rep.ok) << rep.error;
+  ASSERT_TRUE(got.received);
+  EXPECT_EQ(got.mass, 0.62);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(got.F_x_Cload[static_cast<std::size_t>(i)], rig.load->flange_c_load(i));
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) EXPECT_EQ(got.I_load[static_cast<std::size_t>(3 * c + r)], rig.load->inertia(r, c));
 }
 
 // A robot whose EE is not the probe (setEE ignored: the Franka Hand's frame stays): refused.

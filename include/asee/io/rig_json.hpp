@@ -4,6 +4,10 @@
 //   "cam1_T_cam2", "cam1_T_probe" (required), "flange_T_probe" (optional): 4x4 row-major nested
 //   lists; last row 0 0 0 1; rotation orthonormal within 1e-4 with det +1 (re-orthonormalized).
 //   "probe_box_min", "probe_box_max" (optional, both or neither): 3-vectors [m], min <= max.
+//   "load" (optional): the mount's mass for the robot's model (franka::Robot::setLoad), an
+//   object {"mass" [kg] in (0, kMaxLoadMass], "center_of_mass" [m] in the flange frame, within
+//   0.5 m, "inertia" [kg m^2] about the centre of mass, a 3x3 nested list, symmetric, positive
+//   semidefinite}.
 // Other keys are ignored. The text is parsed by nlohmann_json (strict RFC 8259: no comments, no
 // NaN, UTF-8 strings); on top of it a key given twice in one object and nesting deeper than
 // kRigJsonMaxDepth are refused, so a rig file never means two things. Needs asee::io, and
@@ -16,6 +20,7 @@
 #include "asee/io/file_bytes.hpp"
 #include "asee/io/read_result.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
@@ -23,6 +28,7 @@
 #error "asee/io/rig_json.hpp needs nlohmann_json >= 3.7 (Ubuntu 20.04 / ROS Noetic ship 3.7.3)"
 #endif
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -33,12 +39,23 @@
 
 namespace asee::io {
 
+/// The probe mount (probe, cameras, brackets) as a payload of the arm.
+struct RigLoad {
+  double mass = 0;                                            ///< [kg]
+  Eigen::Vector3d flange_c_load = Eigen::Vector3d::Zero();    ///< centre of mass, flange frame [m]
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();          ///< about the centre of mass [kg m^2]
+};
+
+/// Franka's rated payload (Panda and FR3 data sheets: 3 kg) [kg].
+constexpr double kMaxLoadMass = 3.0;
+
 struct RigConfig {
   Eigen::Isometry3f cam1_T_cam2 = Eigen::Isometry3f::Identity();   ///< camera 2 in camera 1 [m]
   Eigen::Isometry3f cam1_T_probe = Eigen::Isometry3f::Identity();  ///< probe tip frame in camera 1 [m]
   std::optional<Eigen::Vector3f> probe_box_min;                    ///< probe box corner, probe frame [m]
   std::optional<Eigen::Vector3f> probe_box_max;                    ///< probe box corner, probe frame [m]
   std::optional<Eigen::Isometry3f> flange_T_probe;                 ///< probe tip frame in the flange [m]
+  std::optional<RigLoad> load;                                     ///< the mount as the arm's payload
 };
 
 /// Deepest nesting of arrays and objects accepted in a rig file (the top-level object is 1).
@@ -150,6 +167,39 @@ inline ReadResult rig_vector(const Json& v, const char* key, Eigen::Vector3f& ou
   return ReadResult::success();
 }
 
+inline ReadResult rig_load(const Json& v, RigLoad& out) {
+  if (!v.is_object()) return rig_fail("'load' must be an object with mass, center_of_mass and inertia");
+  for (auto it = v.begin(); it != v.end(); ++it)
+    if (it.key() != "mass" && it.key() != "center_of_mass" && it.key() != "inertia")
+      return rig_fail("'load' has an unknown key " + quote(it.key()) + " (mass, center_of_mass, inertia)");
+  RigLoad l;
+  const auto m = v.find("mass");
+  if (m == v.end() || !json_float(*m, l.mass) || !(l.mass > 0.0 && l.mass <= kMaxLoadMass))
+    return rig_fail("'load' mass must be a number in (0, 3] [kg] (Franka's rated payload)");
+  const auto c = v.find("center_of_mass");
+  Eigen::Vector3f cf;
+  if (c == v.end()) return rig_fail("'load' needs center_of_mass [m], flange frame");
+  if (ReadResult r = rig_vector(*c, "center_of_mass", cf); !r.ok) return r;
+  l.flange_c_load = cf.cast<double>();
+  if (!(l.flange_c_load.norm() <= 0.5)) return rig_fail("'load' center_of_mass is more than 0.5 m from the flange");
+  const auto in = v.find("inertia");
+  if (in == v.end() || !in->is_array() || in->size() != 3) return rig_fail("'load' inertia must be a 3x3 nested list [kg m^2]");
+  for (int r = 0; r < 3; ++r) {
+    const Json& row = (*in)[static_cast<std::size_t>(r)];
+    if (!row.is_array() || row.size() != 3) return rig_fail("'load' inertia row " + std::to_string(r) + " must be 3 numbers");
+    for (int k = 0; k < 3; ++k)
+      if (!json_float(row[static_cast<std::size_t>(k)], l.inertia(r, k)))
+        return rig_fail("'load' inertia entry (" + std::to_string(r) + ", " + std::to_string(k) + ") is not a number");
+  }
+  const double scale = std::max(1e-12, l.inertia.cwiseAbs().maxCoeff());
+  if (!((l.inertia - l.inertia.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * scale))
+    return rig_fail("'load' inertia is not symmetric");
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(l.inertia);
+  if (!(es.eigenvalues()(0) >= -1e-12 * scale)) return rig_fail("'load' inertia is not positive semidefinite");
+  out = l;
+  return ReadResult::success();
+}
+
 inline ReadResult read_rig_json_impl(std::string_view text, RigConfig& cfg) {
   Json root;
   if (ReadResult r = parse_rig_text(text, root); !r.ok) return r;
@@ -180,6 +230,11 @@ inline ReadResult read_rig_json_impl(std::string_view text, RigConfig& cfg) {
     if (!(lo.array() <= hi.array()).all()) return rig_fail("probe_box_min must be <= probe_box_max componentwise");
     c.probe_box_min = lo;
     c.probe_box_max = hi;
+  }
+  if (const Json* v = find("load")) {
+    RigLoad l;
+    if (ReadResult r = rig_load(*v, l); !r.ok) return r;
+    c.load = l;
   }
   cfg = c;
   return ReadResult::success();
