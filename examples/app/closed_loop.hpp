@@ -46,6 +46,7 @@ class ClosedLoop {
     pipe_.set_rig(cal.cam1_T_cam2, cal.cam1_T_probe, cal.flange_T_probe);
     auto cs = pipe_.controller.settings();
     cs.robot = rig.robot();  // the controller bounds its commands for the arm the rig carries
+    cs.path = rig.settings().shaper.path;  // and for the interface its stream feeds
     pipe_.set_controller_settings(cs);
     pipe_.set_nominal_dt(frame_period);
   }

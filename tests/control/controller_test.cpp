@@ -330,7 +330,9 @@ TEST(ProbeController, ClosedLoopAlignsTheProbeThroughTheRobot) {
       in.force_time = in.now;
       Out o;
       const Status st = c.update(in, o);
-      ASSERT_TRUE(st == Status::kOk || st == Status::kNearSingular) << asee::to_string(st);
+      // kJointLimit only as a braking curve slowing it (a joint nearing its limit), never a stop.
+      ASSERT_TRUE(st == Status::kOk || st == Status::kNearSingular || (st == Status::kJointLimit && !o.flags.joint_limit))
+          << asee::to_string(st);
       in.q += o.qdot * in.dt;
       c.kinematics().forward(in.q, T);
       err_deg = std::acos(std::min(1.0, T.linear().col(2).dot(n_base))) * asee::kDegPerRad<double>;

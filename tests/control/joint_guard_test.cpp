@@ -123,25 +123,89 @@ TEST(JointGuard, ScalesTheWholeTwistIntoTheBounds) {
   }
 }
 
-TEST(JointGuard, StopsAtTheSoftLimitAndSaysSo) {
+// A joint inside its soft band that the task pushes further out. The Cartesian path (the
+// robot's own inverse) stops the task there. On the joint path the joint is held at its bound
+// (0 inside the band) and, where the other six can carry the task (joint 1: saturation in the
+// null space), the whole task goes on; where they cannot (joint 4, the elbow: without it the
+// arm cannot reach along the shoulder-wrist line), the task stops with kJointLimit.
+TEST(JointGuard, StopsAtTheSoftLimitOrLetsTheOtherJointsCarryTheTask) {
   const asee::RobotModel m = asee::fr3_model();
   asee::JointGuardSettings s;
-  V7 q = ready_pose();
-  q(3) = m.q_max[3] - 0.5 * s.limit_margin;  // joint 4 inside its soft band, near q_max
+  for (const int j : {0, 3}) {
+    const bool carried = j == 0;
+    V7 q = ready_pose();
+    q(j) = m.q_max[j] - 0.5 * s.limit_margin;  // inside its soft band, near q_max
+    const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
+    const V6 V = 0.05 * joint_image(J, j);  // its minimum-norm inverse moves joint j up, toward q_max
+    ASSERT_GT(robot_qdot(q, V)(j), 0.0);
+    V7 qd;
+    V6 Vo;
+    asee::JointGuardReport r;
+    EXPECT_EQ(asee::guard_tip_twist(m, s, J, q, V, false, qd, Vo, r), Status::kJointLimit) << j;
+    EXPECT_TRUE(r.joint_limit);
+    EXPECT_EQ(Vo.norm(), 0.0) << j;  // the Cartesian path has no null space: the task stops
+    const Status st = asee::guard_tip_twist(m, s, J, q, V, true, qd, Vo, r);
+    EXPECT_LE(qd(j), 0.0) << j;  // never further out
+    EXPECT_LT((J * qd - Vo).norm(), 1e-9) << j;
+    if (carried) {
+      EXPECT_EQ(st, Status::kOk);
+      EXPECT_FALSE(r.joint_limit);
+      EXPECT_DOUBLE_EQ(r.scale, 1.0);  // the whole task
+      EXPECT_LT((Vo - V).norm(), 1e-12);
+    } else {
+      EXPECT_EQ(st, Status::kJointLimit) << j;
+      EXPECT_LT(r.scale, 1.0);
+    }
+    V7 lo, hi;
+    asee::joint_velocity_bounds(m, s, q, lo, hi);
+    for (int i = 0; i < 7; ++i) {
+      EXPECT_LE(qd(i), hi(i) + 1e-12) << j << " " << i;
+      EXPECT_GE(qd(i), lo(i) - 1e-12) << j << " " << i;
+    }
+    // Away from the limit the same joint is free.
+    EXPECT_NE(asee::guard_tip_twist(m, s, J, q, V6(-V), false, qd, Vo, r), Status::kJointLimit) << j;
+    EXPECT_LT(qd(j), 0.0) << j;
+  }
+}
+
+// At a singularity (sigma_min below singular_stop) the task stops; on the joint path the joints
+// climb out along the gradient of sigma_min within the null space, the tip still. The gradient
+// is checked against central differences of Eigen's SVD, and the null space against the SVD's.
+TEST(JointGuard, JointPathClimbsOutOfASingularityWithTheTipStill) {
+  using Svd = Eigen::JacobiSVD<Eigen::Matrix<double, 6, 7>>;
+  const asee::RobotModel m = asee::panda_model();
+  asee::JointGuardSettings s;
+  V7 q;  // a sweep start near the elbow (sigma_min 0.0019 m/rad, below singular_stop)
+  q << -1.240750, -0.261802, 0.721694, -0.439683, 2.324406, 0.490815, 1.795357;
+  const auto sigma = [](const V7& x) { return Svd(tip_jacobian(x)).singularValues()(5); };
   const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
-  const V6 up = joint_image(J, 3);  // its minimum-norm inverse moves joint 4 up, toward q_max
+  const double s0 = sigma(q);
+  ASSERT_LT(s0, s.singular_stop);
   V7 qd;
   V6 Vo;
   asee::JointGuardReport r;
-  EXPECT_EQ(asee::guard_tip_twist(m, s, J, q, V6(0.1 * up), false, qd, Vo, r), Status::kJointLimit);
-  EXPECT_TRUE(r.joint_limit);
-  EXPECT_EQ(Vo.norm(), 0.0);  // the Cartesian path has no null space: the task stops
-  // With the null space (joint-velocity path), the joint is pulled back in, never further out.
-  EXPECT_EQ(asee::guard_tip_twist(m, s, J, q, V6(0.1 * up), true, qd, Vo, r), Status::kJointLimit);
-  EXPECT_LE(qd(3), 0.0);
-  // Away from the limit the same joint is free.
-  EXPECT_NE(asee::guard_tip_twist(m, s, J, q, V6(-0.1 * up), false, qd, Vo, r), Status::kJointLimit);
-  EXPECT_LT(qd(3), 0.0);
+  EXPECT_EQ(asee::guard_tip_twist(m, s, J, q, V6(V6::Zero()), false, qd, Vo, r), Status::kNearSingular);
+  EXPECT_EQ(qd.norm(), 0.0);  // the Cartesian path has no null space
+  EXPECT_EQ(asee::guard_tip_twist(m, s, J, q, V6(V6::Zero()), true, qd, Vo, r), Status::kNearSingular);
+  EXPECT_EQ(Vo.norm(), 0.0);
+  EXPECT_NEAR(qd.norm(), s.nullspace_max, 1e-12);  // all of it below singular_stop
+  EXPECT_LT((J * qd).norm(), 1e-12);                               // no tip motion
+  V7 g;
+  const double h = 1e-6;
+  for (int k = 0; k < 7; ++k) {
+    V7 dq = V7::Zero();
+    dq(k) = h;
+    g(k) = (sigma(q + dq) - sigma(q - dq)) / (2 * h);
+  }
+  const V7 v7 = Svd(J, Eigen::ComputeFullV).matrixV().col(6);  // the null space
+  const V7 want = g.dot(v7) * v7;
+  EXPECT_GT(qd.normalized().dot(want.normalized()), 1.0 - 1e-6);
+  EXPECT_GT(sigma(q + 0.01 * qd.normalized()), s0);  // 0.01 rad along it: further out
+  // Far from any singularity there is nothing to climb out of: only the joint centering.
+  const V7 q0 = ready_pose();
+  asee::guard_tip_twist(m, s, tip_jacobian(q0), q0, V6(V6::Zero()), true, qd, Vo, r);
+  EXPECT_LT((tip_jacobian(q0) * qd).norm(), 1e-12);
+  EXPECT_FALSE(r.near_singular);
 }
 
 TEST(JointGuard, SaysWhenBrakingTowardASoftLimitSlowsTheTwist) {
@@ -552,10 +616,12 @@ TEST(ProbeControllerContract, EveryStatusCarriesTheCommandItNames) {
           const Status status = c.update(in, o);
           EXPECT_LE(o.qdot(0), 0.0);
           EXPECT_LE(robot_qdot(in.q, o.twist_tip_base)(0), 1e-12);
-          if (status == Status::kJointLimit) {
-            ++stopped;
-            EXPECT_TRUE(o.flags.joint_limit);
-            EXPECT_EQ(o.twist_tip_base.norm(), 0.0);
+          if (status == Status::kJointLimit) {  // stopped there, or slowed by a braking curve
+            EXPECT_TRUE(o.flags.joint_limit || o.flags.joint_braking);
+            if (o.flags.joint_limit) {
+              ++stopped;
+              EXPECT_EQ(o.twist_tip_base.norm(), 0.0);
+            }
           }
         }
     EXPECT_GT(stopped, 0);

@@ -18,7 +18,11 @@
 #include <Eigen/QR>
 
 #include <cmath>
+#include <cstdint>
 #include <vector>
+
+#include <kdl/chainiksolverpos_nr_jl.hpp>
+#include <kdl/chainiksolvervel_pinv.hpp>
 
 #include "asee/control/teleop.hpp"
 #include "asee/robot/robot_model.hpp"
@@ -123,6 +127,46 @@ inline std::vector<Eigen::Isometry3d> task_poses(const Eigen::Isometry3d& T0, co
   T.linear() = T.linear() * Eigen::AngleAxisd(twist, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   p.push_back(T);
   return p;
+}
+
+
+/// Whether the tip can be moved from base_T_tip(q0) to `goal` with every joint `margin` [rad]
+/// inside its limits (the aligned pose of a start, as the settling goal counts them): the pose
+/// interpolated in `steps` steps (slerp, straight line), each solved by KDL's own joint-limited
+/// Newton solver (ChainIkSolverPos_NR_JL) seeded at the previous step's joints, so the solution
+/// stays on the start's branch instead of jumping to another one far away in joint space. A
+/// joint that starts inside its margin may stay there. Singular poses on the way do not count
+/// against it (Newton steps through them; the library slows there by design).
+inline bool pose_reachable(const asee::RobotModel& m, const Eigen::Isometry3d& flange_T_tip, const Vector7& q0,
+                           const Eigen::Isometry3d& goal, double margin, int steps = 100) {
+  const KDL::Chain chain = franka_chain(flange_T_tip);
+  KDL::JntArray lo(7), hi(7), q(7), out(7);
+  for (int j = 0; j < 7; ++j) {
+    lo(j) = std::min(q0(j), m.q_min[j] + margin);
+    hi(j) = std::max(q0(j), m.q_max[j] - margin);
+    q(j) = q0(j);
+  }
+  KDL::ChainFkSolverPos_recursive fk(chain);
+  KDL::ChainIkSolverVel_pinv vel(chain);
+  KDL::ChainIkSolverPos_NR_JL ik(chain, lo, hi, fk, vel, 200, 1e-7);
+  KDL::Frame F0;
+  fk.JntToCart(q, F0);
+  const Eigen::Isometry3d from = from_kdl(F0);
+  const Eigen::Quaterniond qa(from.linear()), qb(goal.linear());
+  for (int k = 1; k <= steps; ++k) {
+    const double a = double(k) / steps;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = qa.slerp(a, qb).toRotationMatrix();
+    T.translation() = (1 - a) * from.translation() + a * goal.translation();
+    const KDL::Frame target = to_kdl(T);
+    if (ik.CartToJnt(q, target, out) < 0) return false;
+    KDL::Frame F;
+    fk.JntToCart(out, F);
+    const KDL::Twist e = KDL::diff(F, target);
+    if (!(e.vel.Norm() + e.rot.Norm() < 1e-5)) return false;
+    q = out;
+  }
+  return true;
 }
 
 }  // namespace asee_test::safety

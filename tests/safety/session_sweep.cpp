@@ -18,6 +18,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -159,30 +161,38 @@ namespace {
 void check_share_ends(CommandKind path) {
   const asee::RobotModel m = robot();
   const double cap = asee::SafetySettings{}.force_cap;
+  // The ends come from the settings table validate_session reads, so the two cannot drift apart.
   struct End {
-    const char* name;
-    double asee::JointShaperSettings::*field;
+    std::string key;
     double lo, hi;
   };
-  const End ends[] = {
-      {"joint_fraction", &asee::JointShaperSettings::joint_fraction, 0.25, 1.0},
-      {"cartesian_fraction", &asee::JointShaperSettings::cartesian_fraction, 0.25, 1.0},
-      {"cartesian_velocity_fraction", &asee::JointShaperSettings::cartesian_velocity_fraction, 0.05, 1.0},
-      {"sync_fraction", &asee::JointShaperSettings::sync_fraction, 0.5, 1.0},
-      {"drift_fraction", &asee::JointShaperSettings::drift_fraction, 0.25, 0.75},
-  };
+  std::vector<End> ends;
+  const asee::SessionSettings defaults;
+  asee::visit_session_settings(defaults, [&](const asee::SettingInfo& info, const auto& field) {
+    using T = std::decay_t<decltype(field)>;
+    if constexpr (std::is_same_v<T, double>) {
+      if (std::string(info.key).rfind("shaper/", 0) == 0) {
+        EXPECT_FALSE(info.range.lo_open || info.range.hi_open) << info.key;
+        ends.push_back({info.key, info.range.lo, info.range.hi});
+      }
+    }
+  });
+  ASSERT_EQ(ends.size(), 5u);
   const int n = std::max(4, runs() / 5);
   for (const End& e : ends) {
     for (const double v : {e.lo, e.hi}) {
       asee::SessionSettings ss;
-      ss.shaper.*(e.field) = v;
-      ASSERT_EQ(asee::validate_session(ss, controller_settings(m)), "") << e.name << " = " << v;
+      asee::visit_session_settings(ss, [&](const asee::SettingInfo& info, auto& field) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(field)>, double>)
+          if (e.key == info.key) field = v;
+      });
+      ASSERT_EQ(asee::validate_session(ss, controller_settings(m)), "") << e.key << " = " << v;
       int scanned = 0;
       double worst = 0;
       long reflexes = 0;
       for (int i = 0; i < n; ++i) {
         const SessionRun r = run_session(m, path, i, Fault::kNone, SessionScenario{}, &ss);
-        SCOPED_TRACE(std::string(e.name) + " = " + std::to_string(v) + ": " + describe(r));
+        SCOPED_TRACE(e.key + " = " + std::to_string(v) + ": " + describe(r));
         ASSERT_TRUE(r.configured);
         EXPECT_EQ(r.arm.reflexes(), 0);
         EXPECT_LE(r.max_force, cap);
@@ -191,7 +201,7 @@ void check_share_ends(CommandKind path) {
         reflexes += r.arm.reflexes();
       }
       std::printf("session %s %s shaper/%s = %g: %d runs, %d scanned, worst force %.2f N, %ld reflex samples\n",
-                  m.name, path == CommandKind::kCartesian ? "cartesian" : "joint", e.name, v, n, scanned, worst,
+                  m.name, path == CommandKind::kCartesian ? "cartesian" : "joint", e.key.c_str() + 7, v, n, scanned, worst,
                   reflexes);
     }
   }

@@ -2,9 +2,10 @@
 // The robot-limit sweep for the arm of the linked libfranka release (franka_oracle::for_fr3:
 // Panda with libfranka 0.9.2's limitRate, FR3 with 0.21.2's): >= 200 seeded start poses per command path, each run the
 // scenario of safety/sweep_scenario.hpp. Asserted over the sweep: no reflex of any kind, the
-// true force never above the controller's cap, every output finite, and every run that never
-// met a joint-limit status settles within 1 deg of the normal. Runs that met kJointLimit or
-// kNearSingular are counted and printed, not hidden.
+// true force never above the controller's cap, every output finite, every run whose task the
+// ideal arm can do settles within 1 deg of the normal, no run ends off the normal with status
+// kOk, and on the joint path >= 95 % of the starts whose aligned pose is reachable within the
+// joint ranges settle. Runs that met kJointLimit or kNearSingular are counted and printed.
 //
 //   asee_safety_<robot> [gtest flags] [--runs N] [--run I] [--table FILE]
 //     --runs N      poses per path (default 200; env ASEE_SWEEP_RUNS)
@@ -52,12 +53,15 @@ struct Summary {
   int runs = 0;
   std::array<long, kReflexKinds> reflex_samples{};
   std::array<int, kReflexKinds> reflex_runs{};
-  Worst vel, acc, jerk, cart, force, settle, table;
+  Worst vel, acc, jerk, cart, force, settle, table, overshoot;
   int joint_limit_runs = 0, near_singular_runs = 0, nonfinite_runs = 0, unsettled = 0, no_contact = 0;
   int over_cap_runs = 0, reflex_run_count = 0;
   int unsettled_singular = 0;  // of `unsettled`: runs that met kNearSingular
   int unreachable = 0;         // unsettled runs whose task the ideal arm cannot do either
   int settled_runs = 0;
+  int aligned_runs = 0, aligned_settled = 0;  // starts whose aligned pose is reachable (kAlignedMargin)
+  int silent = 0;                             // unsettled runs off the normal whose last status is kOk
+  std::vector<int> aligned_unsettled;         // their indices
   int table_runs = 0;
   long table_samples = 0;
   std::array<int, static_cast<int>(Family::kFamilies)> family_runs{}, family_limit{}, family_singular{};
@@ -101,6 +105,10 @@ std::string describe(const RunResult& r, const SweepSettings& s) {
   if (!r.configured) why += " controller settings rejected";
   if (!r.settled(s)) {
     why += r.hit_joint_limit ? " not settled (joint limit)" : " not settled";
+    why += std::string(", last status ") + asee::to_string(r.final_status) + " / shaper " +
+           asee::to_string(r.final_shaper_status);
+    if (r.final_status == asee::Status::kOk && r.final_angle > s.settle_tol) why += " (silent)";
+    why += r.aligned_reachable ? ", aligned pose reachable" : ", aligned pose unreachable";
     char w[160];
     std::snprintf(w, sizeof w, "; ideal arm: %s (sigma_min %.4f%s%s)", r.reach.reachable ? "reachable" : "unreachable",
                   r.reach.sigma_min, *r.reach.why ? ", " : "", r.reach.why);
@@ -153,6 +161,7 @@ Summary sweep(CommandKind path) {
     take(sum.jerk, r.arm.worst_jerk_ratio, i, r.arm.worst_jerk_joint);
     take(sum.cart, r.arm.worst_cart_ratio, i, -1, r.arm.worst_cart_what);
     take(sum.force, r.max_force, i);
+    take(sum.overshoot, r.max_overshoot_speed, i);
     if (r.settled(s)) {
       take(sum.settle, r.settle_time, i);  // the slowest of the runs that settled
       ++sum.settled_runs;
@@ -172,13 +181,25 @@ Summary sweep(CommandKind path) {
       ++sum.near_singular_runs;
       ++sum.family_singular[fam];
     }
+    if (r.aligned_reachable) {
+      ++sum.aligned_runs;
+      if (r.settled(s))
+        ++sum.aligned_settled;
+      else
+        sum.aligned_unsettled.push_back(i);
+    }
+    // Unsettled and still off the normal at the end, with nothing said: a silent run. (A run
+    // that came onto the normal within its last second has settled, only late.)
+    const bool silent = !r.settled(s) && r.final_angle > s.settle_tol && r.final_status == asee::Status::kOk;
+    if (silent) ++sum.silent;
     if (r.output_nonfinite) ++sum.nonfinite_runs;
     if (r.contact_time < 0) ++sum.no_contact;
     if (!r.settled(s) && !r.reach.reachable) ++sum.unreachable;
     const bool unsettled = !r.settled(s) && r.reach.reachable;
     if (unsettled) ++sum.unsettled;
     if (unsettled && r.hit_near_singular) ++sum.unsettled_singular;
-    const bool failed = r.arm.reflexes() > 0 || r.max_force > cap || r.output_nonfinite || unsettled || !r.configured;
+    const bool failed =
+        r.arm.reflexes() > 0 || r.max_force > cap || r.output_nonfinite || unsettled || silent || !r.configured;
     if (failed) sum.failures.push_back(describe(r, s));
     if (!failed && !r.settled(s)) sum.excused.push_back(describe(r, s));
     if (g_opt.only >= 0 || g_opt.list) std::printf("%s\n", describe(r, s).c_str());
@@ -216,6 +237,17 @@ void print(const Summary& s) {
               "with a reachable task %d (%d of them with kNearSingular); unsettled, the task unreachable %d\n",
               s.joint_limit_runs, s.near_singular_runs, s.nonfinite_runs, s.settled_runs, s.unsettled,
               s.unsettled_singular, s.unreachable);
+  std::printf("  worst tip speed into the skin beyond the controller's: %.1f mm/s (run %d)\n", s.overshoot.value * 1e3,
+              s.overshoot.run);
+  std::printf("  aligned pose reachable (joint ranges less %.2f rad, KDL): %d starts, %d settled within 1 deg (%.1f %%); "
+              "unsettled runs off the normal at the end whose last status is kOk: %d\n",
+              kAlignedMargin, s.aligned_runs, s.aligned_settled,
+              s.aligned_runs > 0 ? 100.0 * s.aligned_settled / s.aligned_runs : 0.0, s.silent);
+  if (!s.aligned_unsettled.empty()) {
+    std::printf("  aligned pose reachable, unsettled: runs");
+    for (int i : s.aligned_unsettled) std::printf(" %d", i);
+    std::printf("\n");
+  }
   for (int f = 0; f < static_cast<int>(Family::kFamilies); ++f)
     std::printf("  family %-11s %3d runs, %3d kJointLimit, %3d kNearSingular\n", family_name(static_cast<Family>(f)),
                 s.family_runs[f], s.family_limit[f], s.family_singular[f]);
@@ -239,7 +271,18 @@ void expect_clean(const Summary& s) {
   EXPECT_EQ(s.reflexes(), 0) << "reflexes in the sweep (see FAILED lines)";
   EXPECT_LE(s.force.value, cap) << "true force above the controller's cap, run " << s.force.run;
   EXPECT_EQ(s.unsettled, 0) << "runs whose task the ideal arm can do that did not settle within 1 deg";
+  EXPECT_EQ(s.silent, 0) << "unsettled runs that end off the normal with status kOk";
   for (const std::string& f : s.failures) ADD_FAILURE() << f;
+}
+
+// On the joint path the null space is the library's to use (the saturated joint's share taken by
+// the others, the way out of a singularity): at least 95 % of the starts whose aligned pose is
+// reachable within the joint ranges settle within 1 deg. On the Cartesian path the robot's own
+// inverse moves the joints, and the figure is printed only.
+void expect_settling(const Summary& s) {
+  ASSERT_GT(s.aligned_runs, 0);
+  EXPECT_GE(s.aligned_settled, 0.95 * s.aligned_runs)
+      << s.aligned_settled << " of " << s.aligned_runs << " starts whose aligned pose is reachable settled";
 }
 
 TEST(Sweep, Cartesian) {
@@ -252,19 +295,22 @@ TEST(Sweep, Joint) {
   const Summary s = sweep(CommandKind::kJoint);
   print(s);
   expect_clean(s);
+  if (g_opt.only < 0) expect_settling(s);
 }
 
 std::string table_row(const Summary& s) {
-  char b[640];
+  char b[768];
   const std::string table = asee_test::franka_oracle::has_velocity_table()
                                 ? std::to_string(s.table_runs) + " (" + ratio_text(s.table, true) + ")"
                                 : std::string("-");
   std::snprintf(b, sizeof b,
-                "| %s | %s | %d | %ld in %d runs | %s | %s | %s | %s | %.2f | %d | %.2f | %d | %d (%d) | %d | %d | %d | %s |",
+                "| %s | %s | %d | %ld in %d runs | %s | %s | %s | %s | %.2f | %d | %.2f | %d | %d (%d) | %d | %d | %d | %s | "
+                "%d of %d (%.1f %%) | %d | %.1f |",
                 s.robot.c_str(), s.path.c_str(), s.runs, s.reflexes(), s.reflex_run_count, ratio_text(s.vel, true).c_str(),
                 ratio_text(s.acc, true).c_str(), ratio_text(s.jerk, true).c_str(), ratio_text(s.cart, false).c_str(),
                 s.force.value, s.over_cap_runs, s.settle.value, s.settled_runs, s.unsettled, s.unsettled_singular,
-                s.unreachable, s.joint_limit_runs, s.near_singular_runs, table.c_str());
+                s.unreachable, s.joint_limit_runs, s.near_singular_runs, table.c_str(), s.aligned_settled, s.aligned_runs,
+                s.aligned_runs > 0 ? 100.0 * s.aligned_settled / s.aligned_runs : 0.0, s.silent, s.overshoot.value * 1e3);
   return b;
 }
 

@@ -54,6 +54,9 @@ inline Family family_of(int i) {
   }
 }
 
+/// The joint ranges less this [rad] hold the aligned poses the settling goal counts.
+constexpr double kAlignedMargin = 0.06;
+
 struct SweepSettings {
   int runs = 200;
   double duration = 7.0;            ///< [s]
@@ -151,6 +154,16 @@ struct RunResult {
   int first_reflex_kind = -1;       ///< earliest reflex of the run
   long first_reflex_step = -1;
   Reach reach{};                    ///< the task on an ideal arm (computed for unsettled runs only)
+  /// The landed pose (axis on the normal, at the holding depth) is reachable from the start
+  /// 0.06 rad inside every joint range (KDL, safety/reachability.hpp): the starts the settling
+  /// goal counts.
+  bool aligned_reachable = false;
+  /// Largest tip speed into the skin (along its normal) beyond the controller's own [m/s]:
+  /// what the 1 kHz stream and the arm add to the command (0 when they add nothing).
+  double max_overshoot_speed = 0;
+  double max_overshoot_time = -1;   ///< [s]
+  asee::Status final_status = asee::Status::kOk;         ///< the controller's last, else the shaper's
+  asee::Status final_shaper_status = asee::Status::kOk;  ///< the shaper's, last step
 
   bool settled(const SweepSettings& s) const { return settle_time <= s.duration - s.settle_hold; }
 };
@@ -221,10 +234,13 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
   std::mt19937_64 noise(r.seed ^ 0xA5A5A5A5ULL);
   std::normal_distribution<double> nn(0.0, s.normal_noise), fn(0.0, s.force_noise);
 
-  asee::ProbeController<double> ctrl;
-  r.configured = ctrl.configure(controller_settings(m)) == asee::Status::kOk;
   asee::JointShaperSettings shs;
   shs.path = path == CommandKind::kCartesian ? asee::CommandPath::kCartesianVelocity : asee::CommandPath::kJointVelocity;
+  asee::ProbeController<double> ctrl;
+  asee::ProbeControllerSettings<double> cs = controller_settings(m);
+  cs.path = shs.path;
+  r.configured = ctrl.configure(cs) == asee::Status::kOk;
+  shs.guard = cs.joint_guard;
   asee::JointSpaceShaper<double> shaper(m, shs, flange_T_probe);
   asee::JointShaperOutput sout;
   asee::ControlInput<double> in;
@@ -304,6 +320,14 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
     if (err > s.settle_tol) r.settle_time = t + ArmModel::kT;
     r.final_angle = err;
     r.final_force = f;
+    {  // the tip's speed into the skin beyond what the controller asked
+      const double vn = (arm.kdl().jacobian(arm.q()) * arm.qdot()).head<3>().dot(skin.normal_in);
+      const double asked = std::max(0.0, out.twist_tip_base.head<3>().dot(skin.normal_in));
+      if (vn - asked > r.max_overshoot_speed) {
+        r.max_overshoot_speed = vn - asked;
+        r.max_overshoot_time = t;
+      }
+    }
     if (trace) {
       const Vector7& q = arm.q();
       const Vector7& qd = arm.qdot();
@@ -319,7 +343,15 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
     }
   }
   r.arm = arm.report();
+  r.final_status = last_st != asee::Status::kOk ? last_st : sout.status;  // what the stream says
+  r.final_shaper_status = sout.status;
   if (!r.settled(s)) r.reach = reach_task(m, r.start.q, T0, skin, s);
+  {
+    const asee::ProbeControllerSettings<double> c = controller_settings(m);
+    const double press = s.clearance + c.force.force_ref / s.stiffness;
+    const Eigen::Isometry3d landed = task_poses(T0, skin.normal_in, press, Eigen::Vector2d::Zero(), 0.0).front();
+    r.aligned_reachable = pose_reachable(m, flange_T_probe, r.start.q, landed, kAlignedMargin);
+  }
   for (int kind = 0; kind < kReflexKinds; ++kind) {
     const long st = r.arm.first[kind].step;
     if (r.arm.count[kind] > 0 && (r.first_reflex_step < 0 || st < r.first_reflex_step)) {

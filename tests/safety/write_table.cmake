@@ -38,8 +38,8 @@ per robot and command path: anywhere in the workspace, within 5 deg of the elbow
 wrist singularities, and within 5 deg of joint limits. Each run: the probe 30 deg off the skin
 normal and 1 cm above a 1 N/mm skin plane, landing, holding 3.5 N, a joystick slide and twist, 7 s.
 
-| robot | path | poses | reflexes (samples) | worst joint velocity / limit | worst joint acceleration / limit | worst joint jerk / limit | worst Cartesian / limit | worst true force [N] | runs over the 10 N cap | slowest settle [s] | settled | unsettled, task reachable (with kNearSingular) | unsettled, task unreachable | runs at kJointLimit | runs at kNearSingular | runs outside libfranka 0.21.2's FR3 velocity table |
-|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|
+| robot | path | poses | reflexes (samples) | worst joint velocity / limit | worst joint acceleration / limit | worst joint jerk / limit | worst Cartesian / limit | worst true force [N] | runs over the 10 N cap | slowest settle [s] | settled | unsettled, task reachable (with kNearSingular) | unsettled, task unreachable | runs at kJointLimit | runs at kNearSingular | runs outside libfranka 0.21.2's FR3 velocity table | aligned pose reachable: settled | unsettled, off the normal, status kOk | worst tip speed into the skin beyond the command [mm/s] |
+|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|
 ${_rows}
 - **reflexes**: samples, over all runs, at which the arm model saw a joint position, velocity
   (FR3: position-dependent), acceleration or jerk outside RobotModel's limits (finite differences
@@ -64,7 +64,20 @@ ${_rows}
   over the joint ranges and beside singularities and limits, and most of those tasks run into
   a soft limit or a singular neighbourhood.
 - **kJointLimit / kNearSingular**: runs in which the shaper or the controller returned that
-  status at least once (the task stopped at a soft joint limit / slowed near a singularity).
+  status at least once (a joint at or braking toward its soft limit held the task back / the
+  task slowed near a singularity).
+- **aligned pose reachable: settled**: of the starts whose aligned pose (the axis on the normal
+  at the holding depth) is reachable from the start with every joint 0.06 rad inside its range
+  (KDL's joint-limited Newton solver, stepped along the way from the start so that it stays on
+  the start's branch), those that settled. The joint path must settle >= 95 % of them (its null
+  space holds a joint at its bound while the others carry the task, and climbs out of a
+  singularity); on the Cartesian path the robot's own inverse moves the joints, so it is shown
+  only.
+- **unsettled, off the normal, status kOk**: runs that end more than 1 deg off the normal while
+  the last status (the controller's, else the shaper's) says nothing is wrong. Must be 0.
+- **tip speed beyond the command**: the largest speed of the tip into the skin, along its
+  normal, beyond what the controller asked: what the 1 kHz stream and the arm add (the stream
+  ramping, joints lagging where J+ turns fast). Measured, not bounded.
 - **libfranka 0.21.2's FR3 table**: `computeUpper/LowerLimitsJointVelocity` of that release
   (its effective joint ranges are narrower than RobotModel's FR3 data sheet, e.g. joint 1
   +-2.7425 rad against +-2.9007); reported, not counted as a reflex.

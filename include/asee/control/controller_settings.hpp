@@ -2,10 +2,11 @@
 // ProbeController's settings, each described once (core/setting.hpp): visit_controller_settings
 // hands every setting's description and field to a visitor; the ROS control node's parameters,
 // the tools' flags, docs/settings.md and validate() below are made from it. Defaults are the
-// fields' own initializers. Not in the table: the arm (`robot`, a RobotModel), the rig's
-// flange_T_probe, and d~ (force.d_threshold), which Pipeline::set_rig takes from cam1_T_probe.
+// fields' own initializers. Not in the table: the arm (`robot`, a RobotModel), the command
+// `path`, the rig's flange_T_probe, and d~ (force.d_threshold), which Pipeline::set_rig takes from cam1_T_probe.
 #pragma once
 
+#include "asee/control/command_path.hpp"
 #include "asee/control/force_law.hpp"
 #include "asee/control/force_tare.hpp"
 #include "asee/control/joint_guard.hpp"
@@ -37,6 +38,11 @@ struct ProbeControllerSettings {
   RobotModel robot = panda_model();
   /// How the joint-space consequence of the twist is bounded (eq. (5) undamped, as the robot).
   JointGuardSettings joint_guard{};
+  /// The interface the command feeds; the twist outputs carry its guard's factors. On the
+  /// Cartesian path the robot inverts the twist itself (no null space to lean on); on the
+  /// joint path the guard may hold a joint at its bound and let the other six carry the task.
+  /// ScanSession sets it from its own settings.
+  CommandPath path = CommandPath::kCartesianVelocity;
   /// Joystick slide/twist only in the scanning stage (paper Sec. II-E: "once contact is
   /// established, the operator gains control").
   bool teleop_only_when_scanning = true;

@@ -139,6 +139,120 @@ Scalar scale_into_bounds(const Eigen::Matrix<Scalar, 7, 1>& x, const Eigen::Matr
   return s > Scalar(0) ? s : Scalar(0);
 }
 
+namespace detail {
+
+/// Largest s in [0, 1] with lo <= s a + b <= hi, and the joint whose bound sets it (critical,
+/// -1 when s = 1 fits); 0 (critical -1) when b itself is outside the bounds.
+template <class Scalar>
+Scalar task_scale(const Eigen::Matrix<Scalar, 7, 1>& a, const Eigen::Matrix<Scalar, 7, 1>& b,
+                  const Eigen::Matrix<Scalar, 7, 1>& lo, const Eigen::Matrix<Scalar, 7, 1>& hi, int& critical) {
+  critical = -1;
+  for (int i = 0; i < 7; ++i)
+    if (b(i) > hi(i) || b(i) < lo(i)) return 0;
+  Scalar s = 1;
+  for (int i = 0; i < 7; ++i) {
+    if (a(i) > Scalar(0) && s * a(i) + b(i) > hi(i)) {
+      s = (hi(i) - b(i)) / a(i);
+      critical = i;
+    }
+    if (a(i) < Scalar(0) && s * a(i) + b(i) < lo(i)) {
+      s = (lo(i) - b(i)) / a(i);
+      critical = i;
+    }
+  }
+  return s > Scalar(0) ? s : Scalar(0);
+}
+
+/// The joint path's way out of a singular neighbourhood: below singular_threshold the joint
+/// velocity, of norm up to nullspace_max [rad/s] (all of it at singular_stop, none at the
+/// threshold), points along the gradient of sigma_min projected into the null space of J, so
+/// the tip stays still (moving along the smallest singular direction as well moved the tip into
+/// the skin while the slowed task could not retract as fast: tests/safety sweep, elbow starts,
+/// 10.7 N against the 10 N cap). The gradient is exact, d sigma_min / d q_k = u^T (dJ/dq_k) v,
+/// with dJ/dq_k from J itself (a revolute chain, reference point at the tip: column i < k gets
+/// [z_i x Jv_k; 0], column i >= k gets [z_k x Jv_i; z_k x z_i]). Without it a start at a
+/// singularity (sigma_min <= singular_stop) never moved, and one near it crept (tests/safety
+/// sweep, joint path: most of the unsettled runs whose aligned pose is reachable). Zero when
+/// sigma_min >= singular_threshold; scaled into [lo, hi].
+template <class Scalar>
+Eigen::Matrix<Scalar, 7, 1> singular_escape(const Eigen::Matrix<Scalar, 6, 7>& J,
+                                            const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Scalar, 6, 6>>& es,
+                                            const JointGuardSettings& s, const Eigen::Matrix<Scalar, 7, 1>& lo,
+                                            const Eigen::Matrix<Scalar, 7, 1>& hi) {
+  using Vector7 = Eigen::Matrix<Scalar, 7, 1>;
+  using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
+  using std::sqrt;
+  const Scalar l0 = es.eigenvalues()(0);
+  const Scalar sigma = l0 > Scalar(0) ? sqrt(l0) : Scalar(0);
+  if (!(sigma < Scalar(s.singular_threshold)) || !(s.nullspace_max > 0.0)) return Vector7::Zero();
+  const Eigen::Matrix<Scalar, 6, 1> u = es.eigenvectors().col(0);
+  Vector7 v = J.transpose() * u;
+  const Scalar vn = v.norm();
+  if (!(vn > Scalar(1e-12))) return Vector7::Zero();
+  v /= vn;
+  const Vector3 uv = u.template head<3>(), uw = u.template tail<3>();
+  Vector7 g;
+  for (int k = 0; k < 7; ++k) {
+    const Vector3 zk = J.template block<3, 1>(3, k), Jvk = J.template block<3, 1>(0, k);
+    Scalar gk = 0;
+    for (int i = 0; i < 7; ++i) {
+      const Vector3 zi = J.template block<3, 1>(3, i), Jvi = J.template block<3, 1>(0, i);
+      gk += i < k ? v(i) * uv.dot(zi.cross(Jvk)) : v(i) * (uv.dot(zk.cross(Jvi)) + uw.dot(zk.cross(zi)));
+    }
+    g(k) = gk;
+  }
+  // Within the null space: remove all six right singular vectors (v_min too: moving along it
+  // moves the tip, into the skin where the slowed task cannot retract as fast).
+  for (int j = 0; j < 6; ++j) {
+    const Scalar lj = es.eigenvalues()(j);
+    if (!(lj > Scalar(0))) continue;
+    const Vector7 vj = J.transpose() * es.eigenvectors().col(j) / sqrt(lj);
+    g -= vj.dot(g) * vj;
+  }
+  const Scalar gn = g.norm();
+  if (!(gn > Scalar(1e-12)) || !g.allFinite()) return Vector7::Zero();
+  const double reach = (s.singular_threshold - double(sigma)) / (s.singular_threshold - s.singular_stop);
+  Vector7 e = Scalar(s.nullspace_max * std::fmin(1.0, reach)) / gn * g;
+  e *= scale_into_bounds<Scalar>(e, Vector7::Zero(), lo, hi);
+  return e;
+}
+
+/// Saturation in the null space (Flacco, De Luca and Khatib, "Control of redundant robots
+/// under hard joint constraints: saturation in the null space", IEEE T-RO 2015): the joint
+/// whose bound cuts the task is held at that bound and the other six take the task over,
+/// q_dot = q_N + (J W)^+ (s V - J q_N), with W dropping the held joint and q_N holding it.
+/// Kept only when it carries more of the task (s) than scale already does, and when J W is at
+/// least sigma_floor from singular: a 6-D task on 7 joints leaves room for one held joint.
+/// Without it the joint path stopped wherever the robot's own inverse pushed one joint onto its
+/// soft limit (tests/safety sweep, joint path: most unsettled runs, joint 2 at its limit with
+/// the probe 10 mm above the skin).
+template <class Scalar>
+void saturate_in_null_space(const Eigen::Matrix<Scalar, 6, 7>& J, const Eigen::Matrix<Scalar, 6, 1>& V,
+                            const Eigen::Matrix<Scalar, 7, 1>& lo, const Eigen::Matrix<Scalar, 7, 1>& hi,
+                            Scalar sigma_floor, int critical, Eigen::Matrix<Scalar, 7, 6>& P,
+                            Eigen::Matrix<Scalar, 7, 1>& a, Eigen::Matrix<Scalar, 7, 1>& b, Scalar& scale) {
+  using Vector7 = Eigen::Matrix<Scalar, 7, 1>;
+  Eigen::Matrix<Scalar, 6, 7> JW = J;
+  JW.col(critical).setZero();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Scalar, 6, 6>> es(JW.lazyProduct(JW.transpose()));
+  if (es.info() != Eigen::Success || !(es.eigenvalues()(0) > sigma_floor * sigma_floor)) return;
+  const Eigen::Matrix<Scalar, 6, 1> w = es.eigenvalues().cwiseInverse();
+  const Eigen::Matrix<Scalar, 7, 6> PW = JW.transpose() * (es.eigenvectors() * w.asDiagonal() * es.eigenvectors().transpose());
+  Vector7 qN = Vector7::Zero();
+  qN(critical) = a(critical) > Scalar(0) ? hi(critical) : lo(critical);
+  const Vector7 aw = PW * V;
+  const Vector7 bw = qN - PW * (J * qN);
+  int next = -1;
+  const Scalar sw = task_scale(aw, bw, lo, hi, next);
+  if (!(sw > scale) || !(aw.allFinite() && bw.allFinite())) return;
+  P = PW;
+  a = aw;
+  b = bw;
+  scale = sw;
+}
+
+}  // namespace detail
+
 /// Bounds the joint-space consequence of the tip twist V_tip = [p_dot; omega] (base frame,
 /// linear first, [m/s; rad/s]) at joint positions q, with J_tip the geometric Jacobian of the
 /// tip (linear first). Writes the scaled twist V_out = scale V_tip and the joint velocities
@@ -177,18 +291,20 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
   if (es.info() != Eigen::Success) return Status::kNonFiniteInput;
   const Scalar lmin = es.eigenvalues()(0);
   rep.sigma_min = lmin > Scalar(0) ? double(sqrt(lmin)) : 0.0;
+  Vector7 lo, hi;
+  BrakingBounds braking;
+  joint_velocity_bounds(m, s, q, lo, hi, &braking);
+  // On the joint path, near a singularity, the joints also climb out of it (singular_escape).
+  const Vector7 escape = nullspace ? detail::singular_escape(J_tip, es, s, lo, hi) : Vector7::Zero();
   if (rep.sigma_min <= s.singular_stop) {
     rep.near_singular = true;
+    qdot = escape;
     return Status::kNearSingular;
   }
   const Eigen::Matrix<Scalar, 6, 1> w = es.eigenvalues().cwiseInverse();
   const Eigen::Matrix<Scalar, 6, 6> Ainv = es.eigenvectors() * w.asDiagonal() * es.eigenvectors().transpose();
   const Eigen::Matrix<Scalar, 7, 6> Jp = J_tip.transpose() * Ainv;
   const Vector7 task = Jp * V_tip;
-
-  Vector7 lo, hi;
-  BrakingBounds braking;
-  joint_velocity_bounds(m, s, q, lo, hi, &braking);
   // Near a singularity: the task's factor, which the null-space term shares (see above).
   const double r_singular = rep.sigma_min < s.singular_threshold ? singular_factor(s, rep.sigma_min, sigma_rising) : 1.0;
   Vector7 n = Vector7::Zero();
@@ -201,24 +317,35 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
       z(i) = zi > zmax ? zmax : (zi < -zmax ? -zmax : zi);
     }
     n = Scalar(r_singular) * (z - Jp * (J_tip * z));  // (I - J^+ J) z: no tip motion
-    const Scalar sn = scale_into_bounds<Scalar>(n, Vector7::Zero(), lo, hi);
-    n *= sn;
   }
-  Scalar scale = scale_into_bounds<Scalar>(task, n, lo, hi);
+  if (nullspace) {
+    n += escape;
+    n *= scale_into_bounds<Scalar>(n, Vector7::Zero(), lo, hi);
+  }
+  // qdot(scale) = scale a + b, with P the inverse in use (a = P V_tip): J^+ and the centering
+  // term, or on the joint path the saturated joint's solution when that goes further.
+  Eigen::Matrix<Scalar, 7, 6> P = Jp;
+  Vector7 a = task, b = n;
+  int critical = -1;
+  Scalar scale = detail::task_scale(a, b, lo, hi, critical);
+  if (nullspace && critical >= 0 && rep.sigma_min >= s.singular_threshold)
+    detail::saturate_in_null_space(J_tip, V_tip, lo, hi, Scalar(s.singular_threshold), critical, P, a, b, scale);
   rep.velocity_bound = scale < Scalar(1);
   for (int i = 0; i < 7 && rep.velocity_bound; ++i) {  // which bound: the braking curve, or speed?
     const auto j = static_cast<std::size_t>(i);
-    const double v = double(scale * task(i) + n(i)), tol = 1e-9 * std::fmax(1.0, std::fabs(v));
-    const bool on_hi = braking.hi[j] && task(i) > Scalar(0) && v >= double(hi(i)) - tol;
-    const bool on_lo = braking.lo[j] && task(i) < Scalar(0) && v <= double(lo(i)) + tol;
+    const double v = double(scale * a(i) + b(i)), tol = 1e-9 * std::fmax(1.0, std::fabs(v));
+    const bool on_hi = braking.hi[j] && a(i) > Scalar(0) && v >= double(hi(i)) - tol;
+    const bool on_lo = braking.lo[j] && a(i) < Scalar(0) && v <= double(lo(i)) + tol;
     if (on_hi || on_lo) rep.joint_braking = true;
   }
   // A joint inside its soft band that the task pushes further out: its bound is 0 there, so
-  // the scale stops the task (the null-space term may still move the joint back in).
+  // the scale stops the task (the null-space term may still move the joint back in). On the
+  // joint path a held joint carries no task (its row of P is zero), and a joint the null-space
+  // term pulls back in faster than the task pushes it out cuts nothing: only a cut counts.
   for (int i = 0; i < 7; ++i) {
-    const bool at_top = double(q(i)) >= m.q_max[i] - s.limit_margin && task(i) > Scalar(0);
-    const bool at_bottom = double(q(i)) <= m.q_min[i] + s.limit_margin && task(i) < Scalar(0);
-    if (at_top || at_bottom) rep.joint_limit = true;
+    const bool at_top = double(q(i)) >= m.q_max[i] - s.limit_margin && a(i) > Scalar(0);
+    const bool at_bottom = double(q(i)) <= m.q_min[i] + s.limit_margin && a(i) < Scalar(0);
+    if ((at_top || at_bottom) && scale < Scalar(1)) rep.joint_limit = true;
   }
   if (rep.sigma_min < s.singular_threshold) {
     rep.near_singular = true;
@@ -228,13 +355,13 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
   rep.scale = double(scale);
   // V_keep's share: as much more than `scale` as the bounds leave with the rest at `scale`.
   Scalar keep = scale;
-  const Vector7 task_keep = Jp * V_keep;
+  const Vector7 task_keep = P * V_keep;
   if (!rep.joint_limit && task_keep.cwiseAbs().maxCoeff() > Scalar(0)) {
-    const Scalar room = scale_into_bounds<Scalar>(task_keep, scale * (task - task_keep) + n, lo, hi);
+    const Scalar room = scale_into_bounds<Scalar>(task_keep, scale * (a - task_keep) + b, lo, hi);
     keep = std::max(scale, std::min(room, Scalar(r_singular)));
   }
   rep.scale_keep = double(keep);
-  qdot = scale * task + (keep - scale) * task_keep + n;
+  qdot = scale * a + (keep - scale) * task_keep + b;
   V_out = scale * V_tip + (keep - scale) * V_keep;
   if (!(qdot.allFinite() && V_out.allFinite())) {
     qdot.setZero();

@@ -17,12 +17,12 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <string_view>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "asee/control/command_path.hpp"
 #include "asee/control/command_shaper.hpp"
 #include "asee/control/joint_guard.hpp"
 #include "asee/control/panda_kinematics.hpp"
@@ -31,31 +31,6 @@
 #include "asee/robot/robot_model.hpp"
 
 namespace asee {
-
-/// Which interface the stream feeds.
-enum class CommandPath : std::uint8_t {
-  kCartesianVelocity = 0,  ///< franka::CartesianVelocities (O_dP_EE, end effector = probe tip)
-  kJointVelocity,          ///< franka::JointVelocities (with null-space joint centering)
-};
-
-constexpr const char* to_string(CommandPath p) {
-  return p == CommandPath::kJointVelocity ? "joint_velocity" : "cartesian_velocity";
-}
-
-/// "cartesian" or "joint" (as the tools and the ROS parameters spell it) to a CommandPath; false
-/// (p unchanged) for anything else.
-inline bool parse_command_path(const char* s, CommandPath& p) {
-  if (s == nullptr) return false;
-  const std::string_view v(s);
-  if (v == "cartesian") {
-    p = CommandPath::kCartesianVelocity;
-  } else if (v == "joint") {
-    p = CommandPath::kJointVelocity;
-  } else {
-    return false;
-  }
-  return true;
-}
 
 /// Settings of JointSpaceShaper. Library choices, each with its reason.
 struct JointShaperSettings {
@@ -134,18 +109,22 @@ class JointSpaceShaper {
     const CartesianLimits& c = m.cartesian;
     const double acc_cart = s.cartesian_fraction * std::fmin(c.max_lin_acc / sum_r, c.max_rot_acc / 7.0);
     const double jerk_cart = s.cartesian_fraction * std::fmin(c.max_lin_jerk / sum_r, c.max_rot_jerk / 7.0);
+    // A share of 1 stays kLimitMargin below the limit, where libfranka's own limiter keeps its
+    // bounds (rate_limiting.h, kLimitEps): at the limit itself it would change the command
+    // (tests/safety session sweep, joint fraction 1: joint 5 at 15 rad/s^2, limitRate's 14.999).
+    const auto share = [](double fraction, double limit) { return std::fmin(fraction * limit, limit - kLimitMargin); };
     for (int i = 0; i < 7; ++i) {
-      lim_[i].max_vel = s.guard.velocity_fraction * m.qdot_max[i];
+      lim_[i].max_vel = share(s.guard.velocity_fraction, m.qdot_max[i]);
       // The twist line bounds the tip's acceleration itself (twist_line_step), so the joints may
       // use joint_fraction of their own limit to follow it; the joint-space line keeps acc_cart.
-      lim_[i].max_acc = s.joint_fraction * m.qddot_max[i];
+      lim_[i].max_acc = share(s.joint_fraction, m.qddot_max[i]);
       line_acc_[i] = std::fmin(lim_[i].max_acc, acc_cart);
       room_(i) = Scalar(s.sync_fraction * lim_[i].max_acc * s.period);
-      lim_[i].max_jerk = std::fmin(s.joint_fraction * m.qdddot_max[i], jerk_cart);
+      lim_[i].max_jerk = std::fmin(share(s.joint_fraction, m.qdddot_max[i]), jerk_cart);
       axes_[i].configure(lim_[i], Scalar(s.period));
     }
-    lin_acc_ = s.cartesian_fraction * c.max_lin_acc;
-    rot_acc_ = s.cartesian_fraction * c.max_rot_acc;
+    lin_acc_ = share(s.cartesian_fraction, c.max_lin_acc);
+    rot_acc_ = share(s.cartesian_fraction, c.max_rot_acc);
     model_ = m;
     settings_ = s;
     kin_.set_flange_T_probe(flange_T_probe);
@@ -160,6 +139,8 @@ class JointSpaceShaper {
     target_qdot_.setZero();
     line_.setZero();
     V_line_.setZero();
+    n_line_.setZero();
+    drift_ratio_ = -1;
     twist_line_valid_ = false;
     joint_target_ = false;
     r_line_ = 1;
@@ -297,9 +278,28 @@ class JointSpaceShaper {
     }
     if (!twist_line_valid_) {  // start from the stream's current tip twist
       V_line_ = (J_ * line_) / r;
+      n_line_ = line_ - r * pinv(V_line_);
+      drift_ratio_ = -1;
       twist_line_valid_ = true;
     }
-    const Vector7 n = qd_guard - pinv(V_out);  // the guard's null-space term (0 on the Cartesian path)
+    // The guard's null-space term (0 on the Cartesian path): its centering, or the motion that
+    // lets the other joints take a held joint's share (saturate_in_null_space), which jumps
+    // when a joint is taken in or let go. It moves as one, no joint by more than half the
+    // drift's share of its room per period, so the AxisShapers follow it together; what it
+    // carries is projected into the null space of each period's J, so that J n = 0 while the
+    // probe turns (a term kept from an earlier J moved the tip: FR3, 43 mm/s into the skin).
+    const Vector7 n_guard = qd_guard - pinv(V_out);
+    {
+      n_line_ -= pinv(J_ * n_line_);  // back into the null space of J(q): J changed under it
+      const Vector7 dn = n_guard - n_line_;
+      Scalar f = 1;
+      for (int i = 0; i < 7; ++i) {
+        const Scalar step = Scalar(0.5 * settings_.drift_fraction) * room_(i);
+        if (abs(dn(i)) * f > step) f = step / abs(dn(i));
+      }
+      n_line_ += f * dn;
+    }
+    const Vector7 n = n_line_;
     Vector6 target = V_out / r_guard;          // the guard's twist before its slowdown
     // Drift: what J^+(q), r and n changing under the held line ask of the joints this period.
     Vector7 drift = Vector7::Zero();
@@ -345,17 +345,26 @@ class JointSpaceShaper {
   /// so when it passes drift_fraction of a joint's room the target is scaled to
   /// sqrt(drift_fraction / ratio) of the line's current speed (in joint-image terms).
   template <class Pinv>
-  void limit_for_drift(const Vector7& drift, const Vector7& image, Scalar r, const Pinv& pinv, Vector6& target) const {
+  void limit_for_drift(const Vector7& drift, const Vector7& image, Scalar r, const Pinv& pinv, Vector6& target) {
     using std::abs;
     using std::sqrt;
-    Scalar ratio = 0;
-    for (int i = 0; i < 7; ++i) ratio = std::max(ratio, abs(drift(i)) / room_(i));
+    Scalar now = 0;
+    for (int i = 0; i < 7; ++i) now = std::max(now, abs(drift(i)) / room_(i));
+    // The drift grows as the arm nears a singularity, and the line needs time to slow (it gives
+    // up at most 1 - drift_fraction of the joints' room per period): judged by the ratio it
+    // will have kDriftLookahead from now at its present rate of growth, the line starts slowing
+    // before the joints fall behind it (tests/safety sweep, FR3 joint path, run 85: the ratio
+    // grew from 0.5 to 2.2 in 0.26 s and the tip went 0.12 m/s into the skin beyond the command).
+    const Scalar growth = drift_ratio_ >= Scalar(0) ? std::max(Scalar(0), now - drift_ratio_) : Scalar(0);
+    drift_ratio_ = now;
+    const Scalar ratio = now + growth * Scalar(kDriftLookahead / settings_.period);
     const Scalar share = Scalar(settings_.drift_fraction);
     if (!(ratio > share)) return;
     const Scalar speed = image.cwiseAbs().maxCoeff(), want = (r * pinv(target)).cwiseAbs().maxCoeff();
     const Scalar allowed = sqrt(share / ratio) * speed;
     if (want > allowed && want > Scalar(0)) target *= allowed / want;
   }
+
 
   /// The share k in [s, 1] of the line to keep this period: the smallest with |k task_i + n_i -
   /// line_i| <= room_i for every joint, so the whole line slows as one and the
@@ -381,13 +390,15 @@ class JointSpaceShaper {
     const Scalar f = Scalar(settings_.cartesian_velocity_fraction);
     auto lin = V.template head<3>();
     auto ang = V.template tail<3>();
-    saturate_norm(lin, f * Scalar(model_.cartesian.max_lin_vel));
-    saturate_norm(ang, f * Scalar(model_.cartesian.max_rot_vel));
+    const double lin_max = model_.cartesian.max_lin_vel, rot_max = model_.cartesian.max_rot_vel;
+    saturate_norm(lin, Scalar(std::fmin(double(f) * lin_max, lin_max - kLimitMargin)));
+    saturate_norm(ang, Scalar(std::fmin(double(f) * rot_max, rot_max - kLimitMargin)));
   }
 
   RobotModel model_{};
   JointShaperSettings settings_{};
   PandaKinematics<Scalar> kin_{};
+  static constexpr double kLimitMargin = 1e-3;  // libfranka's kLimitEps [limit's unit]
   AxisLimits lim_[7];
   double line_acc_[7] = {};        // joint-space line: acc_cart-bounded [rad/s^2]
   Vector7 room_ = Vector7::Zero();  // twist line: sync_fraction max_acc T, per joint [rad/s]
@@ -398,6 +409,9 @@ class JointSpaceShaper {
   Vector7 target_qdot_ = Vector7::Zero();
   Vector7 line_ = Vector7::Zero();    // the synchronised joint target [rad/s]
   Vector6 V_line_ = Vector6::Zero();  // the twist line [m/s; rad/s]
+  Vector7 n_line_ = Vector7::Zero();  // the null-space term the line carries [rad/s]
+  static constexpr double kDriftLookahead = 0.2;  // [s] (limit_for_drift)
+  Scalar drift_ratio_ = -1;                       // the last period's drift ratio (-1: none)
   bool twist_line_valid_ = false;
   bool joint_target_ = false;
   Scalar r_line_ = 1;          // the slowdown the line's joint image carries

@@ -70,7 +70,9 @@ struct ControlFlags {
   bool saturated = false;      ///< a rate, speed or joint-speed limit scaled the command
   bool near_singular = false;  ///< sigma_min below the guard's threshold: the command slowed (or stopped)
   bool joint_limit = false;    ///< a joint at its soft limit stopped the task part of the command
-  bool joint_braking = false;  ///< a joint braking toward its soft limit slowed the command (status kOk)
+  /// A joint braking toward its soft limit slowed the command (status kJointLimit: the arm
+  /// does not do what the laws ask, so the status says which limit holds it back).
+  bool joint_braking = false;
   bool invalid_input = false;  ///< a non-finite or out-of-domain input zeroed (part of) the command
   bool tare_rejected = false;  ///< the in-air force readings' median exceeded force_tare.max_offset: no tare
 };
@@ -85,10 +87,12 @@ struct ControlOutput {
   /// Space twist of eq. (6) in the base frame (v = velocity of the point at the base origin).
   Vector6 twist_space = Vector6::Zero();
   /// Probe-tip velocity in the base frame [p_dot; omega] (libfranka O_dP_EE with EE = tip),
-  /// bounded so that the robot's own undamped inverse keeps every joint inside its limits.
+  /// bounded so that every joint stays inside its limits on settings.path: through the robot's
+  /// own undamped inverse (Cartesian path), or through the joint path's guard.
   Vector6 twist_tip_base = Vector6::Zero();
-  /// Joint velocities of eq. (5) [rad/s]: the undamped inverse of the same twist plus the
-  /// guard's null-space joint centering (the joint-velocity path).
+  /// Joint velocities of eq. (5) [rad/s]: the joint path's guard applied to the twist (the
+  /// undamped inverse, its null-space joint centering, or a joint held at its bound while the
+  /// others carry the task).
   Vector7 qdot = Vector7::Zero();
   /// base_T_probe at the input q.
   Eigen::Transform<Scalar, 3, Eigen::Isometry> base_T_probe = Eigen::Transform<Scalar, 3, Eigen::Isometry>::Identity();
@@ -272,28 +276,31 @@ class ProbeController {
                                       sigma_trend_.rising(), tip_z);
     sigma_trend_.push(rc.sigma_min);  // singular_factor: for the next frame
     if (gc == Status::kNonFiniteInput || gj == Status::kNonFiniteInput) return fail(out, Status::kDegenerate);
+    // The twists carry the factors of the path the command feeds: the robot's own inverse has
+    // no null space to lean on; the joint path's may hold a joint and go on. qdot is the joint
+    // path's.
+    const bool joint_path = settings_.path == CommandPath::kJointVelocity;
+    const JointGuardReport& rp = joint_path ? rj : rc;
     out.sigma_min = Scalar(rc.sigma_min);
-    out.flags.near_singular = rc.near_singular;
-    out.flags.joint_limit = rc.joint_limit || rj.joint_limit;
-    out.flags.joint_braking = rc.joint_braking || rj.joint_braking;
-    out.flags.saturated |= rc.scale < 1.0;
-    // The twists carry the Cartesian path's factors (the robot's own inverse has no null space
-    // to lean on); qdot has the joint path's, whose null-space term may relax a joint bound.
-    const Scalar v_z_kept = body(2) * Scalar(rc.scale_keep);
-    body *= Scalar(rc.scale);
+    out.flags.near_singular = rp.near_singular;
+    out.flags.joint_limit = rp.joint_limit;
+    out.flags.joint_braking = rp.joint_braking;
+    out.flags.saturated |= rp.scale < 1.0;
+    const Scalar v_z_kept = body(2) * Scalar(rp.scale_keep);
+    body *= Scalar(rp.scale);
     body(2) = v_z_kept;
     const Vector6 space = body_to_space(out.base_T_probe, body);  // eq. (6)
-    if (!(body.allFinite() && space.allFinite() && qdot_joint.allFinite() && tip_cart.allFinite()))
+    if (!(body.allFinite() && space.allFinite() && qdot_joint.allFinite() && tip_cart.allFinite() && tip_joint.allFinite()))
       return fail(out, Status::kDegenerate);
     out.twist_body = body;
     out.twist_space = space;
-    out.twist_tip_base = tip_cart;
+    out.twist_tip_base = joint_path ? tip_joint : tip_cart;
     out.qdot = qdot_joint;
 
     if (out.flags.force_cap) return Status::kForceCapExceeded;
     if (out.flags.force_stale) return Status::kForceStale;
     if (st_input != Status::kOk) return st_input;
-    if (out.flags.joint_limit) return Status::kJointLimit;
+    if (out.flags.joint_limit || out.flags.joint_braking) return Status::kJointLimit;
     if (out.flags.watchdog) return Status::kWatchdogTimeout;
     if (out.flags.near_singular) return Status::kNearSingular;
     return Status::kOk;

@@ -38,7 +38,7 @@ enum class Status : std::uint8_t {
   kNearSingular,      ///< Jacobian close to singular; the command slowed (or stopped)
   kNotInitialized,    ///< a filter or law has no state yet (e.g. moving average with no sample)
   kTooFewSamples,     ///< fewer samples (poses, time samples, values) than the method's minimum
-  kJointLimit,        ///< a joint at its soft position limit was asked to go further; stopped there
+  kJointLimit,        ///< a joint at (or braking toward) its soft position limit holds the command back
   kFault,             ///< the scan session is in a fault state (its FaultCause says which); safe motion only
 };
 

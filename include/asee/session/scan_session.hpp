@@ -139,7 +139,9 @@ class ScanSession {
     SessionSettings ss = s;
     ss.shaper.path = s.path;
     ss.shaper.guard = c.joint_guard;
-    if (ctrl_.configure(c) != Status::kOk) return Status::kInvalidArgument;
+    ProbeControllerSettings<double> cc = c;
+    cc.path = s.path;  // the controller bounds the twist for the path the shaper streams
+    if (ctrl_.configure(cc) != Status::kOk) return Status::kInvalidArgument;
     if (shaper_.configure(c.robot, ss.shaper, c.flange_T_probe) != Status::kOk) return Status::kInvalidArgument;
     MovingAverageSettings avg = c.moving_average;
     if (average_.configure(avg) != Status::kOk) return Status::kInvalidArgument;
@@ -539,16 +541,19 @@ class ScanSession {
       anchor_ = T_.translation();
       return false;
     }
-    const bool behind_start = force_fresh && (T_.translation() - start_tip_).dot(start_T_.linear().col(2)) <= 0.0;
-    return behind_start || (T_.translation() - anchor_).norm() >= need;
+    // Only distance counts: a tip behind its start pose is not off the skin once the scan has
+    // slid it along a tilted skin (session sweep, Panda run 94: the return began at 0.66 N and
+    // dragged the tip 5.4 mm along the skin).
+    return (T_.translation() - anchor_).norm() >= need;
   }
 
   /// Off the skin at v [m/s]: along the skin's normal out of the body (the smoothed normal the
   /// cameras measured, expressed in this tick's probe frame; -z of the probe without one), so a
   /// probe still tilted on the skin lifts off without sliding along it. When a joint's bound
   /// blocks that (a joint at its soft limit), along a direction tilted 15, 30 or 45 deg from it
-  /// that keeps the most speed along it (the undamped inverse of eq. (5) against the joint
-  /// guard's bounds at q). When none is free the guard stops the motion: never a push.
+  /// that keeps the most speed along it (the joint guard of the path at q: eq. (5) undamped on
+  /// the Cartesian path, with the null space on the joint path). When none is free the guard
+  /// stops the motion: never a push.
   void retract(const Vector7& q, double v) {
     Vector3 n = Vector3::UnitZ();
     if (!normal_in_probe(n) || !(n.z() > 0.5)) n = Vector3::UnitZ();  // within 60 deg of the axis
@@ -556,16 +561,20 @@ class ScanSession {
     Eigen::Matrix<double, 6, 7> J;
     Eigen::Isometry3d T;
     ctrl_.kinematics().jacobian(q, J, T);
-    Vector7 lo, hi;
-    joint_velocity_bounds(ctrl_.settings().robot, ctrl_.settings().joint_guard, q, lo, hi);
-    Eigen::Matrix<double, 7, 6> Jp;  // eq. (5), undamped, as the robot inverts a Cartesian command
-    const bool invertible = pseudoinverse(J, Jp) == Status::kOk;
-    const auto along = [&](const Vector3& d_probe) {  // speed kept along d0 for body direction d
+    // The speed kept along d0 for body direction d, as the path's guard bounds it: the robot's
+    // own inverse (Cartesian path), or with the null space (joint path: a held joint's share
+    // taken by the others, so that the straight retraction stays free where it can).
+    const bool nullspace = settings_.path == CommandPath::kJointVelocity;
+    const auto along = [&](const Vector3& d_probe) {
       Vector6 V;
-      V << T_.linear() * d_probe, Vector3::Zero();
-      const Vector7 qd = Jp * (v * V);
-      if (!qd.allFinite()) return 0.0;
-      return scale_into_bounds<double>(qd, Vector7::Zero(), lo, hi) * d_probe.dot(d0);
+      V << v * (T_.linear() * d_probe), Vector3::Zero();
+      Vector7 qd;
+      Vector6 V_out;
+      JointGuardReport rep;
+      const Status st = guard_tip_twist(ctrl_.settings().robot, ctrl_.settings().joint_guard, J, q, V, nullspace, qd,
+                                        V_out, rep);
+      if (st == Status::kNonFiniteInput) return 0.0;
+      return rep.scale * d_probe.dot(d0);
     };
     Vector3 best = d0;
     double kept = along(best);
@@ -573,7 +582,7 @@ class ScanSession {
     // what it rises while still in contact.
     const Vector3 e1 = d0.unitOrthogonal(), e2 = d0.cross(e1);
     constexpr double kTilts[3] = {0.2618, 0.5236, 0.7854};  // 15, 30, 45 deg
-    for (int t = 0; t < 3 && kept < 0.5 && invertible; ++t) {
+    for (int t = 0; t < 3 && kept < 0.5; ++t) {
       const double c = std::cos(kTilts[t]), s = std::sin(kTilts[t]);
       const Vector3 tilted[4] = {c * d0 + s * e1, c * d0 - s * e1, c * d0 + s * e2, c * d0 - s * e2};
       for (const Vector3& d : tilted) {

@@ -121,8 +121,11 @@ void visit_session_settings(S& s, F&& f) {
   f(SettingInfo{"session/home_tolerance_rot", "home-tolerance-rot", "rad", "probe angle from its start counted as home",
                 Range::above(0, 0.2)},
     s.home_tolerance_rot);
+  // At most 0.9: on the Cartesian path the robot inverts the command at the joints it has
+  // moved to, so the shaped accelerations come back only to about 1 % (at 1, Panda joint 5
+  // reached 15.16 rad/s^2 against 15 in the session sweep).
   f(SettingInfo{"shaper/joint_fraction", "joint-fraction", "1", "share of the joint acceleration and jerk limits",
-                Range::closed(0.25, 1)},
+                Range::closed(0.25, 0.9)},
     s.shaper.joint_fraction);
   f(SettingInfo{"shaper/cartesian_fraction", "cartesian-fraction", "1",
                 "share of the Cartesian acceleration and jerk limits", Range::closed(0.25, 1)},
