@@ -125,7 +125,8 @@ struct SessionScenario {
 
 inline SessionRun run_session(const asee::RobotModel& m, CommandKind path, int i, Fault fault,
                               const SessionScenario& sc = {}, const asee::SessionSettings* override_settings = nullptr,
-                              std::FILE* trace = nullptr) {
+                              std::FILE* trace = nullptr,
+                              const asee::ProbeControllerSettings<double>* override_controller = nullptr) {
   using asee::SessionState;
   SessionRun r;
   r.index = i;
@@ -147,7 +148,8 @@ inline SessionRun run_session(const asee::RobotModel& m, CommandKind path, int i
   static asee::ScanSession session;  // 40 kB of history: not on the stack
   asee::SessionSettings ss = override_settings ? *override_settings : asee::SessionSettings{};
   ss.path = path == CommandKind::kCartesian ? asee::CommandPath::kCartesianVelocity : asee::CommandPath::kJointVelocity;
-  r.configured = session.configure(controller_settings(m), ss) == asee::Status::kOk;
+  r.configured = session.configure(override_controller ? *override_controller : controller_settings(m), ss) ==
+                 asee::Status::kOk;
   if (!r.configured) return r;
 
   std::mt19937_64 noise(seed ^ 0x5E55ULL);

@@ -6,7 +6,8 @@
 //   the true force never above the controller's cap (but for the body rising into the probe);
 //   a start inside a joint's soft band or near a singularity refused with a message saying so,
 //   the arm still;
-//   at both ends of each of the stream's shares that validate_session accepts: 0 reflexes and the
+//   at both ends of each of the stream's shares that validate_session accepts, and of the
+//   controller's gains, rates and joint-guard settings that validate accepts: 0 reflexes and the
 //   force at or below the cap.
 // Measured and counted, printed, not yet asserted (they do not hold in every run): home again
 // after the finish, no drag along the skin after it (<= 1 mm), and each fault's own goal (its
@@ -209,5 +210,83 @@ void check_share_ends(CommandKind path) {
 
 TEST(Session, ShareEndsCartesian) { check_share_ends(CommandKind::kCartesian); }
 TEST(Session, ShareEndsJoint) { check_share_ends(CommandKind::kJoint); }
+
+}  // namespace
+
+namespace {
+
+// Both ends of the controller's gains, rates and joint-guard settings that validate_session
+// accepts (an open end 1e-3 of the range inside it; where a rule between settings refuses the
+// end, the last value it accepts), each on its own: 0 reflexes and the force at or below the cap over the
+// workflow's starts (ASEE_SESSION_RUNS / 5 per end and path).
+void check_gain_ends(CommandKind path) {
+  const asee::RobotModel m = robot();
+  const double cap = asee::SafetySettings{}.force_cap;
+  const char* keys[] = {"orientation/kp",        "orientation/kd",         "orientation/max_rate",
+                        "force/kp_landing",      "force/kp_scanning",      "force/max_speed",
+                        "teleop/max_slide_speed", "teleop/max_twist_rate", "safety/retract_speed",
+                        "safety/max_linear_speed", "safety/max_angular_speed", "joint_guard/velocity_fraction",
+                        "joint_guard/limit_margin", "joint_guard/brake_acc", "joint_guard/singular_threshold",
+                        "joint_guard/singular_stop", "joint_guard/nullspace_gain", "joint_guard/nullspace_max"};
+  const int n = std::max(4, runs() / 5);
+  for (const char* key : keys) {
+    asee::Range range;
+    const asee::ProbeControllerSettings<double> defaults = controller_settings(m);
+    asee::visit_controller_settings(defaults, [&](const asee::SettingInfo& info, const auto&) {
+      if (std::string(info.key) == key) range = info.range;
+    });
+    const double span = range.hi - range.lo;
+    double def = 0;
+    asee::visit_controller_settings(defaults, [&](const asee::SettingInfo& info, const auto& field) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(field)>, double>)
+        if (std::string(info.key) == key) def = field;
+    });
+    const auto with = [&](double v) {
+      asee::ProbeControllerSettings<double> c = controller_settings(m);
+      asee::visit_controller_settings(c, [&](const asee::SettingInfo& info, auto& field) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(field)>, double>)
+          if (std::string(info.key) == key) field = v;
+      });
+      return c;
+    };
+    // What the session takes: validate_session (the controller's rules and the session's).
+    const auto accepted = [](const asee::ProbeControllerSettings<double>& c) {
+      return asee::validate_session(asee::SessionSettings{}, c).empty();
+    };
+    for (double v : {range.lo_open ? range.lo + 1e-3 * span : range.lo, range.hi_open ? range.hi - 1e-3 * span : range.hi}) {
+      // Where a rule between settings refuses the range's end, the last value it accepts.
+      if (!accepted(with(v))) {
+        double ok = def, bad = v;
+        for (int k = 0; k < 40; ++k) {
+          const double mid = 0.5 * (ok + bad);
+          (accepted(with(mid)) ? ok : bad) = mid;
+        }
+        v = ok;
+      }
+      const asee::ProbeControllerSettings<double> c = with(v);
+      if (!accepted(c)) continue;
+      int scanned = 0, over = 0;
+      double worst = 0;
+      long reflexes = 0;
+      for (int i = 0; i < n; ++i) {
+        const SessionRun r = run_session(m, path, i, Fault::kNone, SessionScenario{}, nullptr, nullptr, &c);
+        SCOPED_TRACE(std::string(key) + " = " + std::to_string(v) + ": " + describe(r));
+        ASSERT_TRUE(r.configured);
+        EXPECT_EQ(r.arm.reflexes(), 0);
+        EXPECT_LE(r.max_force, cap);
+        if (!r.refused) ++scanned;
+        worst = std::max(worst, r.max_force);
+        over += r.max_force > cap;
+        reflexes += r.arm.reflexes();
+      }
+      std::printf("session %s %s %s = %g: %d runs, %d scanned, worst force %.2f N (%d over the cap), %ld reflex samples\n",
+                  m.name, path == CommandKind::kCartesian ? "cartesian" : "joint", key, v, n, scanned, worst, over,
+                  reflexes);
+    }
+  }
+}
+
+TEST(Session, GainEndsCartesian) { check_gain_ends(CommandKind::kCartesian); }
+TEST(Session, GainEndsJoint) { check_gain_ends(CommandKind::kJoint); }
 
 }  // namespace

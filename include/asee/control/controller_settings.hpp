@@ -124,13 +124,17 @@ void visit_controller_settings(S& s, F&& f) {
   f(SettingInfo{"joint_guard/velocity_fraction", "velocity-fraction", "1",
                 "share of each joint's velocity bound a command may use", Range::above(0, 1)},
     s.joint_guard.velocity_fraction);
+  // The ends below are where the session sweep (tests/safety/session_sweep.cpp, GainEnds)
+  // gives 0 reflexes on both arms and paths: a margin of 0 gave reflexes on both arms (0.02
+  // none), braking at 1.5 or 50 rad/s^2 on the FR3's joint path (0.6 none), and a threshold of
+  // 0.002 m/rad on the FR3 (0.02 none).
   f(SettingInfo{"joint_guard/limit_margin", "limit-margin", "rad",
-                "soft limit inside each joint limit (wider than the FR3's zero-velocity bands)", Range::closed(0, 0.5)},
+                "soft limit inside each joint limit (wider than the FR3's zero-velocity bands)", Range::closed(0.02, 0.5)},
     s.joint_guard.limit_margin);
-  f(SettingInfo{"joint_guard/brake_acc", "brake-acc", "rad/s^2", "braking toward a soft limit", Range::above(0, 50)},
+  f(SettingInfo{"joint_guard/brake_acc", "brake-acc", "rad/s^2", "braking toward a soft limit", Range::above(0, 0.6)},
     s.joint_guard.brake_acc);
   f(SettingInfo{"joint_guard/singular_threshold", "singular-threshold", "m/rad",
-                "sigma_min below which the twist slows and kNearSingular is reported", Range::above(0, 1)},
+                "sigma_min below which the twist slows and kNearSingular is reported", Range::closed(0.02, 1)},
     s.joint_guard.singular_threshold);
   f(SettingInfo{"joint_guard/singular_stop", "singular-stop", "m/rad", "sigma_min at or below which the command stops",
                 Range::closed(0, 1)},
