@@ -256,7 +256,10 @@ void saturate_in_null_space(const Eigen::Matrix<Scalar, 6, 7>& J, const Eigen::M
 /// Bounds the joint-space consequence of the tip twist V_tip = [p_dot; omega] (base frame,
 /// linear first, [m/s; rad/s]) at joint positions q, with J_tip the geometric Jacobian of the
 /// tip (linear first). Writes the scaled twist V_out = scale V_tip and the joint velocities
-/// qdot = scale J^+ V_tip (+ the bounded null-space joint-centering term when `nullspace`).
+/// qdot = scale J^+ V_tip, and with `nullspace` (the joint path) the bounded null-space terms:
+/// joint centering, the way out of a singularity (detail::singular_escape), and, when one
+/// joint's bound cuts the task, that joint held at its bound while the other six carry it
+/// (detail::saturate_in_null_space); J qdot = V_out either way.
 /// `sigma_rising`: sigma_min has risen since the caller's previous call (singular_factor).
 /// `V_keep`, a part of V_tip (zero: none): once the whole twist is scaled, this part gets back
 /// as much of its speed as every joint bound allows, at most the singular slowdown, and none
@@ -270,7 +273,8 @@ void saturate_in_null_space(const Eigen::Matrix<Scalar, 6, 7>& J, const Eigen::M
 /// shoulder singularity (sweep run 118, joint path: sigma_min 0.037 -> 0.0046 m/rad) and onto
 /// another branch, where joint 6 crawled along its braking curve short of the normal.
 /// Returns kOk, kNearSingular (slowed or stopped), kJointLimit (a joint at its soft limit
-/// would go further: the task stops there), or kNonFiniteInput (all zero).
+/// would go further and no other joint can take its share: the task is cut there), or
+/// kNonFiniteInput (all zero).
 template <class Scalar>
 Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const Eigen::Matrix<Scalar, 6, 7>& J_tip,
                        const Eigen::Matrix<Scalar, 7, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& V_tip, bool nullspace,
