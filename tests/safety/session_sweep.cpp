@@ -157,11 +157,36 @@ TEST(Session, FaultsJoint) { check_faults(CommandKind::kJoint); }
 
 namespace {
 
+// One end: ASEE_SESSION_RUNS / 5 of the workflow's starts with these settings (nullptr: the
+// defaults), each with 0 reflexes and the true force at or below the cap; one line printed.
+void check_end(CommandKind path, const std::string& what, double v, const asee::SessionSettings* ss,
+               const asee::ProbeControllerSettings<double>* c) {
+  const asee::RobotModel m = robot();
+  const double cap = asee::SafetySettings{}.force_cap;
+  const int n = std::max(4, runs() / 5);
+  int scanned = 0, over = 0;
+  double worst = 0;
+  long reflexes = 0;
+  for (int i = 0; i < n; ++i) {
+    const SessionRun r = run_session(m, path, i, Fault::kNone, SessionScenario{}, ss, nullptr, c);
+    SCOPED_TRACE(what + " = " + std::to_string(v) + ": " + describe(r));
+    ASSERT_TRUE(r.configured);
+    EXPECT_EQ(r.arm.reflexes(), 0);
+    EXPECT_LE(r.max_force, cap);
+    if (!r.refused) ++scanned;
+    worst = std::max(worst, r.max_force);
+    over += r.max_force > cap;
+    reflexes += r.arm.reflexes();
+  }
+  std::printf("session %s %s %s = %g: %d runs, %d scanned, worst force %.2f N (%d over the cap), %ld reflex samples\n",
+              m.name, path == CommandKind::kCartesian ? "cartesian" : "joint", what.c_str(), v, n, scanned, worst, over,
+              reflexes);
+}
+
 // Every end of the stream's shares that validate_session accepts: 0 reflexes and the force at or
 // below the cap over the workflow's starts (ASEE_SESSION_RUNS / 5 per end and path).
 void check_share_ends(CommandKind path) {
   const asee::RobotModel m = robot();
-  const double cap = asee::SafetySettings{}.force_cap;
   // The ends come from the settings table validate_session reads, so the two cannot drift apart.
   struct End {
     std::string key;
@@ -179,7 +204,6 @@ void check_share_ends(CommandKind path) {
     }
   });
   ASSERT_EQ(ends.size(), 5u);
-  const int n = std::max(4, runs() / 5);
   for (const End& e : ends) {
     for (const double v : {e.lo, e.hi}) {
       asee::SessionSettings ss;
@@ -188,22 +212,7 @@ void check_share_ends(CommandKind path) {
           if (e.key == info.key) field = v;
       });
       ASSERT_EQ(asee::validate_session(ss, controller_settings(m)), "") << e.key << " = " << v;
-      int scanned = 0;
-      double worst = 0;
-      long reflexes = 0;
-      for (int i = 0; i < n; ++i) {
-        const SessionRun r = run_session(m, path, i, Fault::kNone, SessionScenario{}, &ss);
-        SCOPED_TRACE(e.key + " = " + std::to_string(v) + ": " + describe(r));
-        ASSERT_TRUE(r.configured);
-        EXPECT_EQ(r.arm.reflexes(), 0);
-        EXPECT_LE(r.max_force, cap);
-        if (!r.refused) ++scanned;
-        worst = std::max(worst, r.max_force);
-        reflexes += r.arm.reflexes();
-      }
-      std::printf("session %s %s shaper/%s = %g: %d runs, %d scanned, worst force %.2f N, %ld reflex samples\n",
-                  m.name, path == CommandKind::kCartesian ? "cartesian" : "joint", e.key.c_str() + 7, v, n, scanned, worst,
-                  reflexes);
+      check_end(path, e.key, v, &ss, nullptr);
     }
   }
 }
@@ -221,26 +230,25 @@ namespace {
 // workflow's starts (ASEE_SESSION_RUNS / 5 per end and path).
 void check_gain_ends(CommandKind path) {
   const asee::RobotModel m = robot();
-  const double cap = asee::SafetySettings{}.force_cap;
   const char* keys[] = {"orientation/kp",        "orientation/kd",         "orientation/max_rate",
                         "force/kp_landing",      "force/kp_scanning",      "force/max_speed",
                         "teleop/max_slide_speed", "teleop/max_twist_rate", "safety/retract_speed",
                         "safety/max_linear_speed", "safety/max_angular_speed", "joint_guard/velocity_fraction",
                         "joint_guard/limit_margin", "joint_guard/brake_acc", "joint_guard/singular_threshold",
                         "joint_guard/singular_stop", "joint_guard/nullspace_gain", "joint_guard/nullspace_max"};
-  const int n = std::max(4, runs() / 5);
   for (const char* key : keys) {
     asee::Range range;
+    double def = 0;  // the default, accepted
     const asee::ProbeControllerSettings<double> defaults = controller_settings(m);
-    asee::visit_controller_settings(defaults, [&](const asee::SettingInfo& info, const auto&) {
-      if (std::string(info.key) == key) range = info.range;
+    asee::visit_controller_settings(defaults, [&](const asee::SettingInfo& info, const auto& field) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(field)>, double>) {
+        if (std::string(info.key) == key) {
+          range = info.range;
+          def = field;
+        }
+      }
     });
     const double span = range.hi - range.lo;
-    double def = 0;
-    asee::visit_controller_settings(defaults, [&](const asee::SettingInfo& info, const auto& field) {
-      if constexpr (std::is_same_v<std::decay_t<decltype(field)>, double>)
-        if (std::string(info.key) == key) def = field;
-    });
     const auto with = [&](double v) {
       asee::ProbeControllerSettings<double> c = controller_settings(m);
       asee::visit_controller_settings(c, [&](const asee::SettingInfo& info, auto& field) {
@@ -264,24 +272,8 @@ void check_gain_ends(CommandKind path) {
         v = ok;
       }
       const asee::ProbeControllerSettings<double> c = with(v);
-      if (!accepted(c)) continue;
-      int scanned = 0, over = 0;
-      double worst = 0;
-      long reflexes = 0;
-      for (int i = 0; i < n; ++i) {
-        const SessionRun r = run_session(m, path, i, Fault::kNone, SessionScenario{}, nullptr, nullptr, &c);
-        SCOPED_TRACE(std::string(key) + " = " + std::to_string(v) + ": " + describe(r));
-        ASSERT_TRUE(r.configured);
-        EXPECT_EQ(r.arm.reflexes(), 0);
-        EXPECT_LE(r.max_force, cap);
-        if (!r.refused) ++scanned;
-        worst = std::max(worst, r.max_force);
-        over += r.max_force > cap;
-        reflexes += r.arm.reflexes();
-      }
-      std::printf("session %s %s %s = %g: %d runs, %d scanned, worst force %.2f N (%d over the cap), %ld reflex samples\n",
-                  m.name, path == CommandKind::kCartesian ? "cartesian" : "joint", key, v, n, scanned, worst, over,
-                  reflexes);
+      ASSERT_TRUE(accepted(c)) << key << " = " << v;
+      check_end(path, key, v, nullptr, &c);
     }
   }
 }
