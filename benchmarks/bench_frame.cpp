@@ -420,7 +420,7 @@ void BM_ControlCycle(benchmark::State& state) {
   Eigen::Matrix<double, 6, 1> cmd;
   in.q << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
   in.dt = 1.0 / 30.0;
-  in.min_dz = 0.17;
+  in.near_dz = 0.17;
   in.normal_valid = true;
   double worst = 0.0, sum = 0.0;
   long k = 0;
@@ -433,7 +433,7 @@ void BM_ControlCycle(benchmark::State& state) {
     in.joystick.x = 0.4;
     const auto t0 = std::chrono::steady_clock::now();
     ctl.update(in, out);  // orientation law, force law, teleop, twist (eq. 6), pseudoinverse (eq. 5)
-    shaper.set_target(out.twist_tip_base);
+    shaper.set_target(out.tip_twist_base);
     shaper.step(cmd);  // one 1 kHz shaper step
     const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     worst = std::max(worst, us);

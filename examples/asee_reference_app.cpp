@@ -123,17 +123,18 @@ int main(int argc, char** argv) {
       ->default_str(to_string(method))
       ->type_name("tip|paper");
   cl.add_option("--seed", rs.seed, "noise seed")->check(cli::number_in(0, 1e9, true))->capture_default_str();
+  // The experiments' poses are the Franka's (its ready pose and joint layout).
   cl.add_option_function<std::string>(
-        "--robot", [&](const std::string& s) { parse_robot_kind(s.c_str(), rs.robot); },
+        "--robot", [&](const std::string& s) { cli::parse_franka_model(s.c_str(), rs.robot); },
         "the simulated arm and its limits: panda or fr3")
-      ->check(cli::one_of(&parse_robot_kind, "'panda' or 'fr3'"))
-      ->default_str(to_string(rs.robot))
+      ->check(cli::one_of(&cli::parse_franka_model, "'panda' or 'fr3'"))
+      ->default_str(rs.robot.name)
       ->type_name("panda|fr3");
   cl.add_option_function<std::string>(
-        "--path", [&](const std::string& s) { parse_command_path(s.c_str(), rs.shaper.path); },
+        "--path", [&](const std::string& s) { parse_command_path(s.c_str(), rs.path); },
         "the robot interface the 1 kHz stream feeds: cartesian or joint")
       ->check(cli::one_of(&parse_command_path, "'cartesian' or 'joint'"))
-      ->default_str(rs.shaper.path == CommandPath::kJointVelocity ? "joint" : "cartesian")
+      ->default_str(rs.path == CommandPath::kJointVelocity ? "joint" : "cartesian")
       ->type_name("cartesian|joint");
   cl.add_option("--soak", soak_s, "instead of the experiments: a fault soak of S simulated seconds (see below)")
       ->check(cli::number_in(1, 1e6))
@@ -159,7 +160,7 @@ int main(int argc, char** argv) {
   const double depth_noise_k = rs.noise.k(sim::d405_intrinsics(rs.width, rs.height).fx);  // sigma_z / z^2 [1/m]
   std::printf("asee %s reference app: simulated A-SEE 2.0 (two D405 at %dx%d, 30 Hz frames one frame old; %s at "
               "1 kHz, %s; skin %.1f N/mm; force noise %.2f N), estimator '%s'\n",
-              ASEE_VERSION_STRING, rs.width, rs.height, to_string(rs.robot), to_string(rs.shaper.path),
+              ASEE_VERSION_STRING, rs.width, rs.height, rs.robot.name, to_string(rs.path),
               rs.tissue_stiffness * 1e-3, rs.force_noise, to_string(method));
   std::printf("sim: %s; depth noise %.4f z^2 [1/m]%s; skin %s; calibration error %s\n", ideal ? "--ideal" : "D405-faithful",
               depth_noise_k, rs.noise.stereo ? " (Intel stereo RMS, correlated)" : " (white)",

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <asee/core/setting.hpp>
+#include <asee/robot/robot_model.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -13,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -74,7 +76,7 @@ CLI::Validator number_in_for(const Range& range) {
 }
 
 /// Accepts exactly the names `parse` accepts (the library's own parse_normal_method,
-/// parse_robot_kind, ...); `names` lists them for the message ("'tip' or 'paper'"). The help
+/// find_robot_model, ...); `names` lists them for the message ("'tip' or 'paper'"). The help
 /// shows the choices through the option's type name (e.g. type_name("tip|paper")).
 template <class T>
 CLI::Validator one_of(bool (*parse)(const char*, T&), const std::string& names) {
@@ -85,6 +87,12 @@ CLI::Validator one_of(bool (*parse)(const char*, T&), const std::string& names) 
         return {};
       },
       "", "one_of");
+}
+
+/// The two Franka arms by name ("panda", "fr3") into m: what the Franka example and the
+/// reference app, whose poses are the Franka's, can drive. False (m unchanged) otherwise.
+inline bool parse_franka_model(const char* s, RobotModel& m) {
+  return s != nullptr && (std::strcmp(s, "panda") == 0 || std::strcmp(s, "fr3") == 0) && find_robot_model(s, m);
 }
 
 /// A CLI11 app with the tools' settings: a repeated option takes its last value, as the tools

@@ -19,6 +19,7 @@ packages=(
   libroscpp-dev libmessage-filters-dev libsensor-msgs-dev libgeometry-msgs-dev
   libstd-msgs-dev libdiagnostic-msgs-dev ros-core   # the ROS 1 nodes and their roscore test
   liborocos-kdl-dev                   # the safety sweep's independent arm model (KDL)
+  liburdfdom-dev                      # reads libfranka's fr3.urdf for the kinematics check
   libpoco-dev                         # libfranka 0.9.2, built from ../shared/vendor
   nlohmann-json3-dev                  # asee::io: the rig file and the tools' JSON
   libcli11-dev                        # the tools' command lines

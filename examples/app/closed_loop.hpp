@@ -46,7 +46,7 @@ class ClosedLoop {
     pipe_.set_rig(cal.cam1_T_cam2, cal.cam1_T_probe, cal.flange_T_probe);
     auto cs = pipe_.controller.settings();
     cs.robot = rig.robot();  // the controller bounds its commands for the arm the rig carries
-    cs.path = rig.settings().shaper.path;  // and for the interface its stream feeds
+    cs.path = rig.settings().path;  // and for the interface its stream feeds
     pipe_.set_controller_settings(cs);
     pipe_.set_nominal_dt(frame_period);
   }
@@ -66,7 +66,7 @@ class ClosedLoop {
         op.script(t, in);
         if (before_step) before_step(cur1_, cur2_, in);
         const FrameOutput& out = pipe_.step(cur1_, cur2_, in);
-        rig_.set_command(out.command_tip_base);
+        rig_.set_command(out.tip_twist_base);
         FrameRecord rec;
         rec.t = t;
         rec.state = out.state;

@@ -24,7 +24,7 @@ struct SafetyCounts {
   std::int64_t nan_outputs = 0;           ///< frames or 1 ms samples with a non-finite output
   std::int64_t shaper_violations = 0;     ///< 1 ms samples over a joint or Cartesian v, dv/T or d2v/T2 limit
   std::int64_t twist_violations = 0;      ///< frames whose body twist breaks max_linear/angular_speed
-  std::int64_t qdot_violations = 0;       ///< frames whose command_qdot breaks a joint speed limit
+  std::int64_t qdot_violations = 0;       ///< frames whose qdot breaks a joint speed limit
   std::int64_t force_cap_violations = 0;  ///< frames with measured force > cap and no retraction
   std::int64_t orientation_violations = 0;  ///< frames with omega_x or omega_y != 0 while the normal is invalid
   std::int64_t watchdog_frames = 0, force_cap_frames = 0, near_singular_frames = 0, fault_frames = 0;
@@ -72,9 +72,9 @@ class SafetyMonitor {
     c_.fault_frames += o.state == WorkflowState::kFault;
 
     // --- no NaN anywhere --------------------------------------------------------------------
-    bool finite = co.twist_body.allFinite() && co.twist_space.allFinite() && co.twist_tip_base.allFinite() &&
-                  co.qdot.allFinite() && std::isfinite(co.sigma_min) && o.command_tip_base.allFinite() &&
-                  o.command_qdot.allFinite() && co.base_T_probe.matrix().allFinite();
+    bool finite = co.twist_body.allFinite() && co.twist_space.allFinite() && co.tip_twist_base.allFinite() &&
+                  co.qdot.allFinite() && std::isfinite(co.sigma_min) && o.tip_twist_base.allFinite() &&
+                  o.qdot.allFinite() && co.base_T_probe.matrix().allFinite();
     if (o.perception && o.perception->estimate.valid()) finite &= o.perception->estimate.normal_probe.allFinite();
     c_.nan_outputs += !finite;
 
@@ -86,15 +86,15 @@ class SafetyMonitor {
     for (int i = 0; i < 7; ++i) {
       const double lim = ctl_.robot.qdot_max[i];
       const double cap = o.state == WorkflowState::kReturning ? std::min(lim, wf_.return_max_qdot) : lim;
-      qdot_ok &= std::fabs(o.command_qdot(i)) <= over(cap) && std::fabs(co.qdot(i)) <= over(lim);
-      c_.max_command_qdot = std::max(c_.max_command_qdot, std::fabs(o.command_qdot(i)) / lim);
+      qdot_ok &= std::fabs(o.qdot(i)) <= over(cap) && std::fabs(co.qdot(i)) <= over(lim);
+      c_.max_command_qdot = std::max(c_.max_command_qdot, std::fabs(o.qdot(i)) / lim);
     }
     c_.qdot_violations += !qdot_ok;
 
     // --- force cap: measured force above it -> no motion toward the body; retract if moving --
     if (std::isfinite(in.force_z) && in.force_z > sf.force_cap) {
       const Eigen::Vector3d z = f.base_T_probe.linear().col(2);  // into the body
-      const double toward = o.command_tip_base.head<3>().dot(z);
+      const double toward = o.tip_twist_base.head<3>().dot(z);
       bool ok = !(toward > 1e-12);
       if (moving) ok &= co.twist_body(2) < 0.0 && co.twist_body(3) == 0.0 && co.twist_body(4) == 0.0;
       c_.force_cap_violations += !ok;

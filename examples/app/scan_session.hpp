@@ -177,7 +177,7 @@ class ScanSession {
     s.force_true = f.force_true;
     s.force_measured = f.force_measured;
     s.flags = f.out->control.flags;
-    s.max_qdot = f.out->command_qdot.cwiseAbs().maxCoeff();
+    s.max_qdot = f.out->qdot.cwiseAbs().maxCoeff();
     frames.push_back(s);
   }
 

@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
     std::fputs(opt.help_text.c_str(), stdout);
     return 0;
   }
-  const asee::RobotModel model = asee::robot_model(opt.robot);
+  const asee::RobotModel model = opt.robot;
 
   // The rig: cameras, probe tip in cam1 and in the flange [m].
   Eigen::Isometry3d cam1_T_cam2 = asee::asee2::cam1_T_cam2<double>();

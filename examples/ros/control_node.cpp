@@ -2,11 +2,11 @@
 // asee_control_node: the paper's control half (Sec. II-C to II-E) on ROS. Runs the workflow of
 // Fig. 3 (asee::Workflow: home, landing, scanning, return home, fault) around
 // asee::ProbeController<double> at ~rate_hz [Hz] on the latest normal (asee/normal_probe), its
-// status (asee/normal_status), min(d_z) (asee/min_dz [m]), the tip wrench (wrench: force.z along
+// status (asee/normal_status), min(d_z) (asee/near_dz [m]), the tip wrench (wrench: force.z along
 // probe z [N], > 0 pressing), the joystick (joy: axes -> x, y, twist), the joint positions
 // (joint_states, else ~q_home) and the operator's requests (asee/request: "start", "finish",
 // "reset_fault"; ~autostart sends "start" itself), and publishes the body twist
-// (asee/twist_probe), the tip twist in the base frame (asee/twist_base), joint velocities
+// (asee/twist_body), the tip twist in the base frame (asee/tip_twist_base), joint velocities
 // (asee/joint_velocities [rad/s]) and the state (asee/state). Twists are linear first,
 // [v; omega] [m/s; rad/s]. At home and in a fault every command is zero.
 #include "asee_ros/params.hpp"
@@ -66,14 +66,12 @@ bool load(const ros::NodeHandle& p, Settings& s, asee::WorkflowSettings& w, Node
   Eigen::Isometry3d cam1_T_probe = asee::asee2::cam1_T_probe<double>();
   ok &= read_transform(p, "cam1_T_probe", cam1_T_probe);
   s.force.d_threshold = cam1_T_probe.translation().z();
-  std::string robot = asee::to_string(s.robot.kind);
+  std::string robot = s.robot.name;
   ok &= read_string(p, "robot", robot);
-  asee::RobotKind kind = s.robot.kind;
-  if (!asee::parse_robot_kind(robot.c_str(), kind)) {
-    ROS_ERROR("param ~robot: '%s' is not panda or fr3", robot.c_str());
+  if (!asee::find_robot_model(robot.c_str(), s.robot)) {
+    ROS_ERROR("param ~robot: '%s' is not %s", robot.c_str(), asee::kRobotNames);
     ok = false;
   }
-  s.robot = asee::robot_model(kind);
   ok &= read_real(p, "rate_hz", np.rate_hz);
   if (!(np.rate_hz > 0.0 && np.rate_hz <= 1000.0)) {
     ROS_ERROR("param ~rate_hz: %g is not in (0, 1000]", np.rate_hz);
@@ -106,13 +104,13 @@ class ControlNode {
     request_.start = np_.autostart;
     sub_normal_ = nh.subscribe("asee/normal_probe", 5, &ControlNode::on_normal, this);
     sub_status_ = nh.subscribe("asee/normal_status", 5, &ControlNode::on_status, this);
-    sub_min_dz_ = nh.subscribe("asee/min_dz", 5, &ControlNode::on_min_dz, this);
+    sub_near_dz_ = nh.subscribe("asee/near_dz", 5, &ControlNode::on_near_dz, this);
     sub_wrench_ = nh.subscribe("wrench", 5, &ControlNode::on_wrench, this);
     sub_joy_ = nh.subscribe("joy", 5, &ControlNode::on_joy, this);
     sub_joints_ = nh.subscribe("joint_states", 5, &ControlNode::on_joints, this);
     sub_request_ = nh.subscribe("asee/request", 10, &ControlNode::on_request, this);
-    pub_twist_probe_ = nh.advertise<geometry_msgs::TwistStamped>("asee/twist_probe", 5);
-    pub_twist_base_ = nh.advertise<geometry_msgs::TwistStamped>("asee/twist_base", 5);
+    pub_twist_body_ = nh.advertise<geometry_msgs::TwistStamped>("asee/twist_body", 5);
+    pub_tip_twist_base_ = nh.advertise<geometry_msgs::TwistStamped>("asee/tip_twist_base", 5);
     pub_qdot_ = nh.advertise<std_msgs::Float64MultiArray>("asee/joint_velocities", 5);
     pub_state_ = nh.advertise<std_msgs::String>("asee/state", 5);
     timer_ = nh.createTimer(ros::Duration(1.0 / np_.rate_hz), &ControlNode::on_tick, this);
@@ -131,9 +129,9 @@ class ControlNode {
     perception_status_ = m->data;
     if (m->data != "ok") in_.normal_valid = false;
   }
-  void on_min_dz(const std_msgs::Float64ConstPtr& m) {
-    min_dz_ = m->data;
-    min_dz_received_ = ros::Time::now().toSec();
+  void on_near_dz(const std_msgs::Float64ConstPtr& m) {
+    near_dz_ = m->data;
+    near_dz_received_ = ros::Time::now().toSec();
   }
   void on_wrench(const geometry_msgs::WrenchStampedConstPtr& m) {
     in_.force_z = m->wrench.force.z;
@@ -193,10 +191,10 @@ class ControlNode {
     const double now = ros::Time::now().toSec();
     in_.now = now;
     in_.dt = dt;
-    const double age_dz = now - min_dz_received_;
+    const double age_dz = now - near_dz_received_;
     // min(d_z) older than the normal watchdog is unavailable (NaN): landing then holds z.
     const bool dz_fresh = age_dz >= 0.0 && age_dz <= settings_.safety.normal_timeout;
-    in_.min_dz = dz_fresh ? min_dz_ : std::numeric_limits<double>::quiet_NaN();
+    in_.near_dz = dz_fresh ? near_dz_ : std::numeric_limits<double>::quiet_NaN();
     const double age_joy = now - joy_time_;
     in_.joystick = (age_joy >= 0.0 && age_joy <= np_.joy_timeout) ? joy_ : asee::JoystickAxes<double>{};
     // Joints that are old (or never came: q_home stands in) may not steer a motion.
@@ -225,13 +223,13 @@ class ControlNode {
       return m;
     };
     // The body twist is the controller's while landing and scanning; zero otherwise (the
-    // return home is a joint motion: asee/joint_velocities, and its tip twist in asee/twist_base).
+    // return home is a joint motion: asee/joint_velocities, and its tip twist in asee/tip_twist_base).
     const bool controlling = wf_.state == asee::WorkflowState::kLanding || wf_.state == asee::WorkflowState::kScanning;
-    pub_twist_probe_.publish(twist(controlling ? wf_.control.twist_body : Eigen::Matrix<double, 6, 1>::Zero(),
+    pub_twist_body_.publish(twist(controlling ? wf_.control.twist_body : Eigen::Matrix<double, 6, 1>::Zero(),
                                    np_.probe_frame));
-    pub_twist_base_.publish(twist(wf_.command_tip_base, np_.base_frame));
+    pub_tip_twist_base_.publish(twist(wf_.tip_twist_base, np_.base_frame));
     std_msgs::Float64MultiArray q;
-    q.data.assign(wf_.command_qdot.data(), wf_.command_qdot.data() + 7);
+    q.data.assign(wf_.qdot.data(), wf_.qdot.data() + 7);
     pub_qdot_.publish(q);
     std_msgs::String s;
     s.data = state_string();
@@ -277,11 +275,11 @@ class ControlNode {
   asee::ControlInput<double> in_;
   asee::JoystickAxes<double> joy_{};
   double joy_time_ = -std::numeric_limits<double>::infinity();
-  double min_dz_ = std::numeric_limits<double>::quiet_NaN();
-  double min_dz_received_ = -std::numeric_limits<double>::infinity();
+  double near_dz_ = std::numeric_limits<double>::quiet_NaN();
+  double near_dz_received_ = -std::numeric_limits<double>::infinity();
   std::string perception_status_;
-  ros::Subscriber sub_normal_, sub_status_, sub_min_dz_, sub_wrench_, sub_joy_, sub_joints_, sub_request_;
-  ros::Publisher pub_twist_probe_, pub_twist_base_, pub_qdot_, pub_state_;
+  ros::Subscriber sub_normal_, sub_status_, sub_near_dz_, sub_wrench_, sub_joy_, sub_joints_, sub_request_;
+  ros::Publisher pub_twist_body_, pub_tip_twist_base_, pub_qdot_, pub_state_;
   ros::Timer timer_;
 };
 

@@ -2,7 +2,7 @@
 // asee_perception_node: the paper's perception half (Sec. II-C) on ROS. Two approximately
 // synchronized sensor_msgs/PointCloud2 (cam1/points, cam2/points, each in its own camera frame)
 // -> PerceptionPipeline -> the probe normal (asee/normal_probe, Vector3Stamped in the probe
-// frame), its status (asee/normal_status), min(d_z) (asee/min_dz [m]) and per-stage counts and
+// frame), its status (asee/normal_status), min(d_z) (asee/near_dz [m]) and per-stage counts and
 // timings (asee/diagnostics). Clouds are read in place through asee_ros::PointCloud2View.
 // An invalid estimate publishes its status and diagnostics but no normal (never a NaN normal).
 // Its ~params are its pipeline's settings as they describe themselves (visit_perception_settings),
@@ -76,7 +76,7 @@ class PerceptionNode {
   explicit PerceptionNode(ros::NodeHandle& nh) {
     pub_normal_ = nh.advertise<geometry_msgs::Vector3Stamped>("asee/normal_probe", 5);
     pub_status_ = nh.advertise<std_msgs::String>("asee/normal_status", 5);
-    pub_min_dz_ = nh.advertise<std_msgs::Float64>("asee/min_dz", 5);
+    pub_near_dz_ = nh.advertise<std_msgs::Float64>("asee/near_dz", 5);
     pub_diag_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("asee/diagnostics", 5);
   }
 
@@ -104,10 +104,10 @@ class PerceptionNode {
     std_msgs::String s;
     s.data = asee::to_string(e.status);
     pub_status_.publish(s);
-    if (std::isfinite(r.min_dz)) {
+    if (std::isfinite(r.near_dz)) {
       std_msgs::Float64 d;
-      d.data = r.min_dz;
-      pub_min_dz_.publish(d);
+      d.data = r.near_dz;
+      pub_near_dz_.publish(d);
     }
     publish_diagnostics(r, stamp);
   }
@@ -133,7 +133,7 @@ class PerceptionNode {
     kv("points_in_roi [points]", r.estimate.points_in_roi);
     kv("points_used [points]", r.estimate.points_used);
     kv("spread_deg [deg]", r.estimate.spread_deg);
-    kv("min_dz [m]", r.min_dz);
+    kv("near_dz [m]", r.near_dz);
     asee::visit_timings(r.timings, [&kv](const char* name, double sec) { kv(std::string(name) + " [s]", sec); });
     a.status.push_back(d);
     pub_diag_.publish(a);
@@ -141,7 +141,7 @@ class PerceptionNode {
 
   NodeParams np_;
   Perception pipeline_;
-  ros::Publisher pub_normal_, pub_status_, pub_min_dz_, pub_diag_;
+  ros::Publisher pub_normal_, pub_status_, pub_near_dz_, pub_diag_;
 };
 
 }  // namespace

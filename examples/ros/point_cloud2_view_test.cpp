@@ -118,7 +118,7 @@ TEST(PointCloud2View, PipelineGivesTheSameEstimateAsTheOrganizedCloud) {
   EXPECT_EQ(rb.estimate.status, ra.estimate.status);
   EXPECT_EQ(rb.estimate.normal_probe, ra.estimate.normal_probe);
   EXPECT_EQ(rb.counts.after_outlier_removal, ra.counts.after_outlier_removal);
-  EXPECT_EQ(rb.min_dz, ra.min_dz);
+  EXPECT_EQ(rb.near_dz, ra.near_dz);
   EXPECT_LT(asee::test::angle_deg(rb.estimate.normal_probe.cast<double>(), truth), 2.0);
 }
 

@@ -61,7 +61,7 @@ struct Checker {
   asee::SafetySettings limits{};
   int normals = 0, statuses = 0, twists = 0, steady = 0;
   std::string last_state, failure;
-  int norm_pairs = 0;  // twist_probe/twist_base pairs of one cycle (same stamp) compared
+  int norm_pairs = 0;  // twist_body/tip_twist_base pairs of one cycle (same stamp) compared
   ros::Time base_stamp, probe_stamp;
   double base_wn = -1.0, probe_wn = -1.0;
 
@@ -111,16 +111,16 @@ struct Checker {
     return true;
   }
   void on_twist_base(const geometry_msgs::TwistStampedConstPtr& m) {
-    if (m->header.frame_id != "base") fail("twist_base frame '" + m->header.frame_id + "'");
+    if (m->header.frame_id != "base") fail("tip_twist_base frame '" + m->header.frame_id + "'");
     const geometry_msgs::Twist& t = m->twist;
     zero_at_home(std::hypot(std::hypot(t.linear.x, t.linear.y, t.linear.z), std::hypot(t.angular.x, t.angular.y, t.angular.z)),
-                 "twist_base");
+                 "tip_twist_base");
     // The return home is a joint motion (bounded in joint space, on_qdot); its tip twist is not
     // held to the scan's Cartesian limits.
     if (phase == Phase::kReturning || phase == Phase::kDone) {
       if (!Eigen::Vector3d(t.linear.x, t.linear.y, t.linear.z).allFinite() ||
           !Eigen::Vector3d(t.angular.x, t.angular.y, t.angular.z).allFinite())
-        fail("twist_base not finite while returning");
+        fail("tip_twist_base not finite while returning");
       return;
     }
     if (!bounded(m->twist, "base")) return;
@@ -133,7 +133,7 @@ struct Checker {
     if (base_stamp != probe_stamp || base_stamp.isZero()) return;
     ++norm_pairs;
     if (std::fabs(base_wn - probe_wn) > 1e-9 + 1e-6 * probe_wn)
-      fail("|omega| differs between twist_base (" + std::to_string(base_wn) + ") and twist_probe (" +
+      fail("|omega| differs between tip_twist_base (" + std::to_string(base_wn) + ") and twist_body (" +
            std::to_string(probe_wn) + ")");
     base_stamp = ros::Time();
   }
@@ -142,7 +142,7 @@ struct Checker {
     double largest = 0.0;
     for (int i = 0; i < 7; ++i) {
       const double q = m->data[static_cast<std::size_t>(i)];
-      if (!std::isfinite(q) || std::fabs(q) > asee::PandaParameters<double>::qdot_max[i] + 1e-9)
+      if (!std::isfinite(q) || std::fabs(q) > asee::panda_model().qdot_max[i] + 1e-9)
         fail("joint_velocities[" + std::to_string(i) + "] = " + std::to_string(q));
       qdot(i) = std::isfinite(q) ? q : 0.0;
       largest = std::max(largest, std::fabs(q));
@@ -156,11 +156,11 @@ struct Checker {
   // Steady state: scanning, controller ok, and the twist's direction as the laws predict.
   void on_twist_probe(const geometry_msgs::TwistStampedConstPtr& m) {
     ++twists;
-    if (m->header.frame_id != "probe") fail("twist_probe frame '" + m->header.frame_id + "'");
+    if (m->header.frame_id != "probe") fail("twist_body frame '" + m->header.frame_id + "'");
     if (!bounded(m->twist, "probe")) return;
     const geometry_msgs::Twist& t = m->twist;
     zero_at_home(std::hypot(std::hypot(t.linear.x, t.linear.y, t.linear.z), std::hypot(t.angular.x, t.angular.y, t.angular.z)),
-                 "twist_probe");
+                 "twist_body");
     if (phase != Phase::kScanning) return;
     const bool scanning = last_state.rfind("scanning status=ok", 0) == 0;
     const double eps = 1e-4;
@@ -229,8 +229,8 @@ int main(int argc, char** argv) {
   ros::Subscriber s1 = nh.subscribe("asee/normal_probe", 50, &Checker::on_normal, &chk);
   ros::Subscriber s2 = nh.subscribe("asee/normal_status", 50, &Checker::on_status, &chk);
   ros::Subscriber s3 = nh.subscribe("asee/state", 50, &Checker::on_state, &chk);
-  ros::Subscriber s4 = nh.subscribe("asee/twist_probe", 50, &Checker::on_twist_probe, &chk);
-  ros::Subscriber s5 = nh.subscribe("asee/twist_base", 50, &Checker::on_twist_base, &chk);
+  ros::Subscriber s4 = nh.subscribe("asee/twist_body", 50, &Checker::on_twist_probe, &chk);
+  ros::Subscriber s5 = nh.subscribe("asee/tip_twist_base", 50, &Checker::on_twist_base, &chk);
   ros::Subscriber s6 = nh.subscribe("asee/joint_velocities", 50, &Checker::on_qdot, &chk);
 
   // The arm starts away from home, so that the return is a motion (each joint 0.05-0.15 rad off).

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The simulated A-SEE 2.0 rig: a Franka Panda (the library's kinematics) carrying the probe and
+// The simulated A-SEE 2.0 rig: an arm (a Franka Panda by default, the library's kinematics) carrying the probe and
 // two D405s at the A-SEE 2.0 geometry (rig.json), a tissue contact model, and the 1 kHz robot
 // side: the integrator's 1 kHz JointSpaceShaper stream, executed as a Franka does (a Cartesian
 // command through its own undamped inverse, a joint command as given) with a first-order lag.
@@ -12,7 +12,7 @@
 #include "sim/skin.hpp"
 
 #include <asee/control/joint_space_shaper.hpp>
-#include <asee/control/panda_kinematics.hpp>
+#include <asee/robot/serial_kinematics.hpp>
 #include <asee/control/pseudoinverse.hpp>
 #include <asee/core/asee2_rig.hpp>
 #include <asee/robot/robot_model.hpp>
@@ -32,8 +32,9 @@ struct RigSettings {
   double indentation_radius = 0.015;  ///< where the dimple has faded to 0 [m]
   CalibrationErrorSettings calibration{};  ///< what the pipeline is told differs from the truth
   double force_noise = 0.15;       ///< white noise on the force reading [N]
-  RobotKind robot = RobotKind::kPanda;  ///< the arm whose limits the stream and the checks use
-  JointShaperSettings shaper{};         ///< the 1 kHz stream (and which interface it feeds)
+  RobotModel robot = panda_model();  ///< the arm: its kinematics, and the limits the stream and the checks use
+  CommandPath path = CommandPath::kCartesianVelocity;  ///< the interface the 1 kHz stream feeds
+  JointShaperSettings shaper{};      ///< the 1 kHz stream's shares of the arm's limits
   Eigen::Isometry3d cam1_T_cam2 = asee2::cam1_T_cam2<double>();
   Eigen::Isometry3d cam1_T_probe = asee2::cam1_T_probe<double>();
   Eigen::Isometry3d flange_T_probe = asee2::flange_T_probe<double>();
@@ -63,8 +64,12 @@ class SimRig {
 
   explicit SimRig(const RigSettings& s = {})
       : s_(s), calibrated_(calibrated_rig(s.cam1_T_cam2, s.cam1_T_probe, s.flange_T_probe, s.calibration)), rng_(s.seed) {
-    kin_.set_flange_T_probe(s.flange_T_probe);
-    shaper_.configure(robot_model(s.robot), s.shaper, s.flange_T_probe);
+    kin_ = SerialKinematics<double>(s.robot.kinematics, s.flange_T_probe);
+    ProbeControllerSettings<double> arm;  // the arm, the tool and the path, as a controller has them
+    arm.robot = s.robot;
+    arm.flange_T_probe = s.flange_T_probe;
+    arm.path = s.path;
+    shaper_.configure(arm, s.shaper);
     for (DepthCamera* c : {&cam1_, &cam2_}) {
       c->intrinsics = d405_intrinsics(s.width, s.height);
       c->noise = s.noise;
@@ -104,7 +109,7 @@ class SimRig {
     JointShaperOutput o;
     shaper_.step(q_, o);
     shaped_ = o.tip_twist_base;
-    if (s_.shaper.path == CommandPath::kCartesianVelocity) {
+    if (s_.path == CommandPath::kCartesianVelocity) {
       Eigen::Matrix<double, 6, 7> J;
       Eigen::Isometry3d T;
       kin_.jacobian(q_, J, T);
@@ -214,7 +219,7 @@ class SimRig {
   double measured_force() { return force_ + calibrated_.force_zero_offset + s_.force_noise * gauss_(rng_); }
   /// Penetration of the tip into the body along the probe axis [m] (<= 0: no contact).
   double penetration() const { return depth_; }
-  const PandaKinematics<double>& kinematics() const { return kin_; }
+  const SerialKinematics<double>& kinematics() const { return kin_; }
 
  private:
   // Contact along the probe axis: cast from 10 cm behind the tip along +z (probe ignored).
@@ -233,7 +238,7 @@ class SimRig {
   RigSettings s_;
   CalibratedRig calibrated_;
   Indentation contact_;
-  PandaKinematics<double> kin_;
+  SerialKinematics<double> kin_;
   JointSpaceShaper<double> shaper_;
   DepthCamera cam1_, cam2_;
   Box* probe_box_ = nullptr;

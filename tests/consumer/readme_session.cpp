@@ -40,7 +40,7 @@ int main() {
   // readme:begin
   static asee::ScanSession session;  // the whole scan at 1 kHz: laws, force cap, faults, return
   asee::ProbeControllerSettings<double> laws;              // the arm is set once, here:
-  laws.robot = asee::fr3_model();                          // its limits bound every command
+  laws.robot = asee::fr3_model();                          // or iiwa14_model(), or your own
   laws.flange_T_probe = flange_T_probe;                    // the probe mount [m]
   laws.force.d_threshold = cam1_T_probe.translation().z(); // eq. (4)'s d~ [m]
   asee::SessionSettings settings;

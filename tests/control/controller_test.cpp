@@ -38,7 +38,7 @@ In nominal(double now = 1.0) {
   in.normal_time = now;
   in.force_z = 2.0;
   in.force_time = now;
-  in.min_dz = 0.12;
+  in.near_dz = 0.12;
   in.now = now;
   in.dt = 1.0 / 30;
   in.q = ready();
@@ -46,7 +46,7 @@ In nominal(double now = 1.0) {
 }
 
 bool all_zero(const Out& o) {
-  return o.twist_body.norm() == 0 && o.twist_space.norm() == 0 && o.twist_tip_base.norm() == 0 && o.qdot.norm() == 0;
+  return o.twist_body.norm() == 0 && o.twist_space.norm() == 0 && o.tip_twist_base.norm() == 0 && o.qdot.norm() == 0;
 }
 
 // ---- teleop ----------------------------------------------------------------------------
@@ -106,7 +106,7 @@ TEST(ProbeController, NominalCycleComposesTheLaws) {
   Eigen::Matrix<double, 6, 7> J;
   Eigen::Isometry3d T;
   c.kinematics().jacobian(in.q, J, T);
-  EXPECT_LT((J * o.qdot - o.twist_tip_base).norm(), 1e-9);
+  EXPECT_LT((J * o.qdot - o.tip_twist_base).norm(), 1e-9);
   EXPECT_FALSE(o.flags.watchdog || o.flags.force_stale || o.flags.force_cap || o.flags.invalid_input);
 }
 
@@ -123,7 +123,7 @@ TEST(ProbeController, ForceCapRetractsAndPausesOrientation) {
   EXPECT_EQ(o.twist_body.head<2>().norm(), 0.0);                           // no slide either
   // In the base frame, the tip moves along -probe z.
   const Eigen::Vector3d z = o.base_T_probe.linear().col(2);
-  EXPECT_LT((o.twist_tip_base.head<3>() + c.settings().safety.retract_speed * z).norm(), 1e-15);
+  EXPECT_LT((o.tip_twist_base.head<3>() + c.settings().safety.retract_speed * z).norm(), 1e-15);
   // A configurable cap.
   auto s = c.settings();
   s.safety.force_cap = 15.0;
@@ -230,7 +230,7 @@ TEST(ProbeController, InvalidInputNeverMoves) {
   {  // landing without a distance: no z motion
     Ctrl c;
     In in = nominal();
-    in.min_dz = kNaN;
+    in.near_dz = kNaN;
     in.force_z = 0.0;  // not touching
     EXPECT_EQ(c.update(in, o), Status::kNonFiniteInput);
     EXPECT_EQ(o.stage, asee::ContactStage::kLanding);
@@ -256,7 +256,7 @@ TEST(ProbeController, InvalidInputNeverMoves) {
     in.normal_time = val(in.now);
     in.force_z = val(3.5);
     in.force_time = val(in.now);
-    in.min_dz = val(0.12);
+    in.near_dz = val(0.12);
     in.joystick = {val(0.0), val(0.0), val(0.0)};
     in.dt = val(1.0 / 30);
     for (int j = 0; j < 7; ++j) in.q(j) = pick(rng) == 0 ? val(in.q(j)) : in.q(j);
@@ -280,7 +280,7 @@ TEST(ProbeController, InvalidInputNeverMoves) {
 TEST(ProbeController, TeleopOnlyWhenScanning) {
   Ctrl c;
   In in = nominal();
-  in.min_dz = 0.3;  // landing
+  in.near_dz = 0.3;  // landing
   in.force_z = 0.0;
   in.joystick = {1.0, 1.0, 1.0};
   Out o;
@@ -299,7 +299,7 @@ TEST(ProbeController, NearSingularIsFlaggedAndBounded) {
   EXPECT_EQ(c.update(in, o), Status::kNearSingular);
   EXPECT_TRUE(o.flags.near_singular);
   EXPECT_TRUE(o.qdot.allFinite());
-  for (int i = 0; i < 7; ++i) EXPECT_LE(std::abs(o.qdot(i)), asee::PandaParameters<double>::qdot_max[i] * (1 + 1e-12));
+  for (int i = 0; i < 7; ++i) EXPECT_LE(std::abs(o.qdot(i)), asee::panda_model().qdot_max[i] * (1 + 1e-12));
 }
 
 // Closed loop through everything: moving average (W = 7), eq. (2), eq. (6), eq. (5) and the

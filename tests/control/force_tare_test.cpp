@@ -86,7 +86,7 @@ TEST(ForceTare, FrozenAtContactUntilReset) {
 
 using Ctrl = asee::ProbeController<double>;
 
-asee::ControlInput<double> landing_input(double now, double force, double min_dz) {
+asee::ControlInput<double> landing_input(double now, double force, double near_dz) {
   const double pi = asee::kPi<double>;
   asee::ControlInput<double> in;
   in.normal_probe = Eigen::Vector3d::UnitZ();
@@ -94,7 +94,7 @@ asee::ControlInput<double> landing_input(double now, double force, double min_dz
   in.normal_time = now;
   in.force_z = force;
   in.force_time = now;
-  in.min_dz = min_dz;
+  in.near_dz = near_dz;
   in.now = now;
   in.dt = 1.0 / 30;
   in.q << 0, -pi / 4, 0, -3 * pi / 4, 0, pi / 2, pi / 4;
@@ -109,7 +109,7 @@ TEST(ForceTareInController, InAirReadingsTareTheForceLawAndTheCap) {
   // Landing, the skin 5 cm beyond d~: every reading is the offset.
   for (int i = 0; i < 30; ++i, now += 1.0 / 30) c.update(landing_input(now, b, d + 0.05), out);
   EXPECT_DOUBLE_EQ(out.force_offset, b);
-  // No skin in view (min_dz NaN) neither tares nor freezes: 40 such readings of 0.45 N would
+  // No skin in view (near_dz NaN) neither tares nor freezes: 40 such readings of 0.45 N would
   // have moved the median to 0.45.
   for (int i = 0; i < 40; ++i, now += 1.0 / 30)
     c.update(landing_input(now, 0.45, std::numeric_limits<double>::quiet_NaN()), out);

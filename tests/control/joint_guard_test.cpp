@@ -31,8 +31,18 @@ V7 ready_pose() {
   return q;
 }
 
+/// A controller's arm setting for the shaper: the arm m, the A-SEE 2.0 probe mount, the path.
+asee::ProbeControllerSettings<double> arm_setup(const asee::RobotModel& m,
+                                                asee::CommandPath path = asee::CommandPath::kCartesianVelocity) {
+  asee::ProbeControllerSettings<double> c;
+  c.robot = m;
+  c.flange_T_probe = asee::asee2::flange_T_probe<double>();
+  c.path = path;
+  return c;
+}
+
 Eigen::Matrix<double, 6, 7> tip_jacobian(const V7& q) {
-  asee::PandaKinematics<double> kin(asee::asee2::flange_T_probe<double>());
+  asee::SerialKinematics<double> kin(asee::franka_kinematics(), asee::asee2::flange_T_probe<double>());
   Eigen::Matrix<double, 6, 7> J;
   Eigen::Isometry3d T;
   kin.jacobian(q, J, T);
@@ -81,11 +91,6 @@ TEST(RobotModel, Fr3VelocityBoundsFollowTheDataSheet) {
   }
   const asee::RobotModel p = asee::panda_model();
   EXPECT_EQ(p.qdot_upper(0, 2.8), p.qdot_max[0]);  // Panda: constant bounds
-  asee::RobotKind k = asee::RobotKind::kPanda;
-  EXPECT_TRUE(asee::parse_robot_kind("fr3", k));
-  EXPECT_EQ(k, asee::RobotKind::kFr3);
-  EXPECT_FALSE(asee::parse_robot_kind("ur5", k));
-  EXPECT_EQ(k, asee::RobotKind::kFr3);
 }
 
 // ---- the guard ------------------------------------------------------------------------------
@@ -381,9 +386,7 @@ TEST(JointSpaceShaper, FiniteDifferencesStayInsideTheLimits) {
       for (int c = 0; c < n; ++c) {
         auto rng = rng_for(91, c);
         std::uniform_real_distribution<double> lin(-0.05, 0.05), ang(-1.0, 1.0);
-        asee::JointShaperSettings s;
-        s.path = path;
-        asee::JointSpaceShaper<double> sh(m, s, asee::asee2::flange_T_probe<double>());
+        asee::JointSpaceShaper<double> sh(arm_setup(m, path), asee::JointShaperSettings{});
         V7 q = ready_pose(), qd_prev = V7::Zero(), a_prev = V7::Zero();
         V6 v_prev = V6::Zero(), va_prev = V6::Zero();
         double worst_joint = 0, worst_cart = 0;
@@ -429,7 +432,7 @@ TEST(JointSpaceShaper, FiniteDifferencesStayInsideTheLimits) {
 }
 
 TEST(JointSpaceShaper, TracksAConstantTwistExactly) {
-  asee::JointSpaceShaper<double> sh(asee::fr3_model(), {}, asee::asee2::flange_T_probe<double>());
+  asee::JointSpaceShaper<double> sh(arm_setup(asee::fr3_model()), asee::JointShaperSettings{});
   V6 V;
   V << 0.01, -0.02, 0.015, 0.2, 0.1, -0.3;
   sh.set_target_tip_twist(V);
@@ -444,7 +447,7 @@ TEST(JointSpaceShaper, TracksAConstantTwistExactly) {
 }
 
 TEST(JointSpaceShaper, NonFiniteInputsBrakeToRest) {
-  asee::JointSpaceShaper<double> sh(asee::panda_model(), {}, asee::asee2::flange_T_probe<double>());
+  asee::JointSpaceShaper<double> sh(arm_setup(asee::panda_model()), asee::JointShaperSettings{});
   V6 V;
   V << 0.02, 0, 0, 0, 0, 0.5;
   sh.set_target_tip_twist(V);
@@ -479,7 +482,7 @@ In scanning(double now = 1.0) {
   in.normal_time = now;
   in.force_z = 2.0;
   in.force_time = now;
-  in.min_dz = 0.1;
+  in.near_dz = 0.1;
   in.now = now;
   in.dt = 1.0 / 30.0;
   in.q = ready_pose();
@@ -568,7 +571,7 @@ TEST(ProbeControllerContract, EveryStatusCarriesTheCommandItNames) {
     EXPECT_EQ(c.update(in, o), Status::kForceCapExceeded);
     EXPECT_DOUBLE_EQ(o.twist_body(2), -sf.retract_speed);
     EXPECT_EQ(o.twist_body.tail<3>().norm(), 0.0);
-    EXPECT_LT(o.twist_tip_base.head<3>().dot(o.base_T_probe.linear().col(2)), 0.0);  // away from the body
+    EXPECT_LT(o.tip_twist_base.head<3>().dot(o.base_T_probe.linear().col(2)), 0.0);  // away from the body
     EXPECT_LT(o.qdot.norm() > 0.0 ? 0.0 : 1.0, 0.5);                                  // it moves
   }
   {  // kForceStale: v_z = 0, orientation live
@@ -600,7 +603,7 @@ TEST(ProbeControllerContract, EveryStatusCarriesTheCommandItNames) {
     EXPECT_LT(o.twist_body.norm(), r.twist_body.norm());
     EXPECT_LT((o.twist_body.normalized() - r.twist_body.normalized()).norm(), 1e-9);
     const V6 moved = tip_jacobian(in.q) * o.qdot;  // the joint path moves the tip the same way
-    EXPECT_GT(moved.normalized().dot(o.twist_tip_base.normalized()), 1.0 - 1e-9);
+    EXPECT_GT(moved.normalized().dot(o.tip_twist_base.normalized()), 1.0 - 1e-9);
   }
   {  // kJointLimit: the task stops where it would push a joint further out; never further
     asee::ProbeControllerSettings<double> s;
@@ -615,12 +618,12 @@ TEST(ProbeControllerContract, EveryStatusCarriesTheCommandItNames) {
           in.normal_probe = Eigen::Vector3d(0.2 * sx, 0.2 * sy, 1.0).normalized();
           const Status status = c.update(in, o);
           EXPECT_LE(o.qdot(0), 0.0);
-          EXPECT_LE(robot_qdot(in.q, o.twist_tip_base)(0), 1e-12);
+          EXPECT_LE(robot_qdot(in.q, o.tip_twist_base)(0), 1e-12);
           if (status == Status::kJointLimit) {  // stopped there, or slowed by a braking curve
             EXPECT_TRUE(o.flags.joint_limit || o.flags.joint_braking);
             if (o.flags.joint_limit) {
               ++stopped;
-              EXPECT_EQ(o.twist_tip_base.norm(), 0.0);
+              EXPECT_EQ(o.tip_twist_base.norm(), 0.0);
             }
           }
         }
@@ -631,11 +634,11 @@ TEST(ProbeControllerContract, EveryStatusCarriesTheCommandItNames) {
     In in = scanning();
     in.q(1) = std::nan("");
     EXPECT_EQ(c.update(in, o), Status::kNonFiniteInput);
-    EXPECT_EQ(o.twist_tip_base.norm() + o.qdot.norm() + o.twist_body.norm(), 0.0);
+    EXPECT_EQ(o.tip_twist_base.norm() + o.qdot.norm() + o.twist_body.norm(), 0.0);
     in = scanning();
     in.dt = 0.0;
     EXPECT_EQ(c.update(in, o), Status::kInvalidArgument);
-    EXPECT_EQ(o.twist_tip_base.norm() + o.qdot.norm() + o.twist_body.norm(), 0.0);
+    EXPECT_EQ(o.tip_twist_base.norm() + o.qdot.norm() + o.twist_body.norm(), 0.0);
   }
 }
 

@@ -1,17 +1,21 @@
 // SPDX-License-Identifier: MIT
-// Twists (eq. (6)), pseudoinverse (eq. (5)) and Panda kinematics: laws, finite differences,
-// hand-derived poses.
+// Twists (eq. (6)), pseudoinverse (eq. (5)) and the kinematics of an arm description (the
+// Franka's table): laws, finite differences, hand-derived poses. Against KDL and the arms'
+// own URDFs: kinematics_kdl_test.cpp.
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
-#include "asee/control/panda_kinematics.hpp"
+#include "asee/control/controller_settings.hpp"
 #include "asee/control/pseudoinverse.hpp"
 #include "asee/control/twist.hpp"
 #include "asee/core/constants.hpp"
+#include "asee/robot/robot_model.hpp"
+#include "asee/robot/serial_kinematics.hpp"
 #include "control/test_util.hpp"
 
 namespace {
@@ -23,8 +27,10 @@ using Iso = Eigen::Isometry3d;
 using V6 = Eigen::Matrix<double, 6, 1>;
 using V7 = Eigen::Matrix<double, 7, 1>;
 using J67 = Eigen::Matrix<double, 6, 7>;
-using Kin = asee::PandaKinematics<double>;
-using P = asee::PandaParameters<double>;
+using Kin = asee::SerialKinematics<double>;
+
+/// The Franka's arm with the tool flange_T_probe.
+Kin franka(const Iso& flange_T_probe = Iso::Identity()) { return Kin(asee::franka_kinematics(), flange_T_probe); }
 
 Iso random_pose(std::mt19937_64& rng) {
   std::normal_distribution<double> g(0, 1);
@@ -43,7 +49,8 @@ V6 random_twist(std::mt19937_64& rng) {
 
 V7 random_q(std::mt19937_64& rng) {
   V7 q;
-  for (int i = 0; i < 7; ++i) q(i) = std::uniform_real_distribution<double>(P::q_min[i], P::q_max[i])(rng);
+  const asee::RobotModel m = asee::panda_model();
+  for (int i = 0; i < 7; ++i) q(i) = std::uniform_real_distribution<double>(m.q_min[i], m.q_max[i])(rng);
   return q;
 }
 
@@ -131,7 +138,7 @@ TEST(Pseudoinverse, DampedNearSingularIsFiniteAndFlagged) {
   V7 q = V7::Zero();  // Panda at q = 0: joints 1, 3, 5, 7 share a vertical plane; singular
   J67 J;
   Iso T;
-  Kin().jacobian(q, J, T);
+  franka().jacobian(q, J, T);
   Eigen::Matrix<double, 7, 6> Jd;
   double smin = -1;
   EXPECT_EQ(asee::damped_pseudoinverse(J, Jd, asee::PseudoinverseSettings{}, &smin), Status::kNearSingular);
@@ -145,16 +152,16 @@ TEST(Pseudoinverse, DampedNearSingularIsFiniteAndFlagged) {
   EXPECT_EQ(Jd.norm(), 0.0);
 }
 
-// ---- Panda kinematics -------------------------------------------------------------------
+// ---- the Franka's kinematics --------------------------------------------------------------
 
 // By hand: at q = 0 every joint angle is zero; RotX(-pi/2) RotX(pi/2) cancel (joints 2, 3),
 // as do joints 4, 5, so the offsets a4 = +0.0825, a5 = -0.0825 cancel in x and the d's stack
 // up: z = 0.333 + 0.316 + 0.384 = 1.033. Joints 6, 7 add RotX(pi/2) twice = RotX(pi), then
 // a7 = 0.088 along x and the flange 0.107 along the (now downward) z:
 // p = (0.088, 0, 1.033 - 0.107 = 0.926), R = RotX(pi) = diag(1, -1, -1).
-TEST(PandaKinematics, ForwardAtZero) {
+TEST(FrankaKinematics, ForwardAtZero) {
   Iso T;
-  ASSERT_EQ(Kin().forward(V7::Zero(), T), Status::kOk);
+  ASSERT_EQ(franka().forward(V7::Zero(), T), Status::kOk);
   EXPECT_LT((T.translation() - Eigen::Vector3d(0.088, 0, 0.926)).norm(), 1e-12) << T.translation().transpose();
   EXPECT_LT((T.linear() - Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix()).norm(), 1e-12) << T.linear();
 }
@@ -168,36 +175,35 @@ TEST(PandaKinematics, ForwardAtZero) {
 //   x = (0.0825 - 0.316)/sqrt(2) + 0.384 + 0.088,  z = 0.333 + (0.0825 + 0.316)/sqrt(2) + 0.0825 - 0.107
 // i.e. p = (0.30689, 0, 0.59028) (Franka's documented ready flange pose), and
 // R = RotX(pi) RotZ(q7 = pi/4) since the pitches cancel and joint 7 turns about its own z.
-TEST(PandaKinematics, ForwardAtReadyPose) {
+TEST(FrankaKinematics, ForwardAtReadyPose) {
   const double pi = asee::kPi<double>, s2 = std::sqrt(2.0);
   V7 q;
   q << 0, -pi / 4, 0, -3 * pi / 4, 0, pi / 2, pi / 4;
   Iso T;
-  ASSERT_EQ(Kin().forward(q, T), Status::kOk);
+  ASSERT_EQ(franka().forward(q, T), Status::kOk);
   const Eigen::Vector3d p((0.0825 - 0.316) / s2 + 0.384 + 0.088, 0, 0.333 + (0.0825 + 0.316) / s2 + 0.0825 - 0.107);
   EXPECT_LT((T.translation() - p).norm(), 1e-12) << T.translation().transpose();
   const Eigen::Matrix3d R =
       (Eigen::AngleAxisd(pi, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(pi / 4, Eigen::Vector3d::UnitZ())).toRotationMatrix();
   EXPECT_LT((T.linear() - R).norm(), 1e-12) << T.linear();
-  EXPECT_TRUE(Kin::within_limits(q));
 }
 
-TEST(PandaKinematics, FlangeToProbeIsApplied) {
+TEST(FrankaKinematics, FlangeToProbeIsApplied) {
   Iso fp = Iso::Identity();
   fp.translation() = Eigen::Vector3d(0.01, -0.02, 0.15);
   fp.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   auto rng = rng_for(12, 0);
   const V7 q = random_q(rng);
   Iso tf, tp;
-  Kin().forward_flange(q, tf);
-  Kin(fp).forward(q, tp);
+  franka().forward_flange(q, tf);
+  franka(fp).forward(q, tp);
   EXPECT_LT((tp.matrix() - (tf * fp).matrix()).norm(), 1e-12);
 }
 
 // Columns of J against central differences of FK (step 1e-7): linear part from the tip
 // position, angular part from log(R(q + h e_i) R(q - h e_i)^T) / 2h. Tolerance 1e-6 covers the
 // O(eps/h) rounding of the difference.
-TEST(PandaKinematics, JacobianMatchesFiniteDifferences) {
+TEST(FrankaKinematics, JacobianMatchesFiniteDifferences) {
   const int n = seed_count(100);
   const double h = 1e-7;
   for (int i = 0; i < n; ++i) {
@@ -205,7 +211,7 @@ TEST(PandaKinematics, JacobianMatchesFiniteDifferences) {
     const V7 q = random_q(rng);
     Iso fp = random_pose(rng);
     fp.translation() *= 0.4;
-    const Kin kin(i % 2 ? fp : Iso::Identity());
+    const Kin kin = franka(i % 2 ? fp : Iso::Identity());
     J67 J;
     Iso T;
     ASSERT_EQ(kin.jacobian(q, J, T), Status::kOk);
@@ -231,14 +237,14 @@ TEST(PandaKinematics, JacobianMatchesFiniteDifferences) {
 // End to end order check: q_dot = J_s^+ (Ad V_b) for a pure body translation along probe z
 // moves the tip along probe z and does not rotate it; a swapped [omega; v] anywhere in the
 // chain would rotate the probe instead.
-TEST(PandaKinematics, BodyTwistThroughSpaceJacobianMovesTheTip) {
+TEST(FrankaKinematics, BodyTwistThroughSpaceJacobianMovesTheTip) {
   const int n = seed_count(50);
   for (int i = 0; i < n; ++i) {
     auto rng = rng_for(14, i);
     const V7 q = random_q(rng);
     Iso fp = Iso::Identity();
     fp.translation() = Eigen::Vector3d(0, 0, 0.2);
-    const Kin kin(fp);
+    const Kin kin = franka(fp);
     J67 J;
     Iso T;
     kin.jacobian(q, J, T);
@@ -265,28 +271,64 @@ TEST(PandaKinematics, BodyTwistThroughSpaceJacobianMovesTheTip) {
   }
 }
 
-TEST(PandaKinematics, JointLimitTable) {
-  for (int i = 0; i < 7; ++i) {
-    EXPECT_LT(P::q_min[i], P::q_max[i]);
-    EXPECT_GT(P::qdot_max[i], 0.0);
+// Every built-in arm passes validate(RobotModel); a broken one is refused with a line that
+// names what is wrong, and so is a controller configured with it.
+TEST(RobotModel, BuiltInArmsAreValidAndBrokenOnesAreNamed) {
+  for (const char* name : {"panda", "fr3", "iiwa14"}) {
+    asee::RobotModel m;
+    ASSERT_TRUE(asee::find_robot_model(name, m)) << name;
+    EXPECT_STREQ(m.name, name);
+    EXPECT_EQ(asee::validate(m), "") << name;
   }
-  V7 q = V7::Zero();
-  EXPECT_FALSE(Kin::within_limits(q));  // joint 4 must be in [-3.0718, -0.0698]
-  q(3) = -1.0;
-  EXPECT_TRUE(Kin::within_limits(q));
-  q(0) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_FALSE(Kin::within_limits(q));
-  Iso T;
-  EXPECT_EQ(Kin().forward(q, T), Status::kNonFiniteInput);
+  asee::RobotModel m = asee::panda_model();
+  EXPECT_FALSE(asee::find_robot_model("ur5", m));
+  EXPECT_STREQ(m.name, "panda");  // unchanged
+  EXPECT_FALSE(asee::find_robot_model(nullptr, m));
+  const auto refused = [](asee::RobotModel b, const char* what) {
+    const std::string why = asee::validate(b);
+    EXPECT_NE(why.find(what), std::string::npos) << "got: " << why;
+    EXPECT_EQ(why.find('\n'), std::string::npos);
+    asee::ProbeControllerSettings<double> c;
+    c.robot = b;
+    EXPECT_EQ(asee::validate(c), why);
+  };
+  asee::RobotModel b = asee::panda_model();
+  b.q_min[3] = b.q_max[3];
+  refused(b, "joint 4 needs finite q_min < q_max");
+  b = asee::panda_model();
+  b.qddot_max[6] = 0;
+  refused(b, "joint 7 needs positive finite speed");
+  b = asee::panda_model();
+  b.kinematics.origin[2].R(0, 1) = 0.5;
+  refused(b, "not a rotation");
+  b = asee::panda_model();
+  b.kinematics.origin[7].p.x() = std::numeric_limits<double>::quiet_NaN();
+  refused(b, "not finite");
+  b = asee::panda_model();
+  b.cartesian.max_rot_jerk = -1;
+  refused(b, "Cartesian limits");
+  b = asee::panda_model();
+  b.name = "";
+  refused(b, "needs a name");
 }
 
-TEST(PandaKinematics, FloatAgreesWithDouble) {
+TEST(FrankaKinematics, NonFiniteJointsAreRefused) {
+  V7 q = V7::Zero();
+  q(0) = std::numeric_limits<double>::quiet_NaN();
+  Iso T;
+  J67 J;
+  EXPECT_EQ(franka().forward(q, T), Status::kNonFiniteInput);
+  EXPECT_EQ(franka().jacobian(q, J, T), Status::kNonFiniteInput);
+  EXPECT_EQ(J.norm(), 0.0);
+}
+
+TEST(FrankaKinematics, FloatAgreesWithDouble) {
   auto rng = rng_for(15, 0);
   const V7 q = random_q(rng);
   Eigen::Isometry3f Tf;
   Iso Td;
-  asee::PandaKinematics<float>().forward(q.cast<float>(), Tf);
-  Kin().forward(q, Td);
+  asee::SerialKinematics<float>(asee::franka_kinematics()).forward(q.cast<float>(), Tf);
+  franka().forward(q, Td);
   EXPECT_LT((Tf.matrix().cast<double>() - Td.matrix()).norm(), 1e-5);
 }
 

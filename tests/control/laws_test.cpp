@@ -300,7 +300,7 @@ TEST(ForceLaw, ContinuousAtTheStageSwitch) {
 TEST(ForceLaw, HandComputedStepsAtTheDefaults) {
   using asee::ContactStage;
   struct Step {
-    double min_dz, force_z;  // [m], [N]
+    double near_dz, force_z;  // [m], [N]
     ContactStage stage;
     double v_fz;  // [m/s], by hand above
   };
@@ -311,8 +311,8 @@ TEST(ForceLaw, HandComputedStepsAtTheDefaults) {
   asee::ForceLaw<double> law;
   double v = 0;
   for (const Step& st : steps) {
-    const std::string what = "min_dz " + std::to_string(st.min_dz);
-    ASSERT_EQ(law.update(st.min_dz, st.force_z, v), Status::kOk) << what;
+    const std::string what = "near_dz " + std::to_string(st.near_dz);
+    ASSERT_EQ(law.update(st.near_dz, st.force_z, v), Status::kOk) << what;
     EXPECT_EQ(law.stage(), st.stage) << what;
     expect_rel(v, st.v_fz, what);
   }
@@ -407,8 +407,8 @@ ContactRun simulate_contact(double k_n_per_mm, std::mt19937_64& rng, const asee:
   for (int tick = 0; tick * T < t_end; ++tick) {
     const double force = k * std::max(0.0, z - z_skin);
     if (tick % substeps == 0) {
-      const double min_dz = s.d_threshold + (z_skin - z) + d_noise(rng);
-      law.update(min_dz, force + f_noise(rng), v_cmd);
+      const double near_dz = s.d_threshold + (z_skin - z) + d_noise(rng);
+      law.update(near_dz, force + f_noise(rng), v_cmd);
     }
     v_robot += (v_cmd - v_robot) * (T / 0.020);
     z += v_robot * T;

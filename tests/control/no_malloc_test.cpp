@@ -51,11 +51,11 @@ void run_cycles() {
   asee::NormalMovingAverage<S> avg;
   asee::OrientationLaw<S> orient;
   asee::ForceLaw<S> force;
-  asee::PandaKinematics<S> kin;
+  asee::SerialKinematics<S> kin(asee::franka_kinematics());
   const S pi = asee::kPi<S>;
   in.q << 0, -pi / 4, 0, -3 * pi / 4, 0, pi / 2, pi / 4;
   in.normal_valid = true;
-  in.min_dz = S(0.2);
+  in.near_dz = S(0.2);
   in.dt = S(1) / S(30);
   in.joystick = {S(0.3), S(-0.2), S(0.5)};
   V6 cmd;
@@ -77,14 +77,14 @@ void run_cycles() {
       in.force_time = k % 70 == 0 ? in.now - S(1) : in.now;
       if (k == 150) in.q = V7::Zero();  // near-singular branch
       ASSERT_TRUE(ctrl.update(in, out) != Status::kInvalidArgument);
-      shaper.set_target(out.twist_tip_base);
+      shaper.set_target(out.tip_twist_base);
       for (int t = 0; t < 33; ++t) shaper.step(cmd);
-      jshaper.set_target_tip_twist(out.twist_tip_base);
+      jshaper.set_target_tip_twist(out.tip_twist_base);
       for (int t = 0; t < 33; ++t) jshaper.step(in.q, jout);
       // The building blocks, one by one.
       avg.push(in.normal_probe, filt);
       orient.update(filt, in.dt, w);
-      force.update(in.min_dz, in.force_z, vz);
+      force.update(in.near_dz, in.force_z, vz);
       kin.jacobian(in.q, J, T);
       asee::pseudoinverse(J, Jp);
       asee::damped_pseudoinverse(J, Jp);

@@ -39,7 +39,7 @@ struct Script {
   double t = 0;
   double next_frame = 0;
   double force = 0.1;             // [N], along the probe
-  double min_dz = 0.2;            // [m]
+  double near_dz = 0.2;            // [m]
   Eigen::Vector3f normal = Eigen::Vector3f::UnitZ();
   bool frames = true;
 
@@ -53,7 +53,7 @@ struct Script {
       p.result.counts.cam1_in = p.result.counts.cam2_in = 100;
       p.result.estimate.status = Status::kOk;
       p.result.estimate.normal_probe = normal.normalized();
-      p.result.min_dz = float(min_dz);
+      p.result.near_dz = float(near_dz);
       session.mailbox().publish(p);
     }
     in.now = in.q_stamp = in.force_stamp = t;
@@ -235,7 +235,7 @@ TEST(ProbeController, ASmoothedNormalReplacesTheMovingAverage) {
   in.q = asee::WorkflowSettings{}.q_home;
   in.force_z = 0.0;
   in.force_time = 0.0;
-  in.min_dz = 0.2;
+  in.near_dz = 0.2;
   in.dt = 1.0 / 30.0;
   in.normal_valid = true;
   in.normal_smoothed = true;

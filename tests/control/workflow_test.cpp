@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "asee/control/panda_kinematics.hpp"
+#include "asee/robot/serial_kinematics.hpp"
 #include "asee/control/probe_controller.hpp"
 #include "asee/core/constants.hpp"
 #include "asee/pipeline/workflow.hpp"
@@ -26,18 +26,18 @@ struct ScriptedController {
   ContactStage stage = ContactStage::kLanding;
   bool force_stale = false;
   int resets = 0;
-  asee::PandaKinematics<double> kin;
+  asee::SerialKinematics<double> kin{asee::franka_kinematics()};
 
   Status update(const asee::ControlInput<double>&, asee::ControlOutput<double>& out) {
     out = asee::ControlOutput<double>();
     out.stage = stage;
     out.flags.force_stale = force_stale;
-    out.twist_tip_base << 0.01, 0, 0, 0, 0, 0;  // a moving command, to see when it is passed on
+    out.tip_twist_base << 0.01, 0, 0, 0, 0, 0;  // a moving command, to see when it is passed on
     out.qdot << 0.1, 0, 0, 0, 0, 0, 0;
     return status;
   }
   void reset() { ++resets; }
-  const asee::PandaKinematics<double>& kinematics() const { return kin; }
+  const asee::SerialKinematics<double>& kinematics() const { return kin; }
 };
 
 using Flow = asee::Workflow<ScriptedController>;
@@ -60,7 +60,7 @@ asee::WorkflowRequest request(bool start, bool finish, bool reset_fault) {
   return r;
 }
 
-bool commands_zero(const asee::WorkflowOutput& o) { return o.command_tip_base.norm() == 0 && o.command_qdot.norm() == 0; }
+bool commands_zero(const asee::WorkflowOutput& o) { return o.tip_twist_base.norm() == 0 && o.qdot.norm() == 0; }
 
 TEST(Workflow, HomeWaitsForStartThenLandsThenScans) {
   ScriptedController c;
@@ -73,8 +73,8 @@ TEST(Workflow, HomeWaitsForStartThenLandsThenScans) {
   EXPECT_EQ(o.state, WorkflowState::kLanding);
   EXPECT_EQ(c.resets, 1) << "start resets the controller";
   EXPECT_FALSE(commands_zero(o)) << "landing passes the controller's command on";
-  EXPECT_EQ(o.command_tip_base, o.control.twist_tip_base);
-  EXPECT_EQ(o.command_qdot, o.control.qdot);
+  EXPECT_EQ(o.tip_twist_base, o.control.tip_twist_base);
+  EXPECT_EQ(o.qdot, o.control.qdot);
   c.stage = ContactStage::kScanning;
   w.step(c, cycle(0.2), {}, o);
   EXPECT_EQ(o.state, WorkflowState::kScanning) << "the force law's contact ends landing";
@@ -97,17 +97,17 @@ TEST(Workflow, FinishReturnsHomeAtTheBoundedSpeedAndStopsThere) {
   EXPECT_EQ(o.state, WorkflowState::kReturning);
   // qdot = gain (q_home - q), its largest component capped at return_max_qdot, direction kept.
   const V7 e = workflow_home() - q;
-  EXPECT_NEAR(o.command_qdot.cwiseAbs().maxCoeff(), w.settings.return_max_qdot, 1e-12);
-  EXPECT_NEAR(o.command_qdot.normalized().dot(e.normalized()), 1.0, 1e-12);
+  EXPECT_NEAR(o.qdot.cwiseAbs().maxCoeff(), w.settings.return_max_qdot, 1e-12);
+  EXPECT_NEAR(o.qdot.normalized().dot(e.normalized()), 1.0, 1e-12);
   Eigen::Matrix<double, 6, 7> J;
   Eigen::Isometry3d T;
   c.kin.jacobian(q, J, T);
-  EXPECT_LT((o.command_tip_base - J * o.command_qdot).norm(), 1e-12) << "the same motion at the tip";
+  EXPECT_LT((o.tip_twist_base - J * o.qdot).norm(), 1e-12) << "the same motion at the tip";
   // Integrate the command: home within tolerance, then kHome with a controller reset.
   const int resets = c.resets;
   double now = 0.2;
   for (int i = 0; i < 2000 && o.state == WorkflowState::kReturning; ++i) {
-    q += o.command_qdot * 0.01;
+    q += o.qdot * 0.01;
     now += 0.01;
     w.step(c, cycle(now, q), {}, o);
   }
@@ -235,19 +235,19 @@ TEST(Workflow, LandsWithTheRealController) {
   asee::Workflow<> w;
   asee::WorkflowOutput o;
   const double d = c.settings().force.d_threshold;
-  auto in_at = [&](double now, double min_dz, double force) {
+  auto in_at = [&](double now, double near_dz, double force) {
     asee::ControlInput<double> in = cycle(now);
     in.normal_probe = Eigen::Vector3d::UnitZ();
     in.normal_valid = true;
     in.normal_time = now;
     in.force_z = force;
     in.force_time = now;
-    in.min_dz = min_dz;
+    in.near_dz = near_dz;
     return in;
   };
   w.step(c, in_at(0.0, d + 0.05, 0.0), request(true, false, false), o);
   EXPECT_EQ(o.state, WorkflowState::kLanding);
-  EXPECT_GT(o.command_tip_base.head<3>().norm(), 0.0) << "landing moves the probe";
+  EXPECT_GT(o.tip_twist_base.head<3>().norm(), 0.0) << "landing moves the probe";
   double now = 0.0;
   for (int i = 0; i < 10; ++i) w.step(c, in_at(now += 1.0 / 30, d - 0.002, 2.0), {}, o);
   EXPECT_EQ(o.state, WorkflowState::kScanning);

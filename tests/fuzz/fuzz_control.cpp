@@ -97,7 +97,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     ci.normal_time = value(in, ci.now, 0.1);
     ci.force_z = value(in, 3.5, 5.0);
     ci.force_time = value(in, ci.now, 0.05);
-    ci.min_dz = value(in, 0.16, 0.05);
+    ci.near_dz = value(in, 0.16, 0.05);
     ci.joystick.x = value(in, 0.0, 1.0);
     ci.joystick.y = value(in, 0.0, 1.0);
     ci.joystick.twist = value(in, 0.0, 1.0);
@@ -109,15 +109,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     asee::ControlOutput<double> out;
     const Status st = ctrl.update(ci, out);
     ASEE_FUZZ_CHECK(defined(st));
-    ASEE_FUZZ_CHECK(out.twist_body.allFinite() && out.twist_space.allFinite() && out.twist_tip_base.allFinite());
+    ASEE_FUZZ_CHECK(out.twist_body.allFinite() && out.twist_space.allFinite() && out.tip_twist_base.allFinite());
     ASEE_FUZZ_CHECK(out.qdot.allFinite() && out.base_T_probe.matrix().allFinite() && std::isfinite(out.sigma_min));
     ASEE_FUZZ_CHECK(out.twist_body.head<3>().norm() <= sf.max_linear_speed * (1 + 1e-9) + 1e-15);
     ASEE_FUZZ_CHECK(out.twist_body.tail<3>().norm() <= sf.max_angular_speed * (1 + 1e-9) + 1e-15);
     for (int j = 0; j < 7; ++j)
-      ASEE_FUZZ_CHECK(std::abs(out.qdot(j)) <= asee::PandaParameters<double>::qdot_max[j] * (1 + 1e-9));
+      ASEE_FUZZ_CHECK(std::abs(out.qdot(j)) <= asee::panda_model().qdot_max[j] * (1 + 1e-9));
     // The tip twist is the body twist rotated into the base frame: same norms.
-    ASEE_FUZZ_CHECK(std::abs(out.twist_tip_base.head<3>().norm() - out.twist_body.head<3>().norm()) <= 1e-9);
-    ASEE_FUZZ_CHECK(std::abs(out.twist_tip_base.tail<3>().norm() - out.twist_body.tail<3>().norm()) <= 1e-9);
+    ASEE_FUZZ_CHECK(std::abs(out.tip_twist_base.head<3>().norm() - out.twist_body.head<3>().norm()) <= 1e-9);
+    ASEE_FUZZ_CHECK(std::abs(out.tip_twist_base.tail<3>().norm() - out.twist_body.tail<3>().norm()) <= 1e-9);
     const bool bad_cycle = !(std::isfinite(ci.now) && std::isfinite(ci.dt) && ci.q.allFinite()) || !(ci.dt > 0);
     if (bad_cycle) {
       ASEE_FUZZ_CHECK(st == Status::kNonFiniteInput || st == Status::kInvalidArgument);
@@ -127,7 +127,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!std::isfinite(ci.force_z)) ASEE_FUZZ_CHECK(st != Status::kOk);
 
     // The 1 kHz shaper between two control cycles: the controller's command, or a raw target.
-    Eigen::Matrix<double, 6, 1> target = out.twist_tip_base;
+    Eigen::Matrix<double, 6, 1> target = out.tip_twist_base;
     const std::uint8_t tsel = in.u8();
     if (tsel & 0x01)
       for (int i = 0; i < 6; ++i) target(i) = value(in, 0.0, i < 3 ? 2.0 : 3.0);

@@ -164,8 +164,8 @@ void check_result(const asee::PerceptionResult& r, const asee::PerceptionPipelin
   ASEE_FUZZ_CHECK(p.filtered_cloud().size() == k.after_outlier_removal);
   check_estimate(r.estimate, k.after_outlier_removal);
   if (r.estimate.status == Status::kOk) ASEE_FUZZ_CHECK(k.after_outlier_removal > 0);
-  ASEE_FUZZ_CHECK(std::isnan(r.min_dz) || std::isfinite(r.min_dz));
-  if (r.estimate.status == Status::kOk) ASEE_FUZZ_CHECK(std::isfinite(r.min_dz));
+  ASEE_FUZZ_CHECK(std::isnan(r.near_dz) || std::isfinite(r.near_dz));
+  if (r.estimate.status == Status::kOk) ASEE_FUZZ_CHECK(std::isfinite(r.near_dz));
   for (const auto& q : p.filtered_cloud()) ASEE_FUZZ_CHECK(q.allFinite());
   static const bool verbose = std::getenv("ASEE_FUZZ_VERBOSE") != nullptr;  // to inspect seeds
   if (verbose)
@@ -278,7 +278,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const asee::FrameOutput& o = pl.step(v1, v2, fi);
       ASEE_FUZZ_CHECK(o.perception != nullptr);
       check_estimate(o.perception->estimate, o.perception->counts.after_outlier_removal);
-      ASEE_FUZZ_CHECK(o.command_tip_base.allFinite() && o.command_qdot.allFinite());
+      ASEE_FUZZ_CHECK(o.tip_twist_base.allFinite() && o.qdot.allFinite());
       const asee::SafetySettings& sf = pl.controller.settings().safety;
       ASEE_FUZZ_CHECK(o.control.twist_body.head<3>().norm() <= sf.max_linear_speed * (1 + 1e-9));
       ASEE_FUZZ_CHECK(o.control.twist_body.tail<3>().norm() <= sf.max_angular_speed * (1 + 1e-9));

@@ -38,7 +38,7 @@ void render(Cloud& cam1, Cloud& cam2) {
   cam2 = to_pcl(c2);
 }
 
-/// Every count, the estimate and min_dz, exactly (the same points in the same order give the
+/// Every count, the estimate and near_dz, exactly (the same points in the same order give the
 /// same floats).
 void expect_same(const PerceptionResult& got, const PerceptionResult& ref, const std::string& what) {
   EXPECT_EQ(got.estimate.status, ref.estimate.status) << what;
@@ -54,8 +54,8 @@ void expect_same(const PerceptionResult& got, const PerceptionResult& ref, const
     });
     EXPECT_EQ(g, n) << what << ": " << name;
   });
-  EXPECT_TRUE(got.min_dz == ref.min_dz || (std::isnan(got.min_dz) && std::isnan(ref.min_dz)))
-      << what << ": min_dz " << got.min_dz << " vs " << ref.min_dz;
+  EXPECT_TRUE(got.near_dz == ref.near_dz || (std::isnan(got.near_dz) && std::isnan(ref.near_dz)))
+      << what << ": near_dz " << got.near_dz << " vs " << ref.near_dz;
 }
 
 template <class Ptr1, class Ptr2>

@@ -104,10 +104,10 @@ TEST(Allocations, ControlCycleAllocatesNothingAtAll) {
       in.normal_probe = Eigen::Vector3d(0.2 * std::sin(k * 0.1), 0.1, 1.0).normalized();
       in.force_z = 3.0 + 0.01 * k;
       in.force_time = in.now;
-      in.min_dz = 0.17;
+      in.near_dz = 0.17;
       in.joystick.x = 0.5;
       ctl.update(in, out);
-      shaper.set_target(out.twist_tip_base);
+      shaper.set_target(out.tip_twist_base);
       for (int i = 0; i < 33; ++i) shaper.step(cmd);
     }
     allocs = c.count();

@@ -99,11 +99,11 @@ TEST(StageContract, AStageOfYourOwnBringsItsSettingsAndItsRules) {
   UserPipeline<SquareEstimator> p;
   const std::set<std::string> k = keys(p);
   for (const char* key : {"my_grid/leaf", "my_grid/max_leaf", "z_crop/z_min", "outlier_removal/k",
-                          "roi_precrop/enabled", "min_dz_quantile"})
+                          "roi_precrop/enabled", "near_dz_quantile"})
     EXPECT_EQ(k.count(key), 1u) << key;
   for (const char* key : {"voxel_grid/leaf", "estimator/method", "tip/fit_radius"})
     EXPECT_EQ(k.count(key), 0u) << key << ": its stage is not in this pipeline";
-  EXPECT_EQ(k.size(), 2u + 2 + 2 + 2 + 2 + 1 + 2);  // crop, sampler, box, grid, outliers, min_dz, precrop
+  EXPECT_EQ(k.size(), 2u + 2 + 2 + 2 + 2 + 1 + 2);  // crop, sampler, box, grid, outliers, near_dz, precrop
 
   // The visitor writes the user's field; the ranges and the stage's own rule come from it.
   with_setting([&p](auto&& f) { visit_perception_settings(p, f); }, "my_grid/leaf", [](auto&& field) {

@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
-// A test-side Franka arm that executes commands as the robot would, and flags what the robot
-// (or libfranka before it) would stop on. Independent of the library's kinematics: the chain is
-// built in Orocos KDL from Franka's published modified DH table (written out below), and the
-// Cartesian command is inverted with Eigen's complete orthogonal decomposition (undamped,
-// minimum norm), as the robot turns O_dP_EE into joint motion itself.
+// A test-side arm that executes commands as the robot would, and flags what the robot (or
+// libfranka before it) would stop on. Independent of the library's kinematics: the chain is
+// built in Orocos KDL from the maker's description (support/kdl_arms.hpp: Franka's published
+// modified DH table, the iiwa's URDF), and the Cartesian command is inverted with Eigen's
+// complete orthogonal decomposition (undamped, minimum norm), as a Franka turns O_dP_EE into
+// joint motion itself.
 //
 // Each 1 ms step takes one command: a Cartesian velocity of the end effector (= probe tip) in
 // the base frame, [v; omega] (linear first) [m/s; rad/s], or joint velocities [rad/s]; the
@@ -15,7 +16,8 @@
 //   joint jerk       |(qddot_k - qddot_{k-1}) / T| <= qdddot_max
 //   limitRate        libfranka's own franka::limitRate (safety/franka_oracle.hpp) would change
 //                    the command by more than 1e-9: the Cartesian command (Cartesian path) or
-//                    the joint velocity command (joint path; FR3 with RobotModel's bounds)
+//                    the joint velocity command (joint path; FR3 with RobotModel's bounds).
+//                    Franka only: the iiwa's FRI has no limiter (has_rate_limiter() false)
 //   non-finite       a command or the inverse of a Cartesian command is not finite
 // Informational (not a reflex here, reported): the worst ratio of the tip's Cartesian velocity,
 // acceleration and jerk norms to RobotModel::cartesian, and on the FR3 a joint velocity
@@ -40,6 +42,7 @@
 
 #include "asee/robot/robot_model.hpp"
 #include "safety/franka_oracle.hpp"
+#include "support/kdl_arms.hpp"
 
 namespace asee_test::safety {
 
@@ -50,54 +53,19 @@ using Matrix67 = Eigen::Matrix<double, 6, 7>;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
-/// One row of Franka's modified (Craig) DH table: joint i frame from joint i-1 frame is
-/// RotX(alpha) TransX(a) RotZ(theta) TransZ(d). Franka FCI documentation, "Robot and interface
-/// specifications", Denavit-Hartenberg parameters (Panda; FR3 uses the same table).
-struct DhRow {
-  double a;      ///< [m]
-  double d;      ///< [m]
-  double alpha;  ///< [rad]
-};
-/// Joints 1..7, then the flange (theta = 0).
-constexpr std::array<DhRow, 8> kFrankaDh = {{
-    {0.0, 0.333, 0.0},
-    {0.0, 0.0, -kPi / 2},
-    {0.0, 0.316, kPi / 2},
-    {0.0825, 0.0, kPi / 2},
-    {-0.0825, 0.384, -kPi / 2},
-    {0.0, 0.0, kPi / 2},
-    {0.088, 0.0, kPi / 2},
-    {0.0, 0.107, 0.0},
-}};
+using kdl_arms::from_kdl;
+using kdl_arms::to_kdl;
 
-inline KDL::Frame to_kdl(const Eigen::Isometry3d& T) {
-  const Eigen::Matrix3d& R = T.linear();
-  return KDL::Frame(KDL::Rotation(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)),
-                    KDL::Vector(T.translation().x(), T.translation().y(), T.translation().z()));
+/// The library's model of this binary's arm (franka_oracle::arm_name): the limits it checks.
+inline asee::RobotModel test_robot() {
+  asee::RobotModel m;
+  asee::find_robot_model(franka_oracle::arm_name(), m);
+  return m;
 }
 
-inline Eigen::Isometry3d from_kdl(const KDL::Frame& F) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) T.linear()(r, c) = F.M(r, c);
-    T.translation()(r) = F.p(r);
-  }
-  return T;
-}
-
-/// The arm as a KDL chain, base to tip. KDL's segment is "joint at the root, then f_tip", so
-/// each DH row becomes a fixed segment RotX(alpha) TransX(a) and a revolute-z segment with
-/// f_tip = TransZ(d); the flange row and flange_T_tip are fixed segments at the end.
-inline KDL::Chain franka_chain(const Eigen::Isometry3d& flange_T_tip) {
-  KDL::Chain c;
-  for (int i = 0; i < 8; ++i) {
-    const DhRow& r = kFrankaDh[i];
-    c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), KDL::Frame::DH_Craig1989(r.a, r.alpha, 0.0, 0.0)));
-    const KDL::Joint j = i < 7 ? KDL::Joint(KDL::Joint::RotZ) : KDL::Joint(KDL::Joint::None);
-    c.addSegment(KDL::Segment(j, KDL::Frame(KDL::Vector(0.0, 0.0, r.d))));
-  }
-  c.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), to_kdl(flange_T_tip)));
-  return c;
+/// This binary's arm as a KDL chain from its maker's description (support/kdl_arms.hpp).
+inline KDL::Chain arm_chain(const Eigen::Isometry3d& flange_T_tip) {
+  return kdl_arms::chain_of(franka_oracle::arm_name(), flange_T_tip);
 }
 
 /// Forward kinematics and the tip Jacobian from the KDL chain. The Jacobian is KDL's:
@@ -106,7 +74,7 @@ inline KDL::Chain franka_chain(const Eigen::Isometry3d& flange_T_tip) {
 class KdlArm {
  public:
   explicit KdlArm(const Eigen::Isometry3d& flange_T_tip)
-      : chain_(franka_chain(flange_T_tip)), fk_(chain_), jac_(chain_), q_(7), J_(7) {}
+      : chain_(arm_chain(flange_T_tip)), fk_(chain_), jac_(chain_), q_(7), J_(7) {}
   // The KDL solvers hold a reference to chain_: no copies, no moves.
   KdlArm(const KdlArm&) = delete;
   KdlArm& operator=(const KdlArm&) = delete;
@@ -149,17 +117,8 @@ inline double sigma_min(const Matrix67& J) {
   return svd.singularValues()(5);
 }
 
-/// Joint 4 angle of the elbow singularity [rad]: the shoulder-to-wrist distance (joint 2
-/// origin to the joint 5/6 origin) is extremal in q4 there, so the shoulder joints and the
-/// elbow cannot move the wrist along that line. From the DH table: in frame 3 the shoulder is at
-/// (0, 0, -d3) and the wrist at (a4 + a5 cos q4 - d5 sin q4, 0, a5 sin q4 + d5 cos q4); the
-/// squared distance is const + 2 (d3 d5 + a4 a5) cos q4 + 2 (d3 a5 - a4 d5) sin q4, largest at
-/// q4 = atan2(d3 a5 - a4 d5, d3 d5 + a4 a5) (the arm stretched: the two 0.0825 m offsets and
-/// the links in one line as seen from the shoulder).
-inline double elbow_singular_q4() {
-  const double d3 = kFrankaDh[2].d, a4 = kFrankaDh[3].a, a5 = kFrankaDh[4].a, d5 = kFrankaDh[4].d;
-  return std::atan2(d3 * a5 - a4 * d5, d3 * d5 + a4 * a5);
-}
+/// Joint 4 angle of this arm's elbow singularity [rad] (kdl_arms::elbow_singular_q4).
+inline double elbow_singular_q4() { return kdl_arms::elbow_singular_q4(franka_oracle::arm_name()); }
 
 /// The skin: a plane under the probe with a linear spring along its normal. normal_in points
 /// into the body (the direction the probe z should take); force = stiffness * penetration of
@@ -320,6 +279,7 @@ class ArmModel {
   }
 
   void check_cartesian_limit_rate(const Vector6& V) {
+    if (!franka_oracle::has_rate_limiter()) return;
     const franka_oracle::Array6 out = franka_oracle::limit_rate_cartesian(arr6(V), arr6(last_V_), arr6(last_V_acc_));
     double worst = 0;
     int at = 0;
@@ -335,6 +295,7 @@ class ArmModel {
   }
 
   void check_joint_limit_rate(const Vector7& qdot) {
+    if (!franka_oracle::has_rate_limiter()) return;
     franka_oracle::Array7 up, lo;
     for (int i = 0; i < 7; ++i) {
       up[i] = model_.qdot_upper(i, q_(i));

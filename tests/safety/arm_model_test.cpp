@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "asee/control/panda_kinematics.hpp"
+#include "asee/robot/serial_kinematics.hpp"
 #include "asee/core/asee2_rig.hpp"
 #include "safety/arm_model.hpp"
 
@@ -18,7 +18,7 @@ namespace {
 
 using namespace asee_test::safety;
 
-asee::RobotModel robot() { return asee_test::franka_oracle::for_fr3() ? asee::fr3_model() : asee::panda_model(); }
+asee::RobotModel robot() { return test_robot(); }
 
 Vector7 random_q(const asee::RobotModel& m, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -28,19 +28,21 @@ Vector7 random_q(const asee::RobotModel& m, std::mt19937_64& rng) {
 }
 
 TEST(ArmModel, OracleIsTheRightRelease) {
-  // Each binary links one release; only 0.21.2 (the FR3's) has the position-dependent table.
-  const std::string v = asee_test::franka_oracle::version();
-  EXPECT_TRUE(v == "0.9.2" || v == "0.21.2") << v;
+  // Each Franka binary links one release; only 0.21.2 (the FR3's) has the position-dependent
+  // table. The iiwa's links none.
+  const std::string v = asee_test::franka_oracle::version(), arm = asee_test::franka_oracle::arm_name();
+  EXPECT_EQ(arm, v == "0.21.2" ? "fr3" : v == "0.9.2" ? "panda" : "iiwa14") << v;
+  EXPECT_EQ(asee_test::franka_oracle::has_rate_limiter(), v != "none");
   EXPECT_EQ(asee_test::franka_oracle::has_velocity_table(), v == "0.21.2");
-  EXPECT_EQ(robot().name, std::string(v == "0.21.2" ? "fr3" : "panda"));
+  EXPECT_EQ(robot().name, arm);
 }
 
-// The DH table written out in arm_model.hpp and the library's, through two implementations.
+// The maker's description (support/kdl_arms.hpp) and the library's, through two implementations.
 TEST(ArmModel, KdlChainMatchesTheLibraryKinematics) {
   const Eigen::Isometry3d flange_T_probe = asee::asee2::flange_T_probe<double>();
   KdlArm kdl(flange_T_probe);
   ASSERT_EQ(kdl.joints(), 7u);
-  asee::PandaKinematics<double> lib(flange_T_probe);
+  asee::SerialKinematics<double> lib(robot().kinematics, flange_T_probe);
   std::mt19937_64 rng(11);
   for (int n = 0; n < 200; ++n) {
     const Vector7 q = random_q(robot(), rng);
@@ -92,11 +94,12 @@ TEST(ArmModel, InverseIsUndampedMinimumNorm) {
 }
 
 // The shoulder-to-wrist distance (joint 2 origin to joint 5 origin) is largest at q4*, about
-// -0.467 rad: KDL's intermediate frames, independent of the formula in elbow_singular_q4().
+// -0.467 rad on a Franka, 0 on the iiwa: KDL's intermediate frames, independent of the formula
+// in elbow_singular_q4(). Both chains have two segments per joint.
 TEST(ArmModel, ElbowSingularityIsTheStretchedArm) {
   const double q4 = elbow_singular_q4();
-  EXPECT_NEAR(q4, -0.467, 5e-4);
-  KDL::Chain c = franka_chain(Eigen::Isometry3d::Identity());
+  EXPECT_NEAR(q4, robot().name == std::string("iiwa14") ? 0.0 : -0.467, 5e-4);
+  KDL::Chain c = arm_chain(Eigen::Isometry3d::Identity());
   KDL::ChainFkSolverPos_recursive fk(c);
   const auto dist = [&](double a) {
     KDL::JntArray q(7);
@@ -132,6 +135,7 @@ Vector7 mid(const asee::RobotModel& m) {
 
 // A 0.1 m/s step from rest has a jerk of 1e5 m/s^3: libfranka's limitRate would smooth it.
 TEST(ArmModel, CartesianStepIsChangedByLimitRate) {
+  if (!asee_test::franka_oracle::has_rate_limiter()) GTEST_SKIP() << "no rate limiter on this arm's interface";
   ArmModel arm(robot(), CommandKind::kCartesian, asee::asee2::flange_T_probe<double>(), mid(robot()));
   Vector6 V = Vector6::Zero();
   V(0) = 0.1;
@@ -144,6 +148,7 @@ TEST(ArmModel, CartesianStepIsChangedByLimitRate) {
 // A slow smoothstep ramp to 0.05 m/s and 0.2 rad/s over 0.5 s, then back: within every limit
 // and a fixed point of limitRate at every sample.
 TEST(ArmModel, SmoothCartesianRampIsAFixedPointOfLimitRate) {
+  if (!asee_test::franka_oracle::has_rate_limiter()) GTEST_SKIP() << "no rate limiter on this arm's interface";
   ArmModel arm(robot(), CommandKind::kCartesian, asee::asee2::flange_T_probe<double>(), mid(robot()));
   Vector6 dir;
   dir << 0.05, -0.02, 0.03, 0.1, 0.2, -0.1;
@@ -169,7 +174,8 @@ TEST(ArmModel, JointChecksFireOnTheirOwnLimit) {
     EXPECT_EQ(arm.report().first[kJointJerk].index, 1);
     EXPECT_EQ(arm.report().count[kJointAcceleration], 0);
     EXPECT_EQ(arm.report().count[kJointVelocity], 0);
-    EXPECT_EQ(arm.report().count[kLimitRate], 1);  // libfranka's limitRate limits the jerk too
+    // libfranka's limitRate limits the jerk too (on a Franka)
+    EXPECT_EQ(arm.report().count[kLimitRate], asee_test::franka_oracle::has_rate_limiter() ? 1 : 0);
   }
   {  // acceleration: a step of 2 qddot_max T
     ArmModel arm(m, CommandKind::kJoint, fp, mid(m));

@@ -3,7 +3,9 @@
 // franka_oracle_0_9_2.cpp (Panda, libfranka 0.9.2) and franka_oracle_0_21_2.cpp (FR3,
 // libfranka 0.21.2) implement it, each compiled with that release's rate_limiting.h and
 // linked with its rate_limiting.cpp from ASEE_VENDOR_DIR. Both releases define the same
-// franka::limitRate symbols, so one binary links exactly one of the two.
+// franka::limitRate symbols, so one binary links exactly one of the two. A binary for an arm
+// without libfranka (arm_oracle_iiwa14.cpp: KUKA's FRI has no rate limiter) says so through
+// has_rate_limiter(), and the arm model then checks the arm's own limits only.
 #pragma once
 
 #include <array>
@@ -14,12 +16,19 @@ namespace asee_test::franka_oracle {
 using Array6 = std::array<double, 6>;
 using Array7 = std::array<double, 7>;
 
-/// "0.9.2" or "0.21.2".
+/// "0.9.2", "0.21.2", or "none" (no libfranka).
 const char* version();
 
-/// The arm the linked release is for: the FR3 for 0.21.2, the Panda for 0.9.2. The sweep and
-/// the arm-model tests are compiled once and pick their robot from this at run time.
-inline bool for_fr3() { return std::strcmp(version(), "0.21.2") == 0; }
+/// The arm this binary is for ("panda", "fr3", "iiwa14"): the sweep and the arm-model tests
+/// are compiled once and pick their robot from this at run time.
+const char* arm_name();
+
+/// False when the arm's interface has no rate limiter to consult (limit_rate_* unused).
+bool has_rate_limiter();
+
+/// True when the arm takes a Cartesian velocity command (a Franka's O_dP_EE); the iiwa's FRI
+/// takes joint positions only, so its sweep runs the joint path alone.
+bool has_cartesian_interface();
 
 /// The release's Cartesian limits as limitRate uses them (rate_limiting.h, kLimitEps and the
 /// lost-packet margin included): translational [m/s, m/s^2, m/s^3], rotational [rad/s, ...].

@@ -7,6 +7,9 @@
 namespace asee_test::franka_oracle {
 
 const char* version() { return "0.21.2"; }
+const char* arm_name() { return "fr3"; }
+bool has_rate_limiter() { return true; }
+bool has_cartesian_interface() { return true; }
 
 CartesianConstants cartesian_constants() {
   return {franka::kMaxTranslationalVelocity, franka::kMaxTranslationalAcceleration, franka::kMaxTranslationalJerk,

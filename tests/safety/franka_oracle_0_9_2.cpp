@@ -9,6 +9,9 @@
 namespace asee_test::franka_oracle {
 
 const char* version() { return "0.9.2"; }
+const char* arm_name() { return "panda"; }
+bool has_rate_limiter() { return true; }
+bool has_cartesian_interface() { return true; }
 
 CartesianConstants cartesian_constants() {
   return {franka::kMaxTranslationalVelocity, franka::kMaxTranslationalAcceleration, franka::kMaxTranslationalJerk,

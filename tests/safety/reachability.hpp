@@ -139,7 +139,7 @@ inline std::vector<Eigen::Isometry3d> task_poses(const Eigen::Isometry3d& T0, co
 /// against it (Newton steps through them; the library slows there by design).
 inline bool pose_reachable(const asee::RobotModel& m, const Eigen::Isometry3d& flange_T_tip, const Vector7& q0,
                            const Eigen::Isometry3d& goal, double margin, int steps = 100) {
-  const KDL::Chain chain = franka_chain(flange_T_tip);
+  const KDL::Chain chain = arm_chain(flange_T_tip);
   KDL::JntArray lo(7), hi(7), q(7), out(7);
   for (int j = 0; j < 7; ++j) {
     lo(j) = std::min(q0(j), m.q_min[j] + margin);

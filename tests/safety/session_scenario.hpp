@@ -131,7 +131,7 @@ inline SessionRun run_session(const asee::RobotModel& m, CommandKind path, int i
   SessionRun r;
   r.index = i;
   r.fault = fault;
-  const std::uint64_t seed = run_seed(m.kind, i);
+  const std::uint64_t seed = run_seed(m.name, i);
   r.world = draw_world(seed);
   const World& w = r.world;
   const SweepSettings& s = sc.sweep;
@@ -215,7 +215,7 @@ inline SessionRun run_session(const asee::RobotModel& m, CommandKind path, int i
       p.result.estimate.status = n.z() > 0 ? asee::Status::kOk : asee::Status::kDegenerate;
       p.result.estimate.normal_probe = n.normalized().cast<float>();
       const Eigen::Isometry3d cam1 = T1 * probe_T_cam1;
-      p.result.min_dz = float(skin.depth_along(cam1.translation(), cam1.linear().col(2)));
+      p.result.near_dz = float(skin.depth_along(cam1.translation(), cam1.linear().col(2)));
       session.mailbox().publish(p);
     }
 

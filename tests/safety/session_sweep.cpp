@@ -32,7 +32,7 @@ using namespace asee_test::safety;
 using asee::FaultCause;
 using asee::SessionState;
 
-asee::RobotModel robot() { return asee_test::franka_oracle::for_fr3() ? asee::fr3_model() : asee::panda_model(); }
+asee::RobotModel robot() { return test_robot(); }
 
 int runs() {
   const char* e = std::getenv("ASEE_SESSION_RUNS");

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// The robot-limit sweep for the arm of the linked libfranka release (franka_oracle::for_fr3:
-// Panda with libfranka 0.9.2's limitRate, FR3 with 0.21.2's): >= 200 seeded start poses per command path, each run the
+// The robot-limit sweep for the arm of the binary (franka_oracle::arm_name: Panda with libfranka
+// 0.9.2's limitRate, FR3 with 0.21.2's, the iiwa 14 with its own limits only): >= 200 seeded start poses per command path, each run the
 // scenario of safety/sweep_scenario.hpp. Asserted over the sweep: no reflex of any kind, the
 // true force never above the controller's cap, every output finite, every run whose task the
 // ideal arm can do settles within 1 deg of the normal, no run ends off the normal with status
@@ -37,7 +37,7 @@ struct Options {
   std::string table;
 } g_opt;
 
-asee::RobotModel robot() { return asee_test::franka_oracle::for_fr3() ? asee::fr3_model() : asee::panda_model(); }
+asee::RobotModel robot() { return test_robot(); }
 
 const char* path_name(CommandKind p) { return p == CommandKind::kCartesian ? "cartesian" : "joint"; }
 
@@ -62,6 +62,7 @@ struct Summary {
   int aligned_runs = 0, aligned_settled = 0;  // starts whose aligned pose is reachable (kAlignedMargin)
   int silent = 0;                             // unsettled runs off the normal whose last status is kOk
   std::vector<int> aligned_unsettled;         // their indices
+  std::vector<int> closing_at_end;            // unsettled, kOk, still halving the angle at the end
   int table_runs = 0;
   long table_samples = 0;
   std::array<int, static_cast<int>(Family::kFamilies)> family_runs{}, family_limit{}, family_singular{};
@@ -107,7 +108,8 @@ std::string describe(const RunResult& r, const SweepSettings& s) {
     why += r.hit_joint_limit ? " not settled (joint limit)" : " not settled";
     why += std::string(", last status ") + asee::to_string(r.final_status) + " / shaper " +
            asee::to_string(r.final_shaper_status);
-    if (r.final_status == asee::Status::kOk && r.final_angle > s.settle_tol) why += " (silent)";
+    if (r.final_status == asee::Status::kOk && r.final_angle > s.settle_tol)
+      why += r.converging() ? " (kOk, still closing on the normal)" : " (silent)";
     why += r.aligned_reachable ? ", aligned pose reachable" : ", aligned pose unreachable";
     char w[160];
     std::snprintf(w, sizeof w, "; ideal arm: %s (sigma_min %.4f%s%s)", r.reach.reachable ? "reachable" : "unreachable",
@@ -188,9 +190,12 @@ Summary sweep(CommandKind path) {
       else
         sum.aligned_unsettled.push_back(i);
     }
-    // Unsettled and still off the normal at the end, with nothing said: a silent run. (A run
-    // that came onto the normal within its last second has settled, only late.)
-    const bool silent = !r.settled(s) && r.final_angle > s.settle_tol && r.final_status == asee::Status::kOk;
+    // Unsettled and still off the normal at the end, with nothing said, and not closing on it: a
+    // silent run. (A run that came onto the normal within its last second has settled, only
+    // late; one still halving its angle in the last 0.25 s is counted apart, and printed.)
+    const bool off = !r.settled(s) && r.final_angle > s.settle_tol && r.final_status == asee::Status::kOk;
+    const bool silent = off && !r.converging();
+    if (off && r.converging()) sum.closing_at_end.push_back(i);
     if (silent) ++sum.silent;
     if (r.output_nonfinite) ++sum.nonfinite_runs;
     if (r.contact_time < 0) ++sum.no_contact;
@@ -221,8 +226,10 @@ std::string ratio_text(const Worst& w, bool joint) {
 }
 
 void print(const Summary& s) {
-  std::printf("sweep %s / %s (libfranka %s oracle): %d runs in %.1f s\n", s.robot.c_str(), s.path.c_str(),
-              asee_test::franka_oracle::version(), s.runs, s.wall);
+  std::printf("sweep %s / %s (libfranka %s oracle%s): %d runs in %.1f s\n", s.robot.c_str(), s.path.c_str(),
+              asee_test::franka_oracle::version(),
+              asee_test::franka_oracle::has_rate_limiter() ? "" : ": no rate limiter, the arm's own limits", s.runs,
+              s.wall);
   std::printf("  reflexes: %ld samples", s.reflexes());
   for (int k = 0; k < kReflexKinds; ++k)
     std::printf(", %s %ld (%d runs)", reflex_name(k), s.reflex_samples[k], s.reflex_runs[k]);
@@ -243,6 +250,11 @@ void print(const Summary& s) {
               "unsettled runs off the normal at the end whose last status is kOk: %d\n",
               kAlignedMargin, s.aligned_runs, s.aligned_settled,
               s.aligned_runs > 0 ? 100.0 * s.aligned_settled / s.aligned_runs : 0.0, s.silent);
+  if (!s.closing_at_end.empty()) {
+    std::printf("  unsettled with kOk, still halving the angle in the last 0.25 s (not silent): runs");
+    for (int i : s.closing_at_end) std::printf(" %d", i);
+    std::printf("\n");
+  }
   if (!s.aligned_unsettled.empty()) {
     std::printf("  aligned pose reachable, unsettled: runs");
     for (int i : s.aligned_unsettled) std::printf(" %d", i);
@@ -322,6 +334,7 @@ int write_table(const std::string& file) {
   }
   int bad = 0;
   for (CommandKind p : {CommandKind::kCartesian, CommandKind::kJoint}) {
+    if (p == CommandKind::kCartesian && !asee_test::franka_oracle::has_cartesian_interface()) continue;
     const Summary s = sweep(p);
     print(s);
     std::fprintf(f, "%s\n", table_row(s).c_str());

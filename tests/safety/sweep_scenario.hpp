@@ -2,7 +2,7 @@
 // The sweep's scenario: a seeded start pose, a skin plane placed relative to it, and ~7 s of
 // the library's control stack driving the test-side arm (safety/arm_model.hpp):
 //   30 Hz  ProbeController::update (true normal in the probe frame + small noise, the spring's
-//          force along probe z, min_dz = camera 1's depth to the skin along its own z axis)
+//          force along probe z, near_dz = camera 1's depth to the skin along its own z axis)
 //   1 kHz  JointSpaceShaper::step at the arm's joints -> the command of the chosen interface
 //   1 kHz  ArmModel executes it (KDL + undamped minimum-norm inverse) and checks it.
 // Timeline: landing from 1 cm above the skin with the probe 30 deg off the normal, holding
@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <string>
@@ -74,8 +75,8 @@ struct SweepSettings {
 };
 
 /// Fixed seed of run i for one robot (never clock-seeded). The same starts for both paths.
-inline std::uint64_t run_seed(asee::RobotKind robot, int i) {
-  const std::uint64_t salt = robot == asee::RobotKind::kFr3 ? 0xF3ULL : 0x9A7DAULL;
+inline std::uint64_t run_seed(const char* robot, int i) {
+  const std::uint64_t salt = std::strcmp(robot, "fr3") == 0 ? 0xF3ULL : std::strcmp(robot, "panda") == 0 ? 0x9A7DAULL : 0x11A7AULL;
   return 0x5EEDA5EEULL ^ (salt * 0x9E3779B97F4A7C15ULL) ^ static_cast<std::uint64_t>(i);
 }
 
@@ -89,7 +90,7 @@ struct StartPose {
 /// Draws run i's start: family rule for the special joints, the rest uniform within 5 deg of
 /// the limits; redrawn (same generator) until the tip is above min_tip_height.
 inline StartPose sample_start(const asee::RobotModel& m, int i, const SweepSettings& s, KdlArm& arm) {
-  std::mt19937_64 rng(run_seed(m.kind, i));
+  std::mt19937_64 rng(run_seed(m.name, i));
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   const auto uni = [&](double a, double b) { return a + (b - a) * u01(rng); };
   const double m5 = 5.0 * kDeg;
@@ -105,9 +106,9 @@ inline StartPose sample_start(const asee::RobotModel& m, int i, const SweepSetti
         p.q(1) = uni(-m5, m5);
         p.q(2) = (u01(rng) < 0.5 ? -kPi / 2 : kPi / 2) + uni(-m5, m5);
         break;
-      case Family::kWrist: {  // joints 5 and 7 parallel (sin q6 = 0): q6 ~ pi, or ~ 0 where reachable
-        const bool zero = m.q_min[5] < 0.0 && u01(rng) < 0.5;
-        p.q(5) = zero ? uni(m.q_min[5] + 0.1 * kDeg, m5) : kPi + uni(-m5, m5);
+      case Family::kWrist: {  // joints 5 and 7 parallel (sin q6 = 0): q6 ~ pi, or ~ 0, where reachable
+        const bool zero = m.q_max[5] < kPi + m5 || (m.q_min[5] < 0.0 && u01(rng) < 0.5);
+        p.q(5) = zero ? uni(std::max(m.q_min[5] + 0.1 * kDeg, -m5), m5) : kPi + uni(-m5, m5);
         break;
       }
       case Family::kJointLimit: {  // one joint (two for odd i) within 5 deg of a limit
@@ -140,6 +141,7 @@ struct RunResult {
   double final_force = 0;           ///< [N]
   double settle_time = 0;           ///< last time the angle error was > settle_tol [s] (0: never)
   double final_angle = 0;           ///< [rad]
+  double angle_before_end = 0;      ///< the angle 0.25 s before the end [rad]
   double contact_time = -1;         ///< first time the true force was > 0 [s]
   double scanning_time = -1;        ///< first control frame in kScanning [s]
   bool hit_joint_limit = false;     ///< a kJointLimit status (shaper or controller)
@@ -166,6 +168,9 @@ struct RunResult {
   asee::Status final_shaper_status = asee::Status::kOk;  ///< the shaper's, last step
 
   bool settled(const SweepSettings& s) const { return settle_time <= s.duration - s.settle_hold; }
+  /// Still closing on the normal at the end: the angle halved over the last 0.25 s (kOk says
+  /// the truth then: the law is turning the probe onto the normal, the run only ends first).
+  bool converging() const { return final_angle < 0.5 * angle_before_end; }
 };
 
 /// The controller's settings for the rig: the arm's model (its guard bounds the command with the
@@ -218,7 +223,7 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
                          std::FILE* trace = nullptr) {
   RunResult r;
   r.index = i;
-  r.seed = run_seed(m.kind, i);
+  r.seed = run_seed(m.name, i);
   const Eigen::Isometry3d flange_T_probe = asee::asee2::flange_T_probe<double>();
   const Eigen::Isometry3d probe_T_cam1 = asee::asee2::cam1_T_probe<double>().inverse();
   {
@@ -235,13 +240,12 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
   std::normal_distribution<double> nn(0.0, s.normal_noise), fn(0.0, s.force_noise);
 
   asee::JointShaperSettings shs;
-  shs.path = path == CommandKind::kCartesian ? asee::CommandPath::kCartesianVelocity : asee::CommandPath::kJointVelocity;
   asee::ProbeController<double> ctrl;
   asee::ProbeControllerSettings<double> cs = controller_settings(m);
-  cs.path = shs.path;
+  cs.path = path == CommandKind::kCartesian ? asee::CommandPath::kCartesianVelocity : asee::CommandPath::kJointVelocity;
   r.configured = ctrl.configure(cs) == asee::Status::kOk;
   shs.guard = cs.joint_guard;
-  asee::JointSpaceShaper<double> shaper(m, shs, flange_T_probe);
+  asee::JointSpaceShaper<double> shaper(cs, shs);
   asee::JointShaperOutput sout;
   asee::ControlInput<double> in;
   asee::ControlOutput<double> out;
@@ -253,7 +257,7 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
   asee::Status last_st = asee::Status::kOk;
   if (trace)
     std::fprintf(trace,
-                 "t,stage,ctrl_status,shaper_status,force_true,force_z,min_dz,angle_deg,ctrl_vz_tip,guard_scale,"
+                 "t,stage,ctrl_status,shaper_status,force_true,force_z,near_dz,angle_deg,ctrl_vz_tip,guard_scale,"
                  "sigma_guard,cmd_v_norm,cmd_w_norm,tip_vn,q1,q2,q3,q4,q5,q6,q7,qd1,qd2,qd3,qd4,qd5,qd6,qd7,"
                  "ctrl_braking,shaper_braking\n");
   for (long k = 0; k < steps; ++k) {
@@ -267,7 +271,7 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
       in.force_z = skin.force(T.translation()) * z.dot(skin.normal_in) + fn(noise);
       in.force_time = t;
       const Eigen::Isometry3d cam1 = T * probe_T_cam1;
-      in.min_dz = skin.depth_along(cam1.translation(), cam1.linear().col(2));
+      in.near_dz = skin.depth_along(cam1.translation(), cam1.linear().col(2));
       in.joystick = asee::JoystickAxes<double>{};
       if (t >= s.slide_begin && t < s.twist_begin) {
         in.joystick.x = s.joy_x;
@@ -291,9 +295,9 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
         if (r.braking_time < 0) r.braking_time = t;
         ++r.braking_frames;
       }
-      if (!(out.twist_tip_base.allFinite() && out.qdot.allFinite())) r.output_nonfinite = true;
+      if (!(out.tip_twist_base.allFinite() && out.qdot.allFinite())) r.output_nonfinite = true;
       if (out.stage == asee::ContactStage::kScanning && r.scanning_time < 0) r.scanning_time = t;
-      shaper.set_target_tip_twist(out.twist_tip_base);
+      shaper.set_target_tip_twist(out.tip_twist_base);
     }
     const asee::Status sst = shaper.step(arm.q(), sout);
     if (sst == asee::Status::kJointLimit && !r.hit_joint_limit) {
@@ -319,10 +323,11 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
     const double err = std::acos(c);
     if (err > s.settle_tol) r.settle_time = t + ArmModel::kT;
     r.final_angle = err;
+    if (k == steps - 1 - std::lround(0.25 / ArmModel::kT)) r.angle_before_end = err;
     r.final_force = f;
     {  // the tip's speed into the skin beyond what the controller asked
       const double vn = (arm.kdl().jacobian(arm.q()) * arm.qdot()).head<3>().dot(skin.normal_in);
-      const double asked = std::max(0.0, out.twist_tip_base.head<3>().dot(skin.normal_in));
+      const double asked = std::max(0.0, out.tip_twist_base.head<3>().dot(skin.normal_in));
       if (vn - asked > r.max_overshoot_speed) {
         r.max_overshoot_speed = vn - asked;
         r.max_overshoot_time = t;
@@ -331,9 +336,9 @@ inline RunResult run_one(const asee::RobotModel& m, CommandKind path, int i, con
     if (trace) {
       const Vector7& q = arm.q();
       const Vector7& qd = arm.qdot();
-      const Eigen::Vector3d vz = out.twist_tip_base.head<3>();
+      const Eigen::Vector3d vz = out.tip_twist_base.head<3>();
       std::fprintf(trace, "%.3f,%d,%s,%s,%.4f,%.4f,%.5f,%.3f,%.5f,%.4f,%.5f,%.5f,%.5f,%.5f", t + ArmModel::kT,
-                   static_cast<int>(out.stage), asee::to_string(last_st), asee::to_string(sst), f, in.force_z, in.min_dz,
+                   static_cast<int>(out.stage), asee::to_string(last_st), asee::to_string(sst), f, in.force_z, in.near_dz,
                    err / kDeg, vz.dot(T.linear().col(2)), sout.guard.scale, sout.guard.sigma_min,
                    sout.tip_twist_base.head<3>().norm(), sout.tip_twist_base.tail<3>().norm(),
                    (arm.kdl().jacobian(q) * qd).head<3>().dot(skin.normal_in));

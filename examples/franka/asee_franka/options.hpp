@@ -30,7 +30,7 @@ struct Options {
   bool help = false;
   std::string help_text;  ///< CLI11's help, filled with --help
   std::string ip;
-  asee::RobotKind robot = asee::RobotKind::kPanda;
+  asee::RobotModel robot = asee::panda_model();
   asee::CommandPath path = asee::CommandPath::kCartesianVelocity;
   std::vector<std::string> cam1, cam2;
   std::string rig;
@@ -53,10 +53,10 @@ inline bool parse_options(int argc, const char* const* argv, Options& o, std::st
   cli::configure(app);
   app.footer(kFooter);
   app.add_option("--ip", o.ip, "the robot's FCI address (Desk: FCI activated, brakes open)")->type_name("ADDRESS");
-  app.add_option_function<std::string>("--robot", [&o](const std::string& v) { asee::parse_robot_kind(v.c_str(), o.robot); },
+  app.add_option_function<std::string>("--robot", [&o](const std::string& v) { cli::parse_franka_model(v.c_str(), o.robot); },
                                        "arm model for the limits (panda: libfranka 0.9.x, FER; fr3: FR3)")
-      ->check(cli::one_of(&asee::parse_robot_kind, "'panda' or 'fr3'"))
-      ->default_str(asee::to_string(o.robot))
+      ->check(cli::one_of(&cli::parse_franka_model, "'panda' or 'fr3'"))
+      ->default_str(o.robot.name)
       ->type_name("panda|fr3");
   app.add_option_function<std::string>("--path", [&o](const std::string& v) { asee::parse_command_path(v.c_str(), o.path); },
                                        "command interface: franka::CartesianVelocities (O_dP_EE, EE = probe tip) or "
@@ -113,7 +113,7 @@ inline bool parse_options(int argc, const char* const* argv, Options& o, std::st
     return false;
   }
   // The settings' ranges and rules, against the chosen arm's limits.
-  o.controller.robot = asee::robot_model(o.robot);
+  o.controller.robot = o.robot;
   // d~ is the rig's (Pipeline::set_rig); the default rig's stands in until the rig file is read.
   o.controller.force.d_threshold = asee::asee2::cam1_T_probe<double>().translation().z();
   o.session.path = o.path;

@@ -13,7 +13,7 @@
 #include <Eigen/Geometry>
 #include <franka/robot.h>
 
-#include "asee/control/panda_kinematics.hpp"
+#include "asee/robot/serial_kinematics.hpp"
 #include "asee/io/rig_json.hpp"
 #include "asee/robot/robot_model.hpp"
 #include "asee_franka/robot_state_input.hpp"
@@ -60,7 +60,7 @@ inline franka::RobotState read_state(franka::Robot& robot) {
 /// The robot's and asee's pose of the probe tip at the state's q: errors in `r`.
 inline void compare_end_effector(const franka::RobotState& s, const Eigen::Isometry3d& flange_T_probe,
                                  StartupReport& r) {
-  const asee::PandaKinematics<double> kin(flange_T_probe);
+  const asee::SerialKinematics<double> kin(asee::franka_kinematics(), flange_T_probe);
   Eigen::Isometry3d asee_T;
   kin.forward(joint_positions(s), asee_T);
   const Eigen::Isometry3d robot_T = pose_of(s.O_T_EE);

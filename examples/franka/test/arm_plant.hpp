@@ -12,7 +12,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/QR>
 
-#include "asee/control/panda_kinematics.hpp"
+#include "asee/robot/serial_kinematics.hpp"
 
 namespace asee_franka_test {
 
@@ -27,7 +27,7 @@ inline Vector7 ready_pose() {
 /// An arm whose end effector is the probe tip (flange_T_probe), at joint positions q [rad].
 class ArmPlant {
  public:
-  ArmPlant(const Eigen::Isometry3d& flange_T_probe, const Vector7& q0) : kin_(flange_T_probe), q_(q0) {}
+  ArmPlant(const Eigen::Isometry3d& flange_T_probe, const Vector7& q0) : kin_(asee::franka_kinematics(), flange_T_probe), q_(q0) {}
 
   const Vector7& q() const { return q_; }
   Eigen::Isometry3d base_T_tip() const {
@@ -52,7 +52,7 @@ class ArmPlant {
   void apply_joint_velocity(const Vector7& qdot, double dt) { q_ += dt * qdot; }
 
  private:
-  asee::PandaKinematics<double> kin_;
+  asee::SerialKinematics<double> kin_;
   Vector7 q_;
 };
 

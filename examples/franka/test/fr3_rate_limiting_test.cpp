@@ -178,9 +178,11 @@ std::string fmt(const std::array<double, N>& a) {
 Vector7 stream(const StreamRun& run, Tally& t) {
   const asee::RobotModel model = asee::fr3_model();
   const Eigen::Isometry3d flange_T_probe = asee::asee2::flange_T_probe<double>();
-  asee::JointShaperSettings js;
-  js.path = run.path;
-  asee::JointSpaceShaper<double> shaper(model, js, flange_T_probe);
+  asee::ProbeControllerSettings<double> arm_setup;  // the arm, the tool and the path, set once
+  arm_setup.robot = model;
+  arm_setup.flange_T_probe = flange_T_probe;
+  arm_setup.path = run.path;
+  asee::JointSpaceShaper<double> shaper(arm_setup, asee::JointShaperSettings{});
   ArmPlant arm(flange_T_probe, run.q0);
   const Vector7 q_home = asee_franka_test::ready_pose();
 

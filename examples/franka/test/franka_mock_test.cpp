@@ -57,7 +57,7 @@ void send_state(Socket& udp, const ri::RobotState& s) { udp.sendBytes(&s, sizeof
 
 // The skin 15 mm beyond the probe tip at the start pose, its normal tilted 8 deg.
 asee_franka_test::SkinSpring skin_below(const Vector7& q0) {
-  const asee::PandaKinematics<double> kin(asee::asee2::flange_T_probe<double>());
+  const asee::SerialKinematics<double> kin(asee::franka_kinematics(), asee::asee2::flange_T_probe<double>());
   Eigen::Isometry3d T;
   kin.forward(q0, T);
   asee_franka_test::SkinSpring s;

@@ -122,7 +122,7 @@ class MockRobot {
     p.result.counts.after_outlier_removal = 3000;
     // eq. (4): the skin's depth along the probe axis, measured from cam1 (d~ behind the tip).
     const double along = skin_.normal_out.dot(skin_.point - tip) / skin_.normal_out.dot(z);
-    p.result.min_dz = static_cast<float>(d_threshold_ + along);
+    p.result.near_dz = static_cast<float>(d_threshold_ + along);
     p.cam1_stamp = p.cam2_stamp = t;
     p.frame = frame;
     return p;

@@ -27,7 +27,7 @@ PerceptionSnapshot snapshot_of(std::uint64_t k) {
   PerceptionSnapshot s;
   s.frame = k;
   s.cam1_stamp = s.cam2_stamp = double(k);
-  s.result.min_dz = float(k % 100000);
+  s.result.near_dz = float(k % 100000);
   s.result.counts.cam1_in = s.result.counts.after_outlier_removal = k;
   s.result.estimate.points_in_roi = k;
   s.result.timings.total = double(k);
@@ -35,7 +35,7 @@ PerceptionSnapshot snapshot_of(std::uint64_t k) {
 }
 bool consistent(const PerceptionSnapshot& s) {
   const std::uint64_t k = s.frame;
-  return s.cam1_stamp == double(k) && s.cam2_stamp == double(k) && s.result.min_dz == float(k % 100000) &&
+  return s.cam1_stamp == double(k) && s.cam2_stamp == double(k) && s.result.near_dz == float(k % 100000) &&
          s.result.counts.cam1_in == k && s.result.counts.after_outlier_removal == k &&
          s.result.estimate.points_in_roi == k && s.result.timings.total == double(k);
 }
@@ -107,7 +107,7 @@ TEST(Replay, PublishesThePipelinesResultOnTheCaptures) {
   EXPECT_TRUE(std::isfinite(s.cam2_stamp));
   EXPECT_EQ(s.result.estimate.status, expected.estimate.status);
   EXPECT_EQ(s.result.estimate.normal_probe, expected.estimate.normal_probe);  // same code, same bits
-  EXPECT_EQ(s.result.min_dz, expected.min_dz);
+  EXPECT_EQ(s.result.near_dz, expected.near_dz);
   EXPECT_EQ(s.result.counts.after_outlier_removal, expected.counts.after_outlier_removal);
 }
 
@@ -125,7 +125,7 @@ TEST(Options, GoodCommandLine) {
                     o, err))
       << err;
   EXPECT_EQ(o.ip, "172.16.0.2");
-  EXPECT_EQ(o.robot, asee::RobotKind::kFr3);
+  EXPECT_STREQ(o.robot.name, "fr3");
   EXPECT_EQ(o.path, asee::CommandPath::kJointVelocity);
   EXPECT_EQ(o.cam1.size(), 2u);
   EXPECT_EQ(o.cam2.size(), 2u);
@@ -159,7 +159,7 @@ franka::RobotState state_at(const asee_franka_test::Vector7& q, const Eigen::Iso
                             const Eigen::Isometry3d& EE_T_K) {
   franka::RobotState s;
   for (int i = 0; i < 7; ++i) s.q[i] = q(i);
-  const asee::PandaKinematics<double> kin(F_T_EE);
+  const asee::SerialKinematics<double> kin(asee::franka_kinematics(), F_T_EE);
   Eigen::Isometry3d T;
   kin.forward(q, T);
   s.O_T_EE = asee_franka::column_major_of(T);

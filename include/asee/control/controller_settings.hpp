@@ -34,7 +34,9 @@ struct ProbeControllerSettings {
   ForceTareSettings force_tare{};
   TeleopSettings teleop{};
   SafetySettings safety{};
-  /// The arm: its joint and Cartesian limits bound every command (Panda by default).
+  /// The arm, set once for the whole stack: its kinematics give the Jacobian of eq. (5), its
+  /// joint and Cartesian limits bound every command; the 1 kHz shaper takes it from here
+  /// (JointSpaceShaper::configure). Panda by default; fr3_model(), iiwa14_model() or your own.
   RobotModel robot = panda_model();
   /// How the joint-space consequence of the twist is bounded (eq. (5) undamped, as the robot).
   JointGuardSettings joint_guard{};
@@ -46,7 +48,8 @@ struct ProbeControllerSettings {
   /// Joystick slide/twist only in the scanning stage (paper Sec. II-E: "once contact is
   /// established, the operator gains control").
   bool teleop_only_when_scanning = true;
-  /// Probe tip pose in the flange frame; identity by default (set the calibrated mount).
+  /// The tool: probe tip pose in the flange frame; identity by default (set the calibrated
+  /// mount). The shaper takes it from here too.
   Eigen::Transform<Scalar, 3, Eigen::Isometry> flange_T_probe = Eigen::Transform<Scalar, 3, Eigen::Isometry>::Identity();
 };
 
@@ -167,6 +170,7 @@ std::string validate(const ProbeControllerSettings<Scalar>& s) {
   if (!(s.joint_guard.singular_stop < s.joint_guard.singular_threshold))
     return "joint_guard/singular_stop must be below joint_guard/singular_threshold";
   if (!s.flange_T_probe.matrix().allFinite()) return "flange_T_probe must be finite";
+  if (std::string why = validate(s.robot); !why.empty()) return why;
   return {};
 }
 

@@ -51,8 +51,8 @@ struct ForceLawSettings {
 /// landing speed would vanish at d~ (the paper's P term approaches d~ only asymptotically and
 /// never switches), and with it v is continuous at the switch, where F_z = 0 (first touch).
 /// Landing also ends when F_z >= contact_force; scanning returns to landing only when
-/// min_dz >= d~ + stage_hysteresis and F_z < contact_force.
-/// |v| is saturated at max_speed. A non-finite min_dz keeps the current stage (in scanning
+/// near_dz >= d~ + stage_hysteresis and F_z < contact_force.
+/// |v| is saturated at max_speed. A non-finite near_dz keeps the current stage (in scanning
 /// the force alone drives the law; in landing there is no valid distance: v = 0).
 template <class Scalar>
 class ForceLaw {
@@ -72,11 +72,11 @@ class ForceLaw {
     v_prev_ = isfinite(v) ? v : Scalar(0);
   }
 
-  /// One control step. min_dz [m] (may be NaN: no distance), force_z [N] (F_z, > 0 pressing).
+  /// One control step. near_dz [m] (may be NaN: no distance), force_z [N] (F_z, > 0 pressing).
   /// Writes v_fz [m/s] along probe z. On invalid input: v_fz = 0, smoothing state 0, and
-  /// kNonFiniteInput (force NaN while scanning, or min_dz NaN while landing) or
+  /// kNonFiniteInput (force NaN while scanning, or near_dz NaN while landing) or
   /// kInvalidArgument (settings out of domain).
-  Status update(Scalar min_dz, Scalar force_z, Scalar& v_fz) {
+  Status update(Scalar near_dz, Scalar force_z, Scalar& v_fz) {
     using std::isfinite;
     v_fz = 0;
     const Scalar d = Scalar(settings_.d_threshold), fref = Scalar(settings_.force_ref);
@@ -91,17 +91,17 @@ class ForceLaw {
     const Scalar fc = Scalar(settings_.contact_force);
     const bool touching = isfinite(force_z) && isfinite(fc) && force_z >= fc;
     if (stage_ == ContactStage::kLanding) {  // eq. (4) stage test (+ contact force)
-      if ((isfinite(min_dz) && min_dz < d) || touching) stage_ = ContactStage::kScanning;
-    } else if (isfinite(min_dz) && min_dz >= d + hyst && !touching) {  // back, with hysteresis
+      if ((isfinite(near_dz) && near_dz < d) || touching) stage_ = ContactStage::kScanning;
+    } else if (isfinite(near_dz) && near_dz >= d + hyst && !touching) {  // back, with hysteresis
       stage_ = ContactStage::kLanding;
     }
     Scalar v = 0;
     if (stage_ == ContactStage::kLanding) {
-      if (!isfinite(min_dz)) {
+      if (!isfinite(near_dz)) {
         v_prev_ = 0;
         return Status::kNonFiniteInput;
       }
-      v = k1 * (min_dz - d) + k2 * fref;  // eq. (4), landing
+      v = k1 * (near_dz - d) + k2 * fref;  // eq. (4), landing
     } else {
       if (!isfinite(force_z)) {
         v_prev_ = 0;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// 1 kHz command stream for a Franka, shaped in joint space so that the robot's own joint
+// 1 kHz command stream for an arm (a Franka, or any RobotModel), shaped in joint space so that the robot's own joint
 // limits hold whichever interface carries it. Each 1 ms period it takes the measured joints,
 // recomputes the undamped inverse of eq. (5) (as the robot does for a Cartesian command) and
 // bounds the target through the joint guard. A twist line then moves toward the guard's twist
@@ -24,17 +24,18 @@
 
 #include "asee/control/command_path.hpp"
 #include "asee/control/command_shaper.hpp"
+#include "asee/control/controller_settings.hpp"
 #include "asee/control/joint_guard.hpp"
-#include "asee/control/panda_kinematics.hpp"
 #include "asee/control/safety.hpp"
 #include "asee/core/status.hpp"
 #include "asee/robot/robot_model.hpp"
+#include "asee/robot/serial_kinematics.hpp"
 
 namespace asee {
 
-/// Settings of JointSpaceShaper. Library choices, each with its reason.
+/// Settings of JointSpaceShaper. Library choices, each with its reason. The arm, the tool and
+/// the path are the controller's (ProbeControllerSettings::robot, flange_T_probe, path).
 struct JointShaperSettings {
-  CommandPath path = CommandPath::kCartesianVelocity;
   /// Share of the robot's joint acceleration and jerk limits the stream may use [-].
   double joint_fraction = 0.5;
   /// Share of the robot's Cartesian acceleration and jerk limits the stream may use [-]. The
@@ -75,7 +76,7 @@ struct JointShaperOutput {
 /// Shapes the latest target (a tip twist from the control loop, or joint velocities, e.g. the
 /// return home) into a 1 kHz stream inside the robot model's limits. Call step() every period
 /// with the measured joint positions; send qdot (JointVelocities) or tip_twist_base
-/// (CartesianVelocities), whichever `path` says; the other is for logging.
+/// (CartesianVelocities), whichever the controller's `path` says; the other is for logging.
 template <class Scalar = double>
 class JointSpaceShaper {
  public:
@@ -83,26 +84,27 @@ class JointSpaceShaper {
   using Vector7 = Eigen::Matrix<Scalar, 7, 1>;
   using Iso = Eigen::Transform<Scalar, 3, Eigen::Isometry>;
 
-  JointSpaceShaper() { configure(panda_model(), JointShaperSettings{}, Iso::Identity()); }
-  JointSpaceShaper(const RobotModel& m, const JointShaperSettings& s, const Iso& flange_T_probe) {
-    configure(m, s, flange_T_probe);
-  }
+  JointSpaceShaper() { configure(ProbeControllerSettings<Scalar>{}, JointShaperSettings{}); }
+  /// The arm, its tool and the path from the controller's settings c: set once, for both.
+  JointSpaceShaper(const ProbeControllerSettings<Scalar>& c, const JointShaperSettings& s) { configure(c, s); }
 
-  /// kInvalidArgument (nothing changed) for fractions outside (0, 1] or a bad period.
-  /// Resets the state to rest.
-  Status configure(const RobotModel& m, const JointShaperSettings& s, const Iso& flange_T_probe) {
+  /// kInvalidArgument (nothing changed) for fractions outside (0, 1], a bad period or a robot
+  /// model validate() refuses. Resets the state to rest.
+  Status configure(const ProbeControllerSettings<Scalar>& arm, const JointShaperSettings& s) {
+    const RobotModel& m = arm.robot;
+    const Iso flange_T_probe = arm.flange_T_probe;
     const auto in01 = [](double f) { return std::isfinite(f) && f > 0.0 && f <= 1.0; };
     if (!(in01(s.joint_fraction) && in01(s.cartesian_fraction) && in01(s.cartesian_velocity_fraction) &&
           in01(s.guard.velocity_fraction) && in01(s.sync_fraction) && in01(s.drift_fraction)) ||
-        !(std::isfinite(s.period) && s.period > 0.0))
+        !(std::isfinite(s.period) && s.period > 0.0) || !validate(m).empty() || !flange_T_probe.matrix().allFinite())
       return Status::kInvalidArgument;
-    // Reach bound r_i: every DH offset beyond joint i, the flange and the probe.
+    // Reach bound r_i of the tip from joint i's axis, whatever the joint angles: the lengths of
+    // the origins beyond it, the flange and the probe (1-norms: |a| + |d| of each DH row).
     double reach[7];
-    const double probe = double(flange_T_probe.translation().norm());
-    double tail = PandaParameters<double>::flange_d + probe;
+    double tail = double(flange_T_probe.translation().norm()) + m.kinematics.origin[7].p.lpNorm<1>();
     for (int i = 6; i >= 0; --i) {
       reach[i] = tail;
-      tail += std::fabs(PandaParameters<double>::a[i]) + (i > 0 ? std::fabs(PandaParameters<double>::d[i]) : 0.0);
+      tail += m.kinematics.origin[i].p.lpNorm<1>();
     }
     double sum_r = 0;
     for (double r : reach) sum_r += r;
@@ -127,7 +129,8 @@ class JointSpaceShaper {
     rot_acc_ = share(s.cartesian_fraction, c.max_rot_acc);
     model_ = m;
     settings_ = s;
-    kin_.set_flange_T_probe(flange_T_probe);
+    joint_path_ = arm.path == CommandPath::kJointVelocity;
+    kin_ = SerialKinematics<Scalar>(m.kinematics, flange_T_probe);
     reset();
     return Status::kOk;
   }
@@ -148,7 +151,7 @@ class JointSpaceShaper {
   }
 
   /// New target: probe-tip velocity in the base frame [v; omega] [m/s; rad/s], e.g.
-  /// FrameOutput::command_tip_base. A non-finite target becomes zero (a smooth stop) and
+  /// FrameOutput::tip_twist_base. A non-finite target becomes zero (a smooth stop) and
   /// returns kNonFiniteInput.
   Status set_target_tip_twist(const Vector6& V) {
     joint_target_ = false;
@@ -193,7 +196,7 @@ class JointSpaceShaper {
         Vector6 V = target_twist_;
         limit_cartesian_velocity(V);
         Vector6 V_out;
-        st = guard_tip_twist(model_, settings_.guard, J_, q, V, settings_.path == CommandPath::kJointVelocity,
+        st = guard_tip_twist(model_, settings_.guard, J_, q, V, joint_path_,
                              qd_target, V_out, out.guard, sigma_trend_.rising());
         on_line = out.guard.sigma_min > settings_.guard.singular_stop && V_out.allFinite();
         if (on_line) on_line = twist_line_step(V_out, qd_target, out.guard, lo, hi);
@@ -396,8 +399,9 @@ class JointSpaceShaper {
   }
 
   RobotModel model_{};
+  bool joint_path_ = false;
   JointShaperSettings settings_{};
-  PandaKinematics<Scalar> kin_{};
+  SerialKinematics<Scalar> kin_{};
   static constexpr double kLimitMargin = 1e-3;  // libfranka's kLimitEps [limit's unit]
   AxisLimits lim_[7];
   double line_acc_[7] = {};        // joint-space line: acc_cart-bounded [rad/s^2]

@@ -18,7 +18,7 @@
 #include "asee/control/joint_guard.hpp"
 #include "asee/control/moving_average.hpp"
 #include "asee/control/orientation_law.hpp"
-#include "asee/control/panda_kinematics.hpp"
+#include "asee/robot/serial_kinematics.hpp"
 #include "asee/control/safety.hpp"
 #include "asee/control/teleop.hpp"
 #include "asee/control/twist.hpp"
@@ -50,8 +50,9 @@ struct ControlInput {
   Scalar force_z = std::numeric_limits<Scalar>::quiet_NaN();
   /// Time of the force reading [s].
   Scalar force_time = std::numeric_limits<Scalar>::quiet_NaN();
-  /// min(d_z) of the processed cloud [m] (eq. (4)); NaN when unavailable.
-  Scalar min_dz = std::numeric_limits<Scalar>::quiet_NaN();
+  /// The skin's depth in camera 1 [m]: eq. (4)'s min(d_z), taken as a low quantile of the
+  /// processed cloud's z (PerceptionResult::near_dz); NaN when unavailable.
+  Scalar near_dz = std::numeric_limits<Scalar>::quiet_NaN();
   /// Joystick axes in [-1, 1]: x, y slide and twist about probe z.
   JoystickAxes<Scalar> joystick{};
   /// Current time [s].
@@ -89,7 +90,7 @@ struct ControlOutput {
   /// Probe-tip velocity in the base frame [p_dot; omega] (libfranka O_dP_EE with EE = tip),
   /// bounded so that every joint stays inside its limits on settings.path: through the robot's
   /// own undamped inverse (Cartesian path), or through the joint path's guard.
-  Vector6 twist_tip_base = Vector6::Zero();
+  Vector6 tip_twist_base = Vector6::Zero();
   /// Joint velocities of eq. (5) [rad/s]: the joint path's guard applied to the twist (the
   /// undamped inverse, its null-space joint centering, or a joint held at its bound while the
   /// others carry the task).
@@ -109,13 +110,13 @@ struct ControlOutput {
 };
 
 /// Per-cycle composition: call update() once per control cycle (the perception rate,
-/// 30-90 Hz), then feed twist_tip_base (or qdot) to a 1 kHz JointSpaceShaper.
+/// 30-90 Hz), then feed tip_twist_base (or qdot) to a 1 kHz JointSpaceShaper.
 ///
 /// Every output is the command to send, whatever the status (see status.hpp): components
 /// whose inputs were invalid are zero, and an invalid now/dt/q zeroes everything. The
 /// returned Status is the most severe condition:
 /// kInvalidArgument / kNonFiniteInput (now, dt or q: all zero) > kForceCapExceeded >
-/// kForceStale > kNonFiniteInput (joystick, or min_dz while landing) > kJointLimit >
+/// kForceStale > kNonFiniteInput (joystick, or near_dz while landing) > kJointLimit >
 /// kWatchdogTimeout > kNearSingular > kOk; `flags` tell every condition of the cycle.
 template <class Scalar>
 class ProbeController {
@@ -138,7 +139,7 @@ class ProbeController {
     orientation_ = OrientationLaw<Scalar>(s.orientation);
     force_ = ForceLaw<Scalar>(s.force);
     tare_ = ForceTare<Scalar>(s.force_tare);
-    kin_.set_flange_T_probe(s.flange_T_probe);
+    kin_ = SerialKinematics<Scalar>(s.robot.kinematics, s.flange_T_probe);
     const Status st = average_.configure(s.moving_average);
     reset();
     return st;
@@ -215,12 +216,12 @@ class ProbeController {
     {
       // In the air: still landing and the skin seen farther than d~ (eq. (4)), so the true force
       // is 0. Contact (scanning, or the skin within d~) freezes the tare; with no skin in view
-      // (min_dz NaN) the reading is neither.
+      // (near_dz NaN) the reading is neither.
       const Scalar d = Scalar(settings_.force.d_threshold);
       const bool landing = force_.stage() == ContactStage::kLanding;
-      if (!landing || (isfinite(in.min_dz) && in.min_dz <= d)) {
+      if (!landing || (isfinite(in.near_dz) && in.near_dz <= d)) {
         tare_.freeze();
-      } else if (force_ok && isfinite(in.min_dz)) {
+      } else if (force_ok && isfinite(in.near_dz)) {
         tare_.push_in_air(in.force_z);
       }
     }
@@ -238,7 +239,7 @@ class ProbeController {
       omega_xy.setZero();               // orientation control pauses
       orientation_.reset();
       force_.set_previous(v_z);
-    } else if (force_.update(in.min_dz, force_z, v_z) != Status::kOk) {
+    } else if (force_.update(in.near_dz, force_z, v_z) != Status::kOk) {
       v_z = 0;
       out.flags.invalid_input = true;
       st_input = Status::kNonFiniteInput;
@@ -294,7 +295,7 @@ class ProbeController {
       return fail(out, Status::kDegenerate);
     out.twist_body = body;
     out.twist_space = space;
-    out.twist_tip_base = joint_path ? tip_joint : tip_cart;
+    out.tip_twist_base = joint_path ? tip_joint : tip_cart;
     out.qdot = qdot_joint;
 
     if (out.flags.force_cap) return Status::kForceCapExceeded;
@@ -307,7 +308,7 @@ class ProbeController {
   }
 
   const Settings& settings() const { return settings_; }
-  const PandaKinematics<Scalar>& kinematics() const { return kin_; }
+  const SerialKinematics<Scalar>& kinematics() const { return kin_; }
   ContactStage stage() const { return force_.stage(); }
 
  private:
@@ -328,7 +329,7 @@ class ProbeController {
   OrientationLaw<Scalar> orientation_{};
   ForceLaw<Scalar> force_{};
   ForceTare<Scalar> tare_{};
-  PandaKinematics<Scalar> kin_{};
+  SerialKinematics<Scalar> kin_{};
   Scalar last_normal_time_ = std::numeric_limits<Scalar>::quiet_NaN();
   Scalar cos_tilt_ = 1;        // cos of the probe's tilt to the last smoothed normal [-]
   SigmaTrend sigma_trend_{};   // sigma_min over the frames (singular_factor)

@@ -78,8 +78,8 @@ struct PerceptionResult {
   StageCounts counts;
   StageTimings timings;
   /// eq. (4)'s min(d_z): the robust minimum of z in cam1 over the filtered cloud [m] (see
-  /// PerceptionPipeline::min_dz_quantile); NaN when the cloud is empty.
-  float min_dz = std::numeric_limits<float>::quiet_NaN();
+  /// PerceptionPipeline::near_dz_quantile); NaN when the cloud is empty.
+  float near_dz = std::numeric_limits<float>::quiet_NaN();
 };
 
 template <class Crop = ZCrop, class Sampler = Downsample, class Fuse = Fusion, class Exclude = ProbeExclusion,
@@ -121,7 +121,7 @@ class PerceptionPipeline {
   /// eq. (4) takes min(d_z) over the processed cloud; a single stray point (a flying pixel at the
   /// probe's edge that survived the filters) would end landing early, so the pipeline reports
   /// the z below which this fraction of the filtered points lie [1]. 0 gives the plain minimum.
-  float min_dz_quantile = 0.01f;
+  float near_dz_quantile = 0.01f;
 
   /// Opt-in ROI pre-crop, valid when only the probe normal is asked for: in the probe-exclusion
   /// pass (stage e, in its probe frame, which set_rig makes the estimator's) it also removes every
@@ -142,7 +142,7 @@ class PerceptionPipeline {
   /// exact-neighbourhood bound: it halves the effect against 35 mm) keeps the tip normal within
   /// 0.04-0.06 deg mean, 0.15 deg max of the full chain's on the benchmark torso over seeds (the
   /// full chain's own seed-to-seed spread there: 0.06 deg rms), 0.04-0.08 / 0.36 deg on a forearm
-  /// (spread 0.11 rms); BenchmarkScenes.RoiPrecropNormalAgreesWithTheFullChain holds it. min_dz is
+  /// (spread 0.11 rms); BenchmarkScenes.RoiPrecropNormalAgreesWithTheFullChain holds it. near_dz is
   /// then taken over the cropped region (the skin near the probe: 0.6 mm nearer on that torso).
   /// The pre-crop asks the estimator for the region it reads (precrop_half_extent(margin)) and
   /// hands it to the exclusion's apply(cloud, cam1_T_probe, keep_half_xy_probe); with a stage
@@ -261,10 +261,10 @@ class PerceptionPipeline {
       }
       z_.resize(filtered_.size());
       for (std::size_t i = 0; i < filtered_.size(); ++i) z_[i] = filtered_[i].z();
-      const float qf = std::clamp(min_dz_quantile, 0.0f, 1.0f);
+      const float qf = std::clamp(near_dz_quantile, 0.0f, 1.0f);
       const auto k = static_cast<std::size_t>(qf * static_cast<float>(z_.size() - 1));
       std::nth_element(z_.begin(), z_.begin() + static_cast<std::ptrdiff_t>(k), z_.end());
-      r.min_dz = z_[k];
+      r.near_dz = z_[k];
     } else {
       r.estimate.status = s == Status::kOk ? Status::kEmptyInput : s;
     }

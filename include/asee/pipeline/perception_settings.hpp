@@ -23,9 +23,9 @@ template <class P, class F>
 void visit_perception_settings(P& p, F&& f) {
   using Pipeline = std::remove_const_t<P>;
   Pipeline::visit_stages(p, [&f](auto& stage) { contract::visit_stage_settings(stage, f); });
-  f(SettingInfo{"min_dz_quantile", "min-dz-quantile", "1",
+  f(SettingInfo{"near_dz_quantile", "near-dz-quantile", "1",
                 "eq. (4)'s min(d_z): the depth quantile reported (0: the plain minimum)", Range::closed(0, 1)},
-    p.min_dz_quantile);
+    p.near_dz_quantile);
   if constexpr (Pipeline::kRoiPrecrop) {
     f(SettingInfo{"roi_precrop/enabled", "roi-precrop", "", "only the region that can reach the ROI is filtered"},
       p.roi_precrop.enabled);

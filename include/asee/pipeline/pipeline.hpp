@@ -32,7 +32,7 @@ struct FrameTimings {
 };
 
 /// One frame's result: the workflow's output (state, fault, the controller's output and the
-/// command to stream: command_tip_base [v; w] in the base frame, command_qdot [rad/s]), which
+/// command to stream: tip_twist_base [v; w] in the base frame, qdot [rad/s]), which
 /// Workflow::step writes in place, plus the perception result and the frame's timings.
 struct FrameOutput : WorkflowOutput {
   const PerceptionResult* perception = nullptr;  ///< normal estimate, stage counts and timings
@@ -104,7 +104,7 @@ class Pipeline {
     ci.normal_time = frame_time(in.cam1_stamp, in.cam2_stamp, has_cam1, has_cam2);
     ci.force_z = in.force_z;
     ci.force_time = in.force_stamp;
-    ci.min_dz = pr.min_dz;
+    ci.near_dz = pr.near_dz;
     ci.joystick = in.joystick;
     ci.now = in.now;
     ci.dt = std::isfinite(last_now_) ? in.now - last_now_ : 0.0;

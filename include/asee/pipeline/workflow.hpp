@@ -91,9 +91,9 @@ struct WorkflowOutput {
   FaultCause fault = FaultCause::kNone;
   /// Probe-tip velocity in the base frame to stream through a JointSpaceShaper, [v; w]
   /// (libfranka's O_dP_EE with the tip as end effector). Zero unless moving.
-  Eigen::Matrix<double, 6, 1> command_tip_base = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 6, 1> tip_twist_base = Eigen::Matrix<double, 6, 1>::Zero();
   /// Joint velocities of the same command [rad/s] (eq. 5), for joint-velocity control.
-  Eigen::Matrix<double, 7, 1> command_qdot = Eigen::Matrix<double, 7, 1>::Zero();
+  Eigen::Matrix<double, 7, 1> qdot = Eigen::Matrix<double, 7, 1>::Zero();
 };
 
 /// The state machine of Fig. 3 around a controller (ProbeController<double> or one with its
@@ -146,8 +146,8 @@ class Workflow {
             state_ = WorkflowState::kScanning;
         }
         if (state_ == WorkflowState::kLanding || state_ == WorkflowState::kScanning) {
-          out.command_tip_base = out.control.twist_tip_base;
-          out.command_qdot = out.control.qdot;
+          out.tip_twist_base = out.control.tip_twist_base;
+          out.qdot = out.control.qdot;
         }
         break;
       }
@@ -165,11 +165,11 @@ class Workflow {
         Eigen::Matrix<double, 7, 1> qd = settings.return_gain * e;
         const double m = qd.cwiseAbs().maxCoeff();
         if (m > settings.return_max_qdot) qd *= settings.return_max_qdot / m;  // keep the direction
-        out.command_qdot = qd;
+        out.qdot = qd;
         Eigen::Matrix<double, 6, 7> J;
         Eigen::Isometry3d T;
         controller.kinematics().jacobian(in.q, J, T);
-        out.command_tip_base = J * qd;  // geometric Jacobian at the tip: [v_tip; w] in the base frame
+        out.tip_twist_base = J * qd;  // geometric Jacobian at the tip: [v_tip; w] in the base frame
         break;
       }
       case WorkflowState::kHome:

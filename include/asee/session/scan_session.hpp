@@ -128,7 +128,8 @@ class ScanSession {
   using Vector6 = Eigen::Matrix<double, 6, 1>;
   using Vector7 = Eigen::Matrix<double, 7, 1>;
 
-  /// The Panda, the library's defaults and an identity probe mount; configure() sets the rig.
+  /// The controller's default arm (the Panda), the library's defaults and an identity probe
+  /// mount; configure() sets the rig.
   ScanSession() { configure(ProbeControllerSettings<double>{}, SessionSettings{}); }
 
   /// The controller's settings (the arm, its limits and the probe mount: set once here; the
@@ -137,12 +138,11 @@ class ScanSession {
   Status configure(const ProbeControllerSettings<double>& c, const SessionSettings& s) {
     if (!validate_session(s, c).empty()) return Status::kInvalidArgument;
     SessionSettings ss = s;
-    ss.shaper.path = s.path;
     ss.shaper.guard = c.joint_guard;
     ProbeControllerSettings<double> cc = c;
     cc.path = s.path;  // the controller bounds the twist for the path the shaper streams
     if (ctrl_.configure(cc) != Status::kOk) return Status::kInvalidArgument;
-    if (shaper_.configure(c.robot, ss.shaper, c.flange_T_probe) != Status::kOk) return Status::kInvalidArgument;
+    if (shaper_.configure(cc, ss.shaper) != Status::kOk) return Status::kInvalidArgument;
     MovingAverageSettings avg = c.moving_average;
     if (average_.configure(avg) != Status::kOk) return Status::kInvalidArgument;
     settings_ = ss;
@@ -161,7 +161,7 @@ class ScanSession {
     fault_ = FaultCause::kNone;
     fault_motion_ = FaultMotion::kNone;
     last_control_ = last_normal_stamp_ = force_missing_since_ = nan();
-    frame_min_dz_ = nan();
+    frame_near_dz_ = nan();
     frame_pending_ = cap_latched_ = false;
     have_prev_q_ = false;
     frozen_travel_ = 0;
@@ -458,7 +458,7 @@ class ScanSession {
     Eigen::Matrix3d R;
     if (!(std::isfinite(t) && now - t <= settings_.frame_max_age && history_.lookup(t, R))) return false;
     frame_pending_ = true;
-    frame_min_dz_ = double(pr.min_dz);
+    frame_near_dz_ = double(pr.near_dz);
     if (pr.estimate.valid()) {
       const Vector3 n = R * pr.estimate.normal_probe.cast<double>();
       Vector3 mean;
@@ -487,7 +487,7 @@ class ScanSession {
     ci.normal_time = last_normal_stamp_;
     ci.force_z = in.force_z;
     ci.force_time = in.force_stamp;
-    ci.min_dz = frame_pending_ ? frame_min_dz_ : nan();
+    ci.near_dz = frame_pending_ ? frame_near_dz_ : nan();
     ci.joystick = in.joystick;
     ci.now = in.now;
     ci.dt = std::isfinite(last_control_) && in.now > last_control_ ? in.now - last_control_ : 1.0 / 30.0;
@@ -660,7 +660,7 @@ class ScanSession {
   bool have_prev_q_ = false;
   double frozen_travel_ = 0;  // commanded joint travel with q unchanged [rad]
   double start_time_ = 0, last_control_ = nan(), last_normal_stamp_ = nan(), force_missing_since_ = nan();
-  double frame_min_dz_ = nan();
+  double frame_near_dz_ = nan();
   bool frame_pending_ = false;  // a usable frame not yet given to the laws
   bool cap_latched_ = false;    // above the cap since the laws last saw the force
   std::array<char, 200> refusal_{};

@@ -16,7 +16,8 @@ namespace asee {
 
 /// Settings of ScanSession. Library choices, each with its reason.
 struct SessionSettings {
-  /// Which interface the command feeds (the shaper's path is set from it).
+  /// Which interface the command feeds: the session sets the controller's `path` (and so the
+  /// shaper's) from it.
   CommandPath path = CommandPath::kCartesianVelocity;
   /// Joint positions stamped longer ago than this are stale: fault [s] (libfranka: every 1 ms).
   double q_timeout = 0.005;
@@ -59,7 +60,7 @@ struct SessionSettings {
   double return_max_rot = 0.1;
   double home_tolerance_pos = 0.001;  ///< tip within this of its start counts as home [m]
   double home_tolerance_rot = 0.01;   ///< probe axis within this of its start counts as home [rad]
-  /// The 1 kHz stream's shares of the arm's limits (its `path` is overwritten by `path`).
+  /// The 1 kHz stream's shares of the arm's limits.
   JointShaperSettings shaper{};
 };
 
