@@ -35,6 +35,17 @@ target_include_directories(asee INTERFACE
 target_compile_features(asee INTERFACE cxx_std_17)
 target_link_libraries(asee INTERFACE Eigen3::Eigen)
 
+# Opt-in precompiled instances (include/asee/core/instances.hpp): a small static library
+# holding the heaviest pieces of the default pipeline, compiled once; its consumers get
+# ASEE_USE_INSTANCES and see only their declarations (most of the compile time of a file that
+# runs Pipeline<>: docs/performance.md). A compile definition only, no flags: it is built with
+# the project's own, set below once they are defined.
+add_library(asee_instances STATIC cmake/instances.cpp)
+add_library(asee::instances ALIAS asee_instances)
+set_target_properties(asee_instances PROPERTIES EXPORT_NAME instances POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(asee_instances PUBLIC asee)
+target_compile_definitions(asee_instances PUBLIC ASEE_USE_INSTANCES)
+
 # Opt-in two-thread stages (include/asee/parallel): the library plus the platform's threads.
 find_package(Threads REQUIRED)
 add_library(asee_parallel INTERFACE)
@@ -70,13 +81,9 @@ if(ASEE_ENABLE_SANITIZERS)
                                                       -fno-sanitize-recover=undefined)
   target_link_options(asee_project_flags INTERFACE -fsanitize=address,undefined)
 endif()
-# The heaviest Eigen solver instantiations, compiled once for all our binaries (see
-# cmake/eigen_instances.hpp); same flags as the rest of the build.
-add_library(asee_eigen_instances STATIC cmake/eigen_instances.cpp)
-target_link_libraries(asee_eigen_instances PRIVATE Eigen3::Eigen)
-target_compile_options(asee_eigen_instances PRIVATE $<TARGET_PROPERTY:asee_project_flags,INTERFACE_COMPILE_OPTIONS>)
-target_compile_options(asee_project_flags INTERFACE "SHELL:-include ${PROJECT_SOURCE_DIR}/cmake/eigen_instances.hpp")
-target_link_libraries(asee_project_flags INTERFACE asee_eigen_instances)
+target_compile_options(asee_instances PRIVATE $<TARGET_PROPERTY:asee_project_flags,INTERFACE_COMPILE_OPTIONS>)
+# Our own binaries link the precompiled instances (asee::instances, above) as a consumer would.
+target_link_libraries(asee_project_flags INTERFACE asee_instances)
 
 # The simulated rig (examples/sim) and the reference app's session and experiment headers
 # (examples/app): header-only and build-time only, never installed. Tests, benchmarks and
@@ -139,6 +146,10 @@ install(TARGETS asee asee_parallel EXPORT aseeTargets)
 install(DIRECTORY include/asee DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set(ASEE_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/asee)
 install(EXPORT aseeTargets NAMESPACE asee:: DESTINATION ${ASEE_CMAKE_DIR})
+# asee::instances in its own export set: a compiled library, so aseeConfig.cmake loads it only
+# for a consumer of the same pointer size (the version file stays ARCH_INDEPENDENT for the headers).
+install(TARGETS asee_instances EXPORT aseeInstancesTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(EXPORT aseeInstancesTargets NAMESPACE asee:: DESTINATION ${ASEE_CMAKE_DIR})
 # asee::io in its own export set: aseeConfig.cmake loads it only when it finds nlohmann_json.
 if(TARGET asee_io)
   install(TARGETS asee_io EXPORT aseeIoTargets)
@@ -146,7 +157,8 @@ if(TARGET asee_io)
 endif()
 configure_package_config_file(cmake/aseeConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/aseeConfig.cmake
   INSTALL_DESTINATION ${ASEE_CMAKE_DIR})
-# Header-only: the version file must not check the consumer's pointer size.
+# The headers fit any pointer size, so the version file must not check it (asee::instances
+# does, in aseeConfig.cmake).
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/aseeConfigVersion.cmake
   COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/aseeConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/aseeConfigVersion.cmake

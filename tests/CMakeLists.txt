@@ -108,7 +108,8 @@ if(ASEE_BUILD_EXAMPLES)
 endif()
 
 # Packaging as a consumer sees it: install to a temporary prefix, then build and run
-# tests/consumer with find_package(asee CONFIG REQUIRED): asee::asee, asee::parallel, asee::io, and
+# tests/consumer with find_package(asee CONFIG REQUIRED): asee::asee, asee::parallel, asee::io,
+# asee::instances (Pipeline<> with the precompiled pieces), and
 # with PCL asee::pcl (every stage one by one on PCL clouds with holes = the pipeline); then again
 # without nlohmann_json (asee::asee still there, COMPONENTS io refused).
 if(NOT ASEE_LIBRARY_TESTS_ONLY)

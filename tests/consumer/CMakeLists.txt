@@ -4,6 +4,8 @@
 #   -DASEE_CONSUMER_EXPECT_IO=OFF  asee::io must not be (configure with
 #                                  -DCMAKE_DISABLE_FIND_PACKAGE_nlohmann_json=ON): asee::asee alone
 #   -DASEE_CONSUMER_PCL=ON         also consumer_pcl_stages through COMPONENTS pcl (needs PCL)
+# consumer_pipeline runs Pipeline<> through the opt-in asee::instances (the package's heavy
+# pieces precompiled); every other program here is header-only (asee::asee), so both ways build.
 cmake_minimum_required(VERSION 3.16)
 project(asee_consumer LANGUAGES CXX)
 option(ASEE_CONSUMER_EXPECT_IO "asee::io must be provided" ON)
@@ -27,6 +29,13 @@ if(ASEE_CONSUMER_EXPECT_IO)
 elseif(TARGET asee::io)
   message(FATAL_ERROR "consumer: asee::io defined without nlohmann_json")
 endif()
+# The whole per-frame call with the precompiled instances.
+if(NOT TARGET asee::instances OR NOT asee_instances_FOUND)
+  message(FATAL_ERROR "consumer: asee::instances missing")
+endif()
+add_executable(consumer_pipeline pipeline.cpp)
+target_link_libraries(consumer_pipeline PRIVATE asee::instances)
+target_compile_definitions(consumer_pipeline PRIVATE ASEE_CONSUMER_EXPECT_INSTANCES)
 if(NOT TARGET asee::asee OR NOT TARGET asee::parallel)
   message(FATAL_ERROR "consumer: asee::asee or asee::parallel missing")
 endif()

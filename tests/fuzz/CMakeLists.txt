@@ -9,8 +9,10 @@ endif()
 set(_asee_fuzz_flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 foreach(_t fuzz_perception fuzz_control fuzz_readers)
   add_executable(${_t} ${_t}.cpp)
-  target_link_libraries(${_t} PRIVATE asee::asee asee_project_flags)
-  target_compile_options(${_t} PRIVATE ${_asee_fuzz_flags} -gline-tables-only -UNDEBUG)
+  # Header-only, not asee_project_flags: that links the precompiled asee::instances, which libFuzzer
+  # would then neither instrument nor cover (the surface fits, the joint guard).
+  target_link_libraries(${_t} PRIVATE asee::asee)
+  target_compile_options(${_t} PRIVATE -Wall -Wextra -Wpedantic ${_asee_fuzz_flags} -gline-tables-only -UNDEBUG)
   target_link_options(${_t} PRIVATE ${_asee_fuzz_flags})
 endforeach()
 # The readers are the optional asee::io component (its rig reader parses with nlohmann_json).

@@ -6,7 +6,8 @@
 // (position-dependent) velocity bounds, brakes before its soft position limit, and slows in
 // proportion near a singularity; a part of it named by the caller (the force law's motion
 // along the probe axis) then gets back what the bounds leave. Fixed-size Eigen only: no heap
-// allocation.
+// allocation. With asee::instances (core/instances.hpp) guard_tip_twist<double> is compiled
+// once, in the library.
 #pragma once
 
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
+#include "asee/core/instances.hpp"
 #include "asee/core/status.hpp"
 #include "asee/robot/robot_model.hpp"
 
@@ -378,5 +380,13 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
   if (rep.near_singular) return Status::kNearSingular;
   return Status::kOk;
 }
+
+#if ASEE_EXTERN_INSTANCES
+extern template Status guard_tip_twist<double>(const RobotModel&, const JointGuardSettings&,
+                                               const Eigen::Matrix<double, 6, 7>&, const Eigen::Matrix<double, 7, 1>&,
+                                               const Eigen::Matrix<double, 6, 1>&, bool, Eigen::Matrix<double, 7, 1>&,
+                                               Eigen::Matrix<double, 6, 1>&, JointGuardReport&, bool,
+                                               const Eigen::Matrix<double, 6, 1>&);
+#endif
 
 }  // namespace asee

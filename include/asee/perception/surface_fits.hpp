@@ -3,10 +3,12 @@
 // z [m], weight): a height field z = a + b x + c y + d x^2 + e x y + f y^2 by weighted least
 // squares, with a plane fallback; its residual and normal spread; and an implicit quadric
 // (Taubin), exact for planes, cylinders and ellipsoids; and camera 2's displacement against
-// camera 1 from the voxels both cameras see. Every input and output is explicit.
+// camera 1 from the voxels both cameras see. Every input and output is explicit. With
+// asee::instances (core/instances.hpp) the bodies are compiled once, in the library.
 #pragma once
 
 #include "asee/core/constants.hpp"
+#include "asee/core/instances.hpp"
 #include "asee/points/fused_cloud.hpp"
 
 #include <Eigen/Cholesky>
@@ -27,9 +29,26 @@ using WeightedPoints = std::vector<Eigen::Vector4d, Eigen::aligned_allocator<Eig
 /// Height-field coefficients a, b, c, d, e, f [m, 1, 1, 1/m, 1/m, 1/m].
 using HeightField = Eigen::Matrix<double, 6, 1>;
 
+/// Ridge on camera 2's sideways displacement, as a share of the offset's own weight [1].
+inline constexpr double kDisplacementRidge = 0.05;
+
+/// A unique quadric needs this gap between its two smallest generalized eigenvalues [1].
+inline constexpr double kEigenGap = 10.0;
+
+#if !ASEE_INSTANCE_BODIES
+// Compiled in asee::instances; each is described at its definition below.
+bool fit_height_field(const WeightedPoints& fit, HeightField& coef);
+double height_field_rms(const WeightedPoints& fit, const HeightField& c);
+float height_field_spread_deg(const WeightedPoints& fit, const HeightField& c);
+Eigen::Vector3d camera_displacement(const WeightedPoints& fit, const std::vector<std::uint32_t>& fit_index,
+                                    const std::vector<VoxelCameras>& cameras, const Eigen::Matrix3f& probe_R_cam1,
+                                    const HeightField& c, std::size_t min_shared);
+bool implicit_quadric_normal(const WeightedPoints& fit, double r2max, double z_guess, Eigen::Vector3d& n, double& rms);
+#else
+
 /// Fits the height field; false when even the plane fallback (a + b x + c y, d = e = f = 0) is
 /// ill-conditioned. Columns are scaled so the Gram matrix is well conditioned ([m] vs [m^2]).
-inline bool fit_height_field(const WeightedPoints& fit, HeightField& coef) {
+ASEE_INSTANCE_INLINE bool fit_height_field(const WeightedPoints& fit, HeightField& coef) {
   Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
   HeightField rhs = HeightField::Zero();
   for (const Eigen::Vector4d& f : fit) {
@@ -59,7 +78,7 @@ inline bool fit_height_field(const WeightedPoints& fit, HeightField& coef) {
 }
 
 /// Weighted RMS of the height field's vertical residual scaled to a distance [m].
-inline double height_field_rms(const WeightedPoints& fit, const HeightField& c) {
+ASEE_INSTANCE_INLINE double height_field_rms(const WeightedPoints& fit, const HeightField& c) {
   double num = 0.0, den = 0.0;
   for (const Eigen::Vector4d& pt : fit) {
     const Eigen::Vector3d q = pt.head<3>();
@@ -75,7 +94,7 @@ inline double height_field_rms(const WeightedPoints& fit, const HeightField& c) 
 }
 
 /// How much the height field's normals turn over the fitted points [deg].
-inline float height_field_spread_deg(const WeightedPoints& fit, const HeightField& c) {
+ASEE_INSTANCE_INLINE float height_field_spread_deg(const WeightedPoints& fit, const HeightField& c) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (const Eigen::Vector4d& f : fit) {
     const Eigen::Vector3d q = f.head<3>();
@@ -84,9 +103,6 @@ inline float height_field_spread_deg(const WeightedPoints& fit, const HeightFiel
   }
   return static_cast<float>(std::acos(std::min(1.0, sum.norm() / static_cast<double>(fit.size()))) * kDegPerRad<double>);
 }
-
-/// Ridge on camera 2's sideways displacement, as a share of the offset's own weight [1].
-inline constexpr double kDisplacementRidge = 0.05;
 
 /// Camera 2's displacement against camera 1 near the tip, in the probe frame [m], from the
 /// fitted points (fit; fit_index: each one's index into cameras) whose voxel holds at least two
@@ -97,10 +113,11 @@ inline constexpr double kDisplacementRidge = 0.05;
 /// the voxels (weights: the fit's, times n1 n2 / (n1 + n2), the gap's inverse variance); a small
 /// ridge on D_xy keeps what the slopes cannot tell (along a plane) at 0. Zero with fewer than
 /// min_shared such voxels.
-inline Eigen::Vector3d camera_displacement(const WeightedPoints& fit, const std::vector<std::uint32_t>& fit_index,
-                                           const std::vector<VoxelCameras>& cameras,
-                                           const Eigen::Matrix3f& probe_R_cam1, const HeightField& c,
-                                           std::size_t min_shared) {
+ASEE_INSTANCE_INLINE Eigen::Vector3d camera_displacement(const WeightedPoints& fit,
+                                                         const std::vector<std::uint32_t>& fit_index,
+                                                         const std::vector<VoxelCameras>& cameras,
+                                                         const Eigen::Matrix3f& probe_R_cam1, const HeightField& c,
+                                                         std::size_t min_shared) {
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   std::size_t shared = 0;
@@ -123,16 +140,13 @@ inline Eigen::Vector3d camera_displacement(const WeightedPoints& fit, const std:
   return D.allFinite() ? D : Eigen::Vector3d::Zero();
 }
 
-/// A unique quadric needs this gap between its two smallest generalized eigenvalues [1].
-inline constexpr double kEigenGap = 10.0;
-
 // Taubin's fit of F(p) = a . (phi(p) - mu) = 0, phi = [x^2 y^2 z^2 xy xz yz x y z] in units of
 // fit_radius: minimise sum w F^2 / sum w |grad F|^2 (a generalized eigenproblem). The normal is
 // grad F where the probe axis meets the surface (the root of F(0, 0, z) nearest z_guess), with
 // z >= 0 (eq. 1); rms is the geometric residual |F| / |grad F| [m]. False when there is no
 // unique quadric or no root near z_guess.
-inline bool implicit_quadric_normal(const WeightedPoints& fit, double r2max, double z_guess, Eigen::Vector3d& n,
-                                    double& rms) {
+ASEE_INSTANCE_INLINE bool implicit_quadric_normal(const WeightedPoints& fit, double r2max, double z_guess,
+                                                  Eigen::Vector3d& n, double& rms) {
   using V9 = Eigen::Matrix<double, 9, 1>;
   using M9 = Eigen::Matrix<double, 9, 9>;
   const double L = std::sqrt(r2max);  // length unit for conditioning
@@ -216,5 +230,7 @@ inline bool implicit_quadric_normal(const WeightedPoints& fit, double r2max, dou
   rms = std::sqrt(num / den);
   return std::isfinite(rms);
 }
+
+#endif  // ASEE_INSTANCE_BODIES
 
 }  // namespace asee::surface_fit
