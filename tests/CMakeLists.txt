@@ -129,7 +129,7 @@ endif()
 
 asee_add_test(asee_perception_test SOURCES perception/stages_test.cpp perception/filters_test.cpp
                                            perception/normals_test.cpp perception/parallel_test.cpp
-                                           perception/contract_test.cpp
+                                           perception/contract_test.cpp perception/contact_rim_test.cpp
                                    LIBS asee::parallel)
 target_link_libraries(asee_perception_test PRIVATE asee_sim)
 # The stage contract's compile-time messages: a slot filled wrongly names the slot and the member.

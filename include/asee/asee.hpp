@@ -33,6 +33,7 @@
 #include "asee/perception/organized_normal.hpp"
 #include "asee/perception/tip_surface_normal.hpp"
 #include "asee/perception/normal_estimator.hpp"
+#include "asee/perception/contact_rim.hpp"
 #include "asee/pipeline/perception_pipeline.hpp"
 #include "asee/pipeline/stage_contract.hpp"
 #include "asee/pipeline/perception_settings.hpp"

@@ -4,6 +4,7 @@
 // allocates nothing at all, from its first call.
 #include <asee/control/command_shaper.hpp>
 #include <asee/parallel/parallel_pipeline.hpp>
+#include <asee/perception/contact_rim.hpp>
 #include <asee/pipeline/pipeline.hpp>
 #include <gtest/gtest.h>
 
@@ -84,6 +85,30 @@ TEST(Allocations, TwoThreadPerceptionAllocatesNothingInSteadyState) {
   }
   EXPECT_EQ(last, asee::Status::kOk) << asee::to_string(last);
   EXPECT_EQ(allocs, 0) << "allocations in 18 steady-state two-thread frames";
+}
+
+// The contact rim on the pipeline's filtered clouds: once its band buffers have held the largest
+// band, a frame allocates nothing.
+TEST(Allocations, ContactRimAllocatesNothingInSteadyState) {
+  const auto f = frames(6);
+  asee::PerceptionPipeline<> p;
+  asee::ContactRim rim;
+  std::vector<std::vector<Eigen::Vector3f>> clouds;
+  for (const auto& fr : f) {
+    p.process(fr.first, fr.second);
+    clouds.push_back(p.filtered_cloud());
+  }
+  for (const auto& c : clouds) rim.apply(c, p.rig().cam1_T_probe);  // warm-up
+  long allocs = 0;
+  asee::Status last = asee::Status::kNotInitialized;
+  {
+    Counting c;
+    for (int rep = 0; rep < 3; ++rep)
+      for (const auto& cl : clouds) last = rim.apply(cl, p.rig().cam1_T_probe).status;
+    allocs = c.count();
+  }
+  EXPECT_EQ(last, asee::Status::kOk);
+  EXPECT_EQ(allocs, 0) << "allocations in 18 steady-state contact-rim calls";
 }
 
 TEST(Allocations, ControlCycleAllocatesNothingAtAll) {
