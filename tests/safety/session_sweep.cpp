@@ -162,7 +162,7 @@ namespace {
 void check_end(CommandKind path, const std::string& what, double v, const asee::SessionSettings* ss,
                const asee::ProbeControllerSettings<double>* c) {
   const asee::RobotModel m = robot();
-  const double cap = asee::SafetySettings{}.force_cap;
+  const double cap = c ? c->safety.force_cap : asee::SafetySettings{}.force_cap;
   const int n = std::max(4, runs() / 5);
   int scanned = 0, over = 0;
   double worst = 0;
@@ -224,7 +224,7 @@ TEST(Session, ShareEndsJoint) { check_share_ends(CommandKind::kJoint); }
 
 namespace {
 
-// Both ends of the controller's gains, rates and joint-guard settings that validate_session
+// Both ends of the controller's gains, rates, forces and joint-guard settings that validate_session
 // accepts (an open end 1e-3 of the range inside it; where a rule between settings refuses the
 // end, the last value it accepts), each on its own: 0 reflexes and the force at or below the cap over the
 // workflow's starts (ASEE_SESSION_RUNS / 5 per end and path).
@@ -232,6 +232,7 @@ void check_gain_ends(CommandKind path) {
   const asee::RobotModel m = robot();
   const char* keys[] = {"orientation/kp",        "orientation/kd",         "orientation/max_rate",
                         "force/kp_landing",      "force/kp_scanning",      "force/max_speed",
+                        "force/force_ref",       "force/contact_force",    "safety/force_cap",
                         "teleop/max_slide_speed", "teleop/max_twist_rate", "safety/retract_speed",
                         "safety/max_linear_speed", "safety/max_angular_speed", "joint_guard/velocity_fraction",
                         "joint_guard/limit_margin", "joint_guard/brake_acc", "joint_guard/singular_threshold",

@@ -68,7 +68,8 @@ void visit_controller_settings(S& s, F&& f) {
   f(SettingInfo{"orientation/max_rate", "max-rate", "rad/s", "bound on the norm of (omega_x, omega_y)",
                 Range::above(0, 10)},
     s.orientation.max_rate);
-  f(SettingInfo{"force/force_ref", "force-ref", "N", "F~ of eq. (4) (paper, Sec. III-C)", Range::above(0, 50)},
+  f(SettingInfo{"force/force_ref", "force-ref", "N", "F~ of eq. (4) (paper, Sec. III-C); at most half the cap",
+                Range::above(0, 12.5)},
     s.force.force_ref);
   f(SettingInfo{"force/kp_landing", "kp-landing", "1/s", "K_p1 of eq. (4), landing; this library's choice",
                 Range::closed(0, 100)},
@@ -82,7 +83,7 @@ void visit_controller_settings(S& s, F&& f) {
                 "scanning returns to landing at min(d_z) >= d~ + this", Range::closed(0, 1)},
     s.force.stage_hysteresis);
   f(SettingInfo{"force/contact_force", "contact-force", "N", "a force that also ends landing (after Sec. II-E)",
-                Range::closed(0, 50)},
+                Range::closed(0, 25)},
     s.force.contact_force);
   f(SettingInfo{"force/max_speed", "force-max-speed", "m/s", "bound on |v| of eq. (4) before smoothing",
                 Range::above(0, 1)},
@@ -106,8 +107,10 @@ void visit_controller_settings(S& s, F&& f) {
   f(SettingInfo{"teleop_only_when_scanning", "teleop-only-when-scanning", "",
                 "joystick only once in contact (paper, Sec. II-E)"},
     s.teleop_only_when_scanning);
+  // At most 25 N: what may press on a patient (2.5x the default cap, 7x the paper's F~). The
+  // session's sweep runs both ends of the cap, F~ and the contact force.
   f(SettingInfo{"safety/force_cap", "force-cap", "N", "above it F_z / cos(tilt) retracts the probe (about 3x F~)",
-                Range::above(0, 100)},
+                Range::above(0, 25)},
     s.safety.force_cap);
   f(SettingInfo{"safety/retract_speed", "retract-speed", "m/s", "retraction along -z above the cap",
                 Range::above(0, 1)},
@@ -159,8 +162,13 @@ std::string validate(const ProbeControllerSettings<Scalar>& s) {
     return why;
   const SafetySettings& sf = s.safety;
   const ForceLawSettings& f = s.force;
-  if (!(f.force_ref < sf.force_cap)) return "force/force_ref must be below safety/force_cap";
-  if (!(f.contact_force < sf.force_cap)) return "force/contact_force must be below safety/force_cap";
+  // The hold needs room below the cap for the force's noise, the skin's give and the landing's
+  // overshoot (sweeps at the defaults: up to 4 N for F~ = 3.5 N).
+  if (!(f.force_ref <= 0.5 * sf.force_cap)) return "force/force_ref must be below safety/force_cap, at most half of it";
+  // Landing presses until contact_force where the depth never says contact (a tilted skin): at
+  // 10 N against the 10 N cap the session sweep saw 10.5 N.
+  if (!(f.contact_force <= 0.5 * sf.force_cap))
+    return "force/contact_force must be below safety/force_cap, at most half of it";
   if (!(std::isfinite(f.d_threshold) && f.d_threshold > 0.0)) return "force.d_threshold (the rig's d~) must be > 0 [m]";
   if (!(s.force_tare.max_offset < f.force_ref)) return "force_tare/max_offset must be below force/force_ref";
   if (!(sf.retract_speed <= sf.max_linear_speed))
