@@ -20,6 +20,13 @@ option(ASEE_BUILD_EXAMPLES "Build the examples and the reference app" ${ASEE_TOP
 option(ASEE_BUILD_BENCHMARKS "Build the Google Benchmark suite" ${ASEE_TOP_LEVEL})
 option(ASEE_ENABLE_SANITIZERS "Build everything with AddressSanitizer and UBSan" OFF)
 option(ASEE_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+# The library and its package need CMake 3.16 (Ubuntu 20.04, ROS Noetic); the test suite uses
+# 3.18's file(ARCHIVE_EXTRACT), source properties by target directory and gtest discovery modes.
+if(ASEE_BUILD_TESTS AND CMAKE_VERSION VERSION_LESS 3.18)
+  message(WARNING "asee: CMake ${CMAKE_VERSION} is older than 3.18: the test suite is skipped "
+                  "(the library, its package and the examples need 3.16)")
+  set(ASEE_BUILD_TESTS OFF)
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
