@@ -106,47 +106,48 @@ using namespace contact_rim_test;
 // its edge, so it is printed, not asserted on.
 TEST(ContactRim, LiftOffAlongOneEdgeShowsBeforeTheForce) {
   for (std::uint64_t rig_seed : {11u, 12u, 13u}) {
-  double signal_deg = -1.0, signal_force = -1.0, force_zero_deg = -1.0;
-  for (int k = 0; k <= 20; ++k) {
-    const double tilt = 0.5 * k, depth = kPress - kWithdrawPerDeg * tilt;
-    const Frame f = run(skin_T_probe(tilt, depth), 900 + k, rig_seed);
-    const ContactRimResult& c = f.contact;
-    ASSERT_EQ(f.pipeline, Status::kOk) << "tilt " << tilt;
-    ASSERT_EQ(c.status, Status::kOk) << "tilt " << tilt;
-    expect_finite(c);
-    const double minus_x = (0.0705 * std::sin(tilt * kRadPerDeg<double>) - depth) / std::cos(tilt * kRadPerDeg<double>);
-    std::printf("tilt %4.1f deg: share %.3f (%d/%d), max gap %5.2f mm at %4.0f deg, -x gap %5.2f mm (plane %5.2f), "
-                "force %.2f N (axis %.2f N)\n",
-                tilt, c.share, c.in_contact, c.judged, 1e3 * c.max_gap, c.max_gap_angle * kDegPerRad<float>,
-                1e3 * c.gap[c.sectors / 2], 1e3 * minus_x, f.force, f.axis_force);
-    if (force_zero_deg < 0.0 && f.force <= 0.0) force_zero_deg = tilt;
-    if (signal_deg < 0.0 && c.share < 1.0f) {
-      signal_deg = tilt;
-      signal_force = f.force;
-      // The first sectors to leave are on the -x side: the largest gap there, and every sector
-      // out of contact in the -x half.
-      EXPECT_LT(std::cos(c.max_gap_angle), 0.0f) << "lift-off reported on the wrong side at " << tilt << " deg";
-      for (int s = 0; s < c.sectors; ++s)
-        if (!c.contact[s] && c.count[s] >= 3) {
-          EXPECT_LT(std::cos(ContactRim{}.sector_angle(s)), 0.0f) << "sector " << s;
-        }
+    double signal_deg = -1.0, signal_force = -1.0, force_zero_deg = -1.0;
+    for (int k = 0; k <= 20; ++k) {
+      const double tilt = 0.5 * k, depth = kPress - kWithdrawPerDeg * tilt;
+      const Frame f = run(skin_T_probe(tilt, depth), 900 + k, rig_seed);
+      const ContactRimResult& c = f.contact;
+      ASSERT_EQ(f.pipeline, Status::kOk) << "tilt " << tilt;
+      ASSERT_EQ(c.status, Status::kOk) << "tilt " << tilt;
+      expect_finite(c);
+      const double minus_x = (0.0705 * std::sin(tilt * kRadPerDeg<double>) - depth) / std::cos(tilt * kRadPerDeg<double>);
+      std::printf("tilt %4.1f deg: share %.3f (%d/%d), max gap %5.2f mm at %4.0f deg, -x gap %5.2f mm (plane %5.2f), "
+                  "force %.2f N (axis %.2f N)\n",
+                  tilt, c.share, c.in_contact, c.judged, 1e3 * c.max_gap, c.max_gap_angle * kDegPerRad<float>,
+                  1e3 * c.gap[c.sectors / 2], 1e3 * minus_x, f.force, f.axis_force);
+      if (force_zero_deg < 0.0 && f.force <= 0.0) force_zero_deg = tilt;
+      if (signal_deg < 0.0 && c.share < 1.0f) {
+        signal_deg = tilt;
+        signal_force = f.force;
+        // The first sectors to leave are on the -x side: the largest gap there, and every sector
+        // out of contact in the -x half.
+        EXPECT_LT(std::cos(c.max_gap_angle), 0.0f) << "lift-off reported on the wrong side at " << tilt << " deg";
+        for (int s = 0; s < c.sectors; ++s)
+          if (!c.contact[s] && c.count[s] >= 3) {
+            EXPECT_LT(std::cos(ContactRim{}.sector_angle(s)), 0.0f) << "sector " << s;
+          }
+      }
+      if (signal_deg >= 0.0 && f.force > 0.0) {  // from lift-off until the force is gone: still the -x side
+        EXPECT_LT(c.share, 1.0f) << tilt;
+        EXPECT_LT(std::cos(c.max_gap_angle), 0.0f) << tilt;
+      }
     }
-    if (signal_deg >= 0.0 && f.force > 0.0) {  // from lift-off until the force is gone: still the -x side
-      EXPECT_LT(c.share, 1.0f) << tilt;
-      EXPECT_LT(std::cos(c.max_gap_angle), 0.0f) << tilt;
-    }
-  }
-  std::printf("rig %u: lift-off signalled at %.1f deg (force then %.2f N); the force is zero from %.1f deg\n",
-              static_cast<unsigned>(rig_seed), signal_deg, signal_force, force_zero_deg);
-  ASSERT_GE(signal_deg, 0.0) << "the contact signal never showed lift-off";
-  EXPECT_NEAR(signal_deg, 2.4, 1.0);
-  EXPECT_GT(signal_force, 0.0);
-  EXPECT_LT(signal_deg, force_zero_deg);
+    std::printf("rig %u: lift-off signalled at %.1f deg (force then %.2f N); the force is zero from %.1f deg\n",
+                static_cast<unsigned>(rig_seed), signal_deg, signal_force, force_zero_deg);
+    ASSERT_GE(signal_deg, 0.0) << "the contact signal never showed lift-off";
+    EXPECT_NEAR(signal_deg, 2.4, 1.0);
+    EXPECT_GT(signal_force, 0.0);
+    EXPECT_LT(signal_deg, force_zero_deg);
   }
 }
 
-// An air gap: the probe 3 mm off the skin, flush. The gap (3 mm) exceeds the 2 mm threshold by
-// twice the calibration error plus the median's noise, so no sector is in contact; the force is 0.
+// An air gap: the probe 3 mm off the skin, flush. The gap (3 mm) exceeds the 1.5 mm threshold by
+// 1.5 mm, more than the calibration error's ~1.2 mm at the rim plus the median's noise, so no
+// sector is in contact; the force is 0.
 // Flush contact, 0.5 and 2 mm deep: every sector in contact (margin 2-4 mm against ~0.7 mm).
 TEST(ContactRim, AirGapGivesShareZeroAndFlushContactShareOne) {
   for (std::uint64_t seed = 31; seed < 41; ++seed) {

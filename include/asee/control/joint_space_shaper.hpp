@@ -1,16 +1,16 @@
 // SPDX-License-Identifier: MIT
-// 1 kHz command stream for an arm (a Franka, or any RobotModel), shaped in joint space so that the robot's own joint
-// limits hold whichever interface carries it. Each 1 ms period it takes the measured joints,
-// recomputes the undamped inverse of eq. (5) (as the robot does for a Cartesian command) and
-// bounds the target through the joint guard. A twist line then moves toward the guard's twist
-// along a straight line in twist space, no faster than every joint can follow and than the
-// tip's acceleration limits allow; its joint image J^+(q) V_line (plus the guard's null-space
-// term) is what each joint's jerk-limited AxisShaper tracks. The tip twist J(q) q_dot thus
-// passes from one command to the next along a line instead of each joint finishing on its own
-// (which bends the twist: the tip translates while the probe turns about it). The Cartesian
-// command is J(q) q_dot: the robot's own inverse gives back q_dot (J J^+ = I away from
-// singularities), so its joint velocity, acceleration and jerk are the shaped ones.
-// Fixed-size Eigen only: step() makes no heap allocation.
+// 1 kHz command stream for an arm (a Franka, or any RobotModel), shaped in joint space so that the
+// robot's own joint limits hold whichever interface carries it. Each 1 ms period it takes the
+// measured joints, recomputes the undamped inverse of eq. (5) (as the robot does for a Cartesian
+// command) and bounds the target through the joint guard. A twist line then moves toward the
+// guard's twist along a straight line in twist space, no faster than every joint can follow and
+// than the tip's acceleration limits allow; its joint image J^+(q) V_line (plus the guard's
+// null-space term) is what each joint's jerk-limited AxisShaper tracks. The tip twist J(q) q_dot
+// thus passes from one command to the next along a line instead of each joint finishing on its own
+// (which bends the twist: the tip translates while the probe turns about it). The Cartesian command
+// is J(q) q_dot: the robot's own inverse gives back q_dot (J J^+ = I away from singularities), so
+// its joint velocity, acceleration and jerk are the shaped ones. Fixed-size Eigen only: step()
+// makes no heap allocation.
 #pragma once
 
 #include <algorithm>
@@ -92,7 +92,7 @@ class JointSpaceShaper {
   /// model validate() refuses. Resets the state to rest.
   Status configure(const ProbeControllerSettings<Scalar>& arm, const JointShaperSettings& s) {
     const RobotModel& m = arm.robot;
-    const Iso flange_T_probe = arm.flange_T_probe;
+    const Iso& flange_T_probe = arm.flange_T_probe;
     const auto in01 = [](double f) { return std::isfinite(f) && f > 0.0 && f <= 1.0; };
     if (!(in01(s.joint_fraction) && in01(s.cartesian_fraction) && in01(s.cartesian_velocity_fraction) &&
           in01(s.guard.velocity_fraction) && in01(s.sync_fraction) && in01(s.drift_fraction)) ||

@@ -196,11 +196,7 @@ class ContactRim {
   };
 
   bool valid_settings() const {
-    bool in_range = true;
-    visit_settings(*this, [&in_range](const SettingInfo& info, const auto& v) {
-      if (in_range && !out_of_range(info, v).empty()) in_range = false;
-    });
-    return in_range && check_settings().empty();
+    return first_out_of_range([this](auto&& f) { visit_settings(*this, f); }).empty() && check_settings().empty();
   }
 
   ContactRimResult result_;

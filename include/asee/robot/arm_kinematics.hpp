@@ -13,6 +13,8 @@
 
 #include <Eigen/Core>
 
+#include "asee/core/rigid_motion.hpp"
+
 namespace asee {
 
 /// A rigid transform a_T_b as rotation and translation: x_a = R x_b + p [-], [m].
@@ -95,8 +97,7 @@ inline ArmKinematics dh_kinematics(DhConvention convention, const std::array<DhR
 inline const char* kinematics_problem(const ArmKinematics& k) {
   for (const FixedTransform& o : k.origin) {
     if (!(o.R.allFinite() && o.p.allFinite())) return "a kinematics origin is not finite";
-    if (!((o.R.transpose() * o.R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-9 &&
-          std::fabs(o.R.determinant() - 1.0) < 1e-9))
+    if (!(orthonormal_deviation(o.R) < 1e-9 && std::fabs(o.R.determinant() - 1.0) < 1e-9))
       return "a kinematics origin's R is not a rotation";
   }
   return "";

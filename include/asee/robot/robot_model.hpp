@@ -176,23 +176,25 @@ inline bool find_robot_model(const char* name, RobotModel& m) {
 
 /// "" when the model can drive an arm: a name, finite kinematics, q_min < q_max, and positive
 /// finite speed, acceleration, jerk and Cartesian limits; else one line saying what is not.
+/// Builds a string only on failure.
 inline std::string validate(const RobotModel& m) {
   if (m.name == nullptr || *m.name == '\0') return "robot: the model needs a name";
-  if (const char* k = kinematics_problem(m.kinematics); *k) return std::string("robot ") + m.name + ": " + k;
+  const auto fail = [&m](const std::string& what) { return std::string("robot ") + m.name + ": " + what; };
+  if (const char* k = kinematics_problem(m.kinematics); *k) return fail(k);
   const auto pos = [](double v) { return std::isfinite(v) && v > 0.0; };
   for (int i = 0; i < 7; ++i) {
-    const std::string j = std::string("robot ") + m.name + ": joint " + std::to_string(i + 1) + " ";
+    const auto joint = [&](const char* what) { return fail("joint " + std::to_string(i + 1) + " " + what); };
     if (!(std::isfinite(m.q_min[i]) && std::isfinite(m.q_max[i]) && m.q_min[i] < m.q_max[i]))
-      return j + "needs finite q_min < q_max [rad]";
+      return joint("needs finite q_min < q_max [rad]");
     if (!(pos(m.qdot_max[i]) && pos(m.qddot_max[i]) && pos(m.qdddot_max[i])))
-      return j + "needs positive finite speed, acceleration and jerk limits";
+      return joint("needs positive finite speed, acceleration and jerk limits");
     if (m.position_dependent_velocity && !(std::isfinite(m.qdot_offset[i]) && m.qdot_offset[i] >= 0.0 && pos(m.qddot_dec[i])))
-      return j + "needs a finite qdot_offset >= 0 and a positive qddot_dec";
+      return joint("needs a finite qdot_offset >= 0 and a positive qddot_dec");
   }
   const CartesianLimits& c = m.cartesian;
   if (!(pos(c.max_lin_vel) && pos(c.max_lin_acc) && pos(c.max_lin_jerk) && pos(c.max_rot_vel) && pos(c.max_rot_acc) &&
         pos(c.max_rot_jerk)))
-    return std::string("robot ") + m.name + ": needs positive finite Cartesian limits";
+    return fail("needs positive finite Cartesian limits");
   return {};
 }
 
