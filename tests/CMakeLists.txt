@@ -399,6 +399,20 @@ endif()
 
 # ---- the D405-faithful simulated rig (examples/sim): noise, near limit, skin, calibration ------
 if(NOT ASEE_LIBRARY_TESTS_ONLY)
-  asee_add_test(asee_sim_test PREFIX "sim." SOURCES sim/sim_test.cpp sim/tip_normal_d405_test.cpp LIBS Threads::Threads)
+  asee_add_test(asee_sim_test PREFIX "sim." SOURCES sim/sim_test.cpp sim/tip_normal_d405_test.cpp sim/skin_family_test.cpp LIBS Threads::Threads)
   target_link_libraries(asee_sim_test PRIVATE asee_sim)
+  # docs/perception.md's skin-family table and figures from one run of the family test.
+  if(EXISTS /usr/bin/python3)
+    set(_asee_doc_python /usr/bin/python3)  # Debian's python3-matplotlib belongs to it
+  else()
+    set(_asee_doc_python python3)
+  endif()
+  add_custom_target(skin_family_doc
+    COMMAND ${CMAKE_COMMAND} -E env ASEE_FAMILY_CSV=${CMAKE_CURRENT_BINARY_DIR}/skin_family.csv
+            $<TARGET_FILE:asee_sim_test> --gtest_filter=SkinFamily.*
+    COMMAND ${_asee_doc_python} ${CMAKE_CURRENT_SOURCE_DIR}/sim/skin_family_doc.py
+            ${CMAKE_CURRENT_BINARY_DIR}/skin_family.csv ${PROJECT_SOURCE_DIR}/docs/perception.md ${PROJECT_SOURCE_DIR}/docs
+    DEPENDS asee_sim_test
+    COMMENT "The tip estimator over the skin family into docs/perception.md"
+    VERBATIM)
 endif()

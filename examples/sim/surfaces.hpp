@@ -222,12 +222,17 @@ class Scene {
     return hit.surface >= 0;
   }
 
-  /// Height of the undeformed skin along the probe axis at probe-frame (x, y) [m]: the first hit
+  /// Height of the undeformed skin along the dimple's axis at axis-frame (x, y) [m]: the first hit
   /// of the axis-parallel line from z = z_from; false where no skin is.
   bool skin_height(double x, double y, double z_from, double& z, int ignore = -1) const {
-    const Eigen::Vector3d a = dimple.world_T_probe.linear().col(2);
+    return skin_height(dimple.world_T_axis(), x, y, z_from, z, ignore);
+  }
+  /// The same along the z axis of world_T_axis, at its (x, y) [m].
+  bool skin_height(const Eigen::Isometry3d& world_T_axis, double x, double y, double z_from, double& z,
+                   int ignore = -1) const {
+    const Eigen::Vector3d a = world_T_axis.linear().col(2);
     Hit h;
-    const Eigen::Vector3d from = dimple.world_T_probe * Eigen::Vector3d(x, y, z_from);
+    const Eigen::Vector3d from = world_T_axis * Eigen::Vector3d(x, y, z_from);
     if (!rigid_skin_hit(from, a, h, ignore)) return false;
     z = z_from + h.t;
     return true;
@@ -248,27 +253,29 @@ class Scene {
     return h.surface >= 0;
   }
 
-  // The indented skin moves along the probe axis only, so it lies at or behind the rigid hit:
-  // starting there, find where the ray, in the probe frame, meets z = h0(x, y) + dimple(r) (h0
-  // the rigid skin's height) by stepping to a bracket and regula falsi; the probe body may still
-  // come first. Rays that leave the dimple's cylinder above the skin go on to the rigid scene.
+  // The indented skin moves along the dimple's axis (into the body), so it lies at or behind the
+  // rigid hit: starting there, find where the ray, in the axis frame, meets z = h0(x, y) +
+  // dimple(x, y) (h0 the rigid skin's height) by stepping to a bracket and regula falsi; the
+  // probe body may still come first. Rays that leave the dimple's cylinder above the skin go on
+  // to the rigid scene.
   bool indent(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit& hit, int ignore) const {
-    const double t0 = hit.t, R = dimple.radius;
-    {  // distance of the rigid hit from the probe axis, in the world frame (most rays stop here)
-      const Eigen::Vector3d v = o + t0 * d - dimple.world_T_probe.translation();
-      const double along = v.dot(dimple.world_T_probe.linear().col(2));
+    const double t0 = hit.t, R = dimple.support_radius();
+    const Eigen::Isometry3d world_T_axis = dimple.world_T_axis();
+    {  // distance of the rigid hit from the axis, in the world frame (most rays stop here)
+      const Eigen::Vector3d v = o + t0 * d - world_T_axis.translation();
+      const double along = v.dot(world_T_axis.linear().col(2));
       if (v.squaredNorm() - along * along >= R * R) return true;
     }
-    const Eigen::Isometry3d probe_T_world = dimple.world_T_probe.inverse();
-    const Eigen::Vector3d P = probe_T_world * o, D = probe_T_world.linear() * d;
+    const Eigen::Isometry3d axis_T_world = world_T_axis.inverse();
+    const Eigen::Vector3d P = axis_T_world * o, D = axis_T_world.linear() * d;
     const Eigen::Vector3d P0 = P + t0 * D;
     if (P0.head<2>().squaredNorm() >= R * R) return true;  // outside the dimple: as rigid
     const double z_from = std::min(P0.z(), 0.0) - 0.1;
     auto f = [&](double t, bool& ok) {  // > 0: beneath the indented skin
       const Eigen::Vector3d q = P + t * D;
       double h0 = 0.0;
-      ok = skin_height(q.x(), q.y(), z_from, h0, ignore);
-      return ok ? q.z() - (h0 + dimple.at(q.head<2>().norm())) : -1.0;
+      ok = skin_height(world_T_axis, q.x(), q.y(), z_from, h0, ignore);
+      return ok ? q.z() - (h0 + dimple.at(q.x(), q.y())) : -1.0;
     };
     // Exit of the ray from the cylinder r < R (the larger root).
     const double a = D.head<2>().squaredNorm(), b = P0.head<2>().dot(D.head<2>());

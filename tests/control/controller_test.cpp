@@ -166,6 +166,38 @@ TEST(ProbeController, WatchdogHoldsOrientation) {
 
 // A host clock that jumps forward for a few cycles and steps back: the normals stamped on the
 // jumped clock must not lock out every later normal until the clock catches up again.
+// The tilt of eq. (2) slows linearly from sigma_slow and holds from sigma_hold: at the midpoint
+// it keeps half the rate (the first cycle, so the derivative memory is the same in both), at
+// sigma_hold none, with status kUncertain; the force and teleop parts go on unchanged.
+TEST(ProbeController, TheNormalsUncertaintySlowsThenHoldsTheTilt) {
+  const asee::OrientationLawSettings os;
+  auto cycle = [](double sigma, Out& o) {
+    Ctrl c;
+    In in = nominal();
+    in.normal_sigma = sigma;
+    return c.update(in, o);
+  };
+  Out sure, half, held, nan_sigma;
+  ASSERT_EQ(cycle(0.0, sure), Status::kOk);
+  EXPECT_FALSE(sure.flags.uncertain);
+  ASSERT_EQ(cycle(os.sigma_slow, sure), Status::kOk);  // at sigma_slow: not slowed yet
+  EXPECT_FALSE(sure.flags.uncertain);
+  ASSERT_EQ(cycle(0.5 * (os.sigma_slow + os.sigma_hold), half), Status::kOk);
+  EXPECT_TRUE(half.flags.uncertain);
+  EXPECT_FALSE(half.flags.uncertain_hold);
+  EXPECT_NEAR(half.twist_body(3), 0.5 * sure.twist_body(3), 1e-12);
+  EXPECT_NEAR(half.twist_body(4), 0.5 * sure.twist_body(4), 1e-12);
+  EXPECT_EQ(half.twist_body(2), sure.twist_body(2));  // the force law is not slowed
+  EXPECT_EQ(cycle(os.sigma_hold, held), Status::kUncertain);
+  EXPECT_TRUE(held.flags.uncertain_hold);
+  EXPECT_EQ(held.twist_body(3), 0.0);
+  EXPECT_EQ(held.twist_body(4), 0.0);
+  EXPECT_EQ(held.twist_body(2), sure.twist_body(2));
+  EXPECT_EQ(cycle(kNaN, nan_sigma), Status::kUncertain);  // an unknown uncertainty holds too
+  EXPECT_EQ(nan_sigma.twist_body(3), 0.0);
+  EXPECT_TRUE(nan_sigma.twist_body.allFinite());
+}
+
 TEST(ProbeController, WatchdogRecoversAfterTheClockStepsBack) {
   Ctrl c;
   Out o;

@@ -42,8 +42,8 @@ TEST(Settings, EveryKeyAndFlagIsDescribedOnce) {
   const int perception = n.count;
   visit_controller_settings(c, n);
   visit_workflow_settings(w, n);
-  EXPECT_EQ(perception, 26);
-  EXPECT_EQ(n.count, 26 + 31 + 5);  // a row removed would leave its setting without a front end
+  EXPECT_EQ(perception, 29);
+  EXPECT_EQ(n.count, 29 + 33 + 5);  // a row removed would leave its setting without a front end
   for (const std::string& k : n.keys) EXPECT_EQ(n.keys.count(k), 1u) << k;
   // asee_franka offers the controller's and the workflow's flags in one command line.
   for (const std::string& f : n.flags) EXPECT_EQ(n.flags.count(f), 1u) << f;

@@ -81,17 +81,21 @@ std::vector<Eigen::Vector3f> grid_under_tip(const Eigen::Isometry3f& cam1_T_prob
 
 using namespace contract_test;
 
-TEST(StageContract, TheDefaultEstimatorsPrecropIsTodaysBitForBit) {
+TEST(StageContract, TheDefaultEstimatorsPrecropIsTheRegionItReads) {
   PerceptionPipeline<> p;
   static_assert(PerceptionPipeline<>::kRoiPrecrop);
   p.roi_precrop.margin = 0.03f;
   p.estimator.settings.roi.half_x = 0.04f;
   for (NormalMethod m : {NormalMethod::kTipSurface, NormalMethod::kPaper}) {
     p.estimator.settings.method = m;
-    // The pipeline's expression before the pre-crop asked the estimator.
-    const float reach = p.roi_precrop.margin + (m == NormalMethod::kPaper ? p.estimator.paper.settings.local.radius : 0.0f);
-    EXPECT_EQ(p.roi_precrop_half_extent().x(), p.estimator.settings.roi.half_x + reach) << to_string(m);
-    EXPECT_EQ(p.roi_precrop_half_extent().y(), p.estimator.settings.roi.half_y + reach) << to_string(m);
+    // Written out: the paper's average reads the ROI and its local-normal radius, the tip fit
+    // the ROI widened to its fit radius.
+    const bool paper = m == NormalMethod::kPaper;
+    const float r = p.estimator.paper.settings.local.radius, fit = p.estimator.tip.settings.fit_radius;
+    const float hx = paper ? p.estimator.settings.roi.half_x + r : std::max(p.estimator.settings.roi.half_x, fit);
+    const float hy = paper ? p.estimator.settings.roi.half_y + r : std::max(p.estimator.settings.roi.half_y, fit);
+    EXPECT_EQ(p.roi_precrop_half_extent().x(), hx + p.roi_precrop.margin) << to_string(m);
+    EXPECT_EQ(p.roi_precrop_half_extent().y(), hy + p.roi_precrop.margin) << to_string(m);
   }
 }
 

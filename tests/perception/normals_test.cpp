@@ -332,11 +332,14 @@ TEST(VoxelGridCameras, CountsEachCameraAndTheGapBetweenTheirMeans) {
 // pure translation, so what is left is float rounding and the voxels' sampling (< 0.05 deg).
 TEST(TipSurfaceNormal, TakesOutCameraTwosDisplacement) {
   const Eigen::Vector3d n = Eigen::Vector3d(0.15, -0.25, 1.0).normalized();
-  const Eigen::Vector3d D(0.0003, -0.0002, 0.001);  // camera 2's points against camera 1's [m]
+  // Camera 2's points against camera 1's [m], nearer the probe: the envelope would take them for the surface.
+  const Eigen::Vector3d D(0.0003, -0.0002, -0.001);
   FusedCloud c;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.0003);  // a D405's depth RMS at 18 cm [m]
   for (double x = -0.05; x <= 0.05; x += 0.0011) {
     for (double y = -0.05; y <= 0.05; y += 0.0011) {
-      const double z = 0.01 - (n.x() * x + n.y() * y) / n.z();  // the plane through (0, 0, 0.01)
+      const double z = 0.01 - (n.x() * x + n.y() * y) / n.z() + noise(rng);  // the plane through (0, 0, 0.01)
       const bool one = y < 0.01, two = y > -0.01;                // each camera's side, a 2 cm shared band
       if (one) {
         c.points.emplace_back(Eigen::Vector3d(x, y, z).cast<float>());
@@ -358,8 +361,10 @@ TEST(TipSurfaceNormal, TakesOutCameraTwosDisplacement) {
   ASSERT_TRUE(taken.valid());
   const double before = angle_deg(plain.normal_probe.cast<double>(), n);
   const double after = angle_deg(taken.normal_probe.cast<double>(), n);
+  std::printf("camera 2's offset: %.3f deg off without taking it out, %.3f deg with\n", before, after);
   EXPECT_GT(before, 0.5) << "the step should tilt the plain fit";
-  EXPECT_LT(after, 0.05) << "before " << before;
+  // With the noise the offset is measured, not known: a tenth of the tilt it made is left at most.
+  EXPECT_LT(after, 0.1 * before) << "before " << before;
   tip.settings.min_shared_voxels = 0;  // off: the plain fit
   EXPECT_EQ(tip.apply(voxels, Eigen::Isometry3f::Identity(), RoiSettings{}, &vg.cameras()).normal_probe,
             plain.normal_probe);

@@ -218,8 +218,13 @@ TEST(RoiPrecrop, PipelineExtentIsTheEstimatorsRoiPlusMarginPlusItsReach) {
   PerceptionPipeline<> p;
   p.roi_precrop.margin = 0.03f;
   p.estimator.settings.roi.half_x = 0.04f;
-  EXPECT_FLOAT_EQ(p.roi_precrop_half_extent().x(), 0.07f);  // the tip fit reads only ROI points
-  EXPECT_FLOAT_EQ(p.roi_precrop_half_extent().y(), 0.08f);
+  // The tip fit reads the ROI widened to its fit radius: max(0.04, 0.065) + 0.03 along x,
+  // max(0.05, 0.065) + 0.03 along y; with a wider ROI, the ROI + 0.03.
+  EXPECT_FLOAT_EQ(p.roi_precrop_half_extent().x(), 0.095f);
+  EXPECT_FLOAT_EQ(p.roi_precrop_half_extent().y(), 0.095f);
+  p.estimator.settings.roi.half_y = 0.08f;
+  EXPECT_FLOAT_EQ(p.roi_precrop_half_extent().y(), 0.11f);
+  p.estimator.settings.roi.half_y = 0.05f;
   p.estimator.settings.method = NormalMethod::kPaper;  // + its local-normal radius
   EXPECT_FLOAT_EQ(p.roi_precrop_half_extent().x(), 0.04f + 0.03f + p.estimator.paper.settings.local.radius);
   // A bad margin fails the frame rather than silently running the full chain.

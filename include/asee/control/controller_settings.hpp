@@ -68,6 +68,12 @@ void visit_controller_settings(S& s, F&& f) {
   f(SettingInfo{"orientation/max_rate", "max-rate", "rad/s", "bound on the norm of (omega_x, omega_y)",
                 Range::above(0, 10)},
     s.orientation.max_rate);
+  f(SettingInfo{"orientation/sigma_slow", "sigma-slow", "rad",
+                "the tilt slows above this uncertainty of the normal (1 sigma)", Range::closed(0, 0.5)},
+    s.orientation.sigma_slow);
+  f(SettingInfo{"orientation/sigma_hold", "sigma-hold", "rad",
+                "the tilt holds at or above this uncertainty of the normal (flag uncertain)", Range::above(0, 0.5)},
+    s.orientation.sigma_hold);
   f(SettingInfo{"force/force_ref", "force-ref", "N", "F~ of eq. (4) (paper, Sec. III-C); at most half the cap",
                 Range::above(0, 12.5)},
     s.force.force_ref);
@@ -164,6 +170,8 @@ std::string validate(const ProbeControllerSettings<Scalar>& s) {
   const ForceLawSettings& f = s.force;
   // The hold needs room below the cap for the force's noise, the skin's give and the landing's
   // overshoot (sweeps at the defaults: up to 4 N for F~ = 3.5 N).
+  if (!(s.orientation.sigma_slow < s.orientation.sigma_hold))
+    return "orientation/sigma_slow must be below orientation/sigma_hold";
   if (!(f.force_ref <= 0.5 * sf.force_cap)) return "force/force_ref must be below safety/force_cap, at most half of it";
   // Landing presses until contact_force where the depth never says contact (a tilted skin): at
   // 10 N against the 10 N cap the session sweep saw 10.5 N.

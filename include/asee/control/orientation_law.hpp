@@ -21,7 +21,22 @@ struct OrientationLawSettings {
   double kd = 0.05;
   /// Saturation of the norm of (omega_x, omega_y) [rad/s]; library choice (gentle for contact).
   double max_rate = 1.0;
+  /// The normal's stated uncertainty (1 sigma RMS angle) above which the tilt slows, linearly
+  /// to none at sigma_hold [rad] (1 deg; the tip estimator states 0.3-0.5 deg on a plane or a
+  /// torso, 0.9-1.4 on a forearm pressed in).
+  double sigma_slow = 0.017453292519943295;
+  /// At or above it the tilt holds (flag `uncertain`, status kUncertain) [rad] (1.6 deg, below
+  /// the tip estimator's own 1.65 deg limit).
+  double sigma_hold = 0.027925268031909273;
 };
+
+/// The share of eq. (2)'s rate the tilt keeps at a normal's uncertainty sigma [rad]: 1 up to
+/// sigma_slow, falling linearly to 0 at sigma_hold; 0 for a non-finite sigma.
+inline double uncertainty_share(double sigma, const OrientationLawSettings& s) {
+  if (!(sigma <= s.sigma_hold)) return 0.0;  // also NaN
+  if (sigma <= s.sigma_slow) return 1.0;
+  return (s.sigma_hold - sigma) / (s.sigma_hold - s.sigma_slow);
+}
 
 /// The two tilt angles of the paper's eq. (2), both [rad], in (-pi/2, pi/2) for n_z > 0.
 template <class Scalar>

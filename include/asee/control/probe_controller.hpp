@@ -45,6 +45,9 @@ struct ControlInput {
   /// normal_probe is then used as the mean, not pushed into the moving average, and normal_time
   /// (the newest capture in the mean) only feeds the watchdog.
   bool normal_smoothed = false;
+  /// The normal's stated uncertainty, 1 sigma RMS angle [rad] (NormalEstimate::sigma_deg); 0:
+  /// none stated. The tilt slows above orientation/sigma_slow and holds from sigma_hold.
+  Scalar normal_sigma = 0;
   /// Measured contact force F_z along probe z [N], > 0 when pressing into the body, as the
   /// sensor reads it: the controller subtracts its own tare (ForceTareSettings).
   Scalar force_z = std::numeric_limits<Scalar>::quiet_NaN();
@@ -76,6 +79,10 @@ struct ControlFlags {
   bool joint_braking = false;
   bool invalid_input = false;  ///< a non-finite or out-of-domain input zeroed (part of) the command
   bool tare_rejected = false;  ///< the in-air force readings' median exceeded force_tare.max_offset: no tare
+  /// The newest normal's uncertainty slowed the tilt (above sigma_slow) or held it (from
+  /// sigma_hold: omega_x = omega_y = 0, status kUncertain).
+  bool uncertain = false;
+  bool uncertain_hold = false;
 };
 
 /// Outputs of one control cycle. Twists are linear first, [v; omega] ([m/s; rad/s]).
@@ -117,7 +124,8 @@ struct ControlOutput {
 /// returned Status is the most severe condition:
 /// kInvalidArgument / kNonFiniteInput (now, dt or q: all zero) > kForceCapExceeded >
 /// kForceStale > kNonFiniteInput (joystick, or near_dz while landing) > kJointLimit >
-/// kWatchdogTimeout > kNearSingular > kOk; `flags` tell every condition of the cycle.
+/// kWatchdogTimeout > kUncertain (the tilt held for the normal's uncertainty) > kNearSingular >
+/// kOk; `flags` tell every condition of the cycle.
 template <class Scalar>
 class ProbeController {
  public:
@@ -154,6 +162,7 @@ class ProbeController {
     last_normal_time_ = std::numeric_limits<Scalar>::quiet_NaN();
     sigma_trend_ = SigmaTrend{};
     cos_tilt_ = 1;
+    normal_sigma_ = 0;
   }
 
   /// One control cycle: `in` as documented on ControlInput; writes every field of `out`
@@ -184,13 +193,17 @@ class ProbeController {
       Vector3 unused;
       if (normal_usable && stamp_ok) {
         average_.push(in.normal_probe, unused);
+        normal_sigma_ = in.normal_sigma;
         if (!(in.normal_time <= last_normal_time_)) last_normal_time_ = in.normal_time;
       }
     } else if (normal_usable && stamp_ok && !(in.normal_time <= last_normal_time_)) {  // newer (or the first)
       Vector3 filtered;
       const Status s = average_.push(in.normal_probe, filtered);
       // kDegenerate here means the sample was stored but the mean has no direction.
-      if (s == Status::kOk || s == Status::kDegenerate) last_normal_time_ = in.normal_time;
+      if (s == Status::kOk || s == Status::kDegenerate) {
+        last_normal_time_ = in.normal_time;
+        normal_sigma_ = in.normal_sigma;
+      }
     }
     Vector2 omega_xy = Vector2::Zero();
     const bool normal_fresh = is_fresh(last_normal_time_, in.now, Scalar(sf.normal_timeout));
@@ -204,6 +217,11 @@ class ProbeController {
       if (average_.value(n) == Status::kOk) {
         cos_tilt_ = n.z() / n.norm();
         if (orientation_.update(n, in.dt, omega_xy, &sat) != Status::kOk) omega_xy.setZero();  // eq. (2)
+        // The tilt slows as the newest normal's uncertainty grows and holds past sigma_hold.
+        const double share = uncertainty_share(static_cast<double>(normal_sigma_), settings_.orientation);
+        out.flags.uncertain = share < 1.0;
+        out.flags.uncertain_hold = share <= 0.0;
+        omega_xy *= Scalar(share);
       } else {
         orientation_.reset();
       }
@@ -303,6 +321,7 @@ class ProbeController {
     if (st_input != Status::kOk) return st_input;
     if (out.flags.joint_limit || out.flags.joint_braking) return Status::kJointLimit;
     if (out.flags.watchdog) return Status::kWatchdogTimeout;
+    if (out.flags.uncertain_hold) return Status::kUncertain;
     if (out.flags.near_singular) return Status::kNearSingular;
     return Status::kOk;
   }
@@ -332,6 +351,7 @@ class ProbeController {
   SerialKinematics<Scalar> kin_{};
   Scalar last_normal_time_ = std::numeric_limits<Scalar>::quiet_NaN();
   Scalar cos_tilt_ = 1;        // cos of the probe's tilt to the last smoothed normal [-]
+  Scalar normal_sigma_ = 0;    // the newest normal's stated uncertainty [rad]
   SigmaTrend sigma_trend_{};   // sigma_min over the frames (singular_factor)
 };
 

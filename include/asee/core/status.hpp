@@ -40,10 +40,11 @@ enum class Status : std::uint8_t {
   kTooFewSamples,     ///< fewer samples (poses, time samples, values) than the method's minimum
   kJointLimit,        ///< a joint at (or braking toward) its soft position limit holds the command back
   kFault,             ///< the scan session is in a fault state (its FaultCause says which); safe motion only
+  kUncertain,         ///< the estimate's stated uncertainty is above its limit; not to be used
 };
 
 /// The last enumerator: statuses are the values 0 .. kLastStatus.
-constexpr Status kLastStatus = Status::kFault;
+constexpr Status kLastStatus = Status::kUncertain;
 
 /// Short, stable, lower-case name of a status ("ok", "empty_roi", ...).
 constexpr const char* to_string(Status s) noexcept {
@@ -64,6 +65,7 @@ constexpr const char* to_string(Status s) noexcept {
     case Status::kTooFewSamples: return "too_few_samples";
     case Status::kJointLimit: return "joint_limit";
     case Status::kFault: return "fault";
+    case Status::kUncertain: return "uncertain";
   }
   return "unknown";
 }

@@ -20,6 +20,9 @@ struct NormalEstimate {
   std::size_t points_in_roi = 0;  ///< filtered points inside the ROI [points]
   std::size_t points_used = 0;    ///< local normals that entered the average [points]
   float spread_deg = 0.0f;        ///< acos of the mean resultant length of the local normals [deg]
+  /// How sure the normal is: the RMS of its angular error, 1 sigma [deg] (the tip estimator's;
+  /// 0 where the estimator states none, as the paper's average).
+  float sigma_deg = 0.0f;
   bool valid() const { return status == Status::kOk; }
 };
 

@@ -70,9 +70,12 @@ class NormalEstimator {
   /// the ROI, dilated by `margin` [m] plus how far beyond the ROI the method reads (the paper's
   /// average: its local-normal radius; the tip fit reads only ROI points).
   Eigen::Vector2f precrop_half_extent(float margin) const {
-    const bool paper_method = settings.method == NormalMethod::kPaper;
-    const float reach = margin + (paper_method ? paper.settings.local.radius : 0.0f);
-    return Eigen::Vector2f(settings.roi.half_x + reach, settings.roi.half_y + reach);
+    if (settings.method == NormalMethod::kPaper) {
+      const float reach = margin + paper.settings.local.radius;
+      return Eigen::Vector2f(settings.roi.half_x + reach, settings.roi.half_y + reach);
+    }
+    const RoiSettings r = tip.reach(settings.roi);  // the tip fit reads out to its fit radius
+    return Eigen::Vector2f(r.half_x + margin, r.half_y + margin);
   }
 
   /// cloud_cam1 [m]; cam1_T_probe maps points from the probe (tip) frame into cam1 [m];

@@ -32,8 +32,16 @@ using HeightField = Eigen::Matrix<double, 6, 1>;
 /// Ridge on camera 2's sideways displacement, as a share of the offset's own weight [1].
 inline constexpr double kDisplacementRidge = 0.05;
 
-/// A unique quadric needs this gap between its two smallest generalized eigenvalues [1].
-inline constexpr double kEigenGap = 10.0;
+/// A unique quadric needs this gap between its two smallest generalized eigenvalues [1]: planar
+/// data give a family of plane pairs (a ratio near 1); a torso's patch under D405 noise 4-9.
+inline constexpr double kEigenGap = 3.0;
+
+/// An implicit quadric F(p) = a . (phi(p / L) - mu) = 0, phi = [x^2 y^2 z^2 xy xz yz x y z], in
+/// units of L [m] (for conditioning).
+struct ImplicitQuadric {
+  Eigen::Matrix<double, 9, 1> a = Eigen::Matrix<double, 9, 1>::Zero(), mu = Eigen::Matrix<double, 9, 1>::Zero();
+  double L = 1.0;  ///< [m]
+};
 
 #if !ASEE_INSTANCE_BODIES
 // Compiled in asee::instances; each is described at its definition below.
@@ -43,6 +51,11 @@ float height_field_spread_deg(const WeightedPoints& fit, const HeightField& c);
 Eigen::Vector3d camera_displacement(const WeightedPoints& fit, const std::vector<std::uint32_t>& fit_index,
                                     const std::vector<VoxelCameras>& cameras, const Eigen::Matrix3f& probe_R_cam1,
                                     const HeightField& c, std::size_t min_shared);
+bool fit_implicit_quadric(const WeightedPoints& fit, double r2max, ImplicitQuadric& q);
+double implicit_distance(const ImplicitQuadric& q, const Eigen::Vector3d& p);
+bool implicit_axis_normal(const ImplicitQuadric& q, double z_guess, Eigen::Vector3d& g, double* z_axis);
+double implicit_curvature(const ImplicitQuadric& q, const Eigen::Vector3d& p);
+double height_field_curvature(const HeightField& c);
 bool implicit_quadric_normal(const WeightedPoints& fit, double r2max, double z_guess, Eigen::Vector3d& n, double& rms);
 #else
 
@@ -140,47 +153,43 @@ ASEE_INSTANCE_INLINE Eigen::Vector3d camera_displacement(const WeightedPoints& f
   return D.allFinite() ? D : Eigen::Vector3d::Zero();
 }
 
-// Taubin's fit of F(p) = a . (phi(p) - mu) = 0, phi = [x^2 y^2 z^2 xy xz yz x y z] in units of
-// fit_radius: minimise sum w F^2 / sum w |grad F|^2 (a generalized eigenproblem). The normal is
-// grad F where the probe axis meets the surface (the root of F(0, 0, z) nearest z_guess), with
-// z >= 0 (eq. 1); rms is the geometric residual |F| / |grad F| [m]. False when there is no
-// unique quadric or no root near z_guess.
-ASEE_INSTANCE_INLINE bool implicit_quadric_normal(const WeightedPoints& fit, double r2max, double z_guess,
-                                                  Eigen::Vector3d& n, double& rms) {
+namespace detail {
+inline Eigen::Matrix<double, 9, 1> quadric_phi(const Eigen::Vector3d& p) {
+  Eigen::Matrix<double, 9, 1> f;
+  f << p.x() * p.x(), p.y() * p.y(), p.z() * p.z(), p.x() * p.y(), p.x() * p.z(), p.y() * p.z(), p.x(), p.y(), p.z();
+  return f;
+}
+inline Eigen::Matrix<double, 3, 9> quadric_grad_rows(const Eigen::Vector3d& p) {
+  Eigen::Matrix<double, 3, 9> g;
+  g << 2 * p.x(), 0, 0, p.y(), p.z(), 0, 1, 0, 0,  //
+      0, 2 * p.y(), 0, p.x(), 0, p.z(), 0, 1, 0,   //
+      0, 0, 2 * p.z(), 0, p.x(), p.y(), 0, 0, 1;
+  return g;
+}
+}  // namespace detail
+
+// Taubin's fit of F(p) = a . (phi(p) - mu) = 0 in units of fit_radius: minimise sum w F^2 /
+// sum w |grad F|^2 (a generalized eigenproblem). False when there is no unique quadric.
+ASEE_INSTANCE_INLINE bool fit_implicit_quadric(const WeightedPoints& fit, double r2max, ImplicitQuadric& q) {
   using V9 = Eigen::Matrix<double, 9, 1>;
   using M9 = Eigen::Matrix<double, 9, 9>;
   const double L = std::sqrt(r2max);  // length unit for conditioning
-  auto phi = [](const Eigen::Vector3d& p) {
-    V9 f;
-    f << p.x() * p.x(), p.y() * p.y(), p.z() * p.z(), p.x() * p.y(), p.x() * p.z(), p.y() * p.z(), p.x(), p.y(), p.z();
-    return f;
-  };
-  auto grad_rows = [](const Eigen::Vector3d& p) {
-    Eigen::Matrix<double, 3, 9> g;
-    g << 2 * p.x(), 0, 0, p.y(), p.z(), 0, 1, 0, 0,  //
-        0, 2 * p.y(), 0, p.x(), 0, p.z(), 0, 1, 0,   //
-        0, 0, 2 * p.z(), 0, p.x(), p.y(), 0, 0, 1;
-    return g;
-  };
   V9 mu = V9::Zero();
   double wsum = 0.0;
   for (const Eigen::Vector4d& f : fit) {
-    const Eigen::Vector3d q = f.head<3>();
-    const double w = f.w();
-    mu += w * phi(q / L);
-    wsum += w;
+    mu += f.w() * detail::quadric_phi(f.head<3>() / L);
+    wsum += f.w();
   }
-  if (!(wsum > 0.0)) return false;
+  if (!(wsum > 0.0) || !(L > 0.0)) return false;
   mu /= wsum;
   M9 M = M9::Zero(), N = M9::Zero();
   for (const Eigen::Vector4d& f : fit) {
-    const Eigen::Vector3d q = f.head<3>();
-    const double w = f.w();
-    const Eigen::Vector3d u = q / L;
-    const V9 d = phi(u) - mu;
-    M.noalias() += w * d * d.transpose();
-    const Eigen::Matrix<double, 3, 9> g = grad_rows(u);
-    N.noalias() += w * g.transpose() * g;
+    if (!(f.w() > 0.0)) continue;
+    const Eigen::Vector3d u = f.head<3>() / L;
+    const V9 d = detail::quadric_phi(u) - mu;
+    M.noalias() += f.w() * d * d.transpose();
+    const Eigen::Matrix<double, 3, 9> g = detail::quadric_grad_rows(u);
+    N.noalias() += f.w() * g.transpose() * g;
   }
   // Planar data leave N singular (no z^2 gradient); a tiny ridge keeps the problem definite,
   // and the residual comparison then prefers the height field's answer.
@@ -189,14 +198,32 @@ ASEE_INSTANCE_INLINE bool implicit_quadric_normal(const WeightedPoints& fit, dou
   if (ges.info() != Eigen::Success) return false;
   // A unique quadric needs a clear gap to the next eigenvalue; planar data admit a whole family
   // (plane pairs) with near-equal eigenvalues, whose gradient at the tip is arbitrary.
-  const Eigen::Matrix<double, 9, 1> lam = ges.eigenvalues();
+  const V9 lam = ges.eigenvalues();
   if (!(lam(1) > kEigenGap * std::max(lam(0), 0.0))) return false;
   const V9 a = ges.eigenvectors().col(0);
   if (!a.allFinite()) return false;
-  const double c0 = -a.dot(mu);
+  q.a = a;
+  q.mu = mu;
+  q.L = L;
+  return true;
+}
+
+/// The geometric distance |F| / |grad F| with F's sign [m]; NaN where the gradient vanishes.
+ASEE_INSTANCE_INLINE double implicit_distance(const ImplicitQuadric& q, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d u = p / q.L;
+  const double F = q.a.dot(detail::quadric_phi(u) - q.mu);
+  const double G = (detail::quadric_grad_rows(u) * q.a).norm();
+  return G > 1e-12 ? F / G * q.L : std::numeric_limits<double>::quiet_NaN();
+}
+
+/// grad F (unit, F's own sign) where the probe axis meets the surface: the root of F(0, 0, z)
+/// nearest z_guess [m] (z_axis, when given, receives it [m]). False when there is no root near it.
+ASEE_INSTANCE_INLINE bool implicit_axis_normal(const ImplicitQuadric& q, double z_guess, Eigen::Vector3d& g_out,
+                                               double* z_axis) {
+  const double c0 = -q.a.dot(q.mu);
   // F(0, 0, z) = a2 z^2 + a8 z + c0 (units of L).
-  const double A2 = a(2), B = a(8);
-  const double zg = z_guess / L;
+  const double A2 = q.a(2), B = q.a(8);
+  const double zg = z_guess / q.L;
   double z = 0.0;
   if (std::fabs(A2) < 1e-12 * std::max(1.0, std::fabs(B))) {
     if (std::fabs(B) < 1e-12) return false;
@@ -209,23 +236,49 @@ ASEE_INSTANCE_INLINE bool implicit_quadric_normal(const WeightedPoints& fit, dou
     z = std::fabs(z1 - zg) < std::fabs(z2 - zg) ? z1 : z2;
   }
   if (std::fabs(z - zg) > 0.5) return false;  // the surface must pass near the height field's
-  const Eigen::Vector3d g = grad_rows(Eigen::Vector3d(0.0, 0.0, z)) * a;
+  const Eigen::Vector3d g = detail::quadric_grad_rows(Eigen::Vector3d(0.0, 0.0, z)) * q.a;
   const double gn = g.norm();
   if (!(gn > 1e-9) || !g.allFinite()) return false;
-  n = g / gn;
+  g_out = g / gn;
+  if (z_axis) *z_axis = z * q.L;
+  return true;
+}
+
+/// The largest principal curvature |kappa| of the quadric at its point p [1/m]: the Hessian of F
+/// across the normal over |grad F|.
+ASEE_INSTANCE_INLINE double implicit_curvature(const ImplicitQuadric& q, const Eigen::Vector3d& p) {
+  const Eigen::Matrix<double, 9, 1>& a = q.a;
+  Eigen::Matrix3d H;
+  H << 2 * a(0), a(3), a(4), a(3), 2 * a(1), a(5), a(4), a(5), 2 * a(2);
+  const Eigen::Vector3d g = detail::quadric_grad_rows(p / q.L) * a;
+  if (!(g.norm() > 1e-12)) return 0.0;
+  const Eigen::Vector3d n = g.normalized(), t1 = n.unitOrthogonal(), t2 = n.cross(t1);
+  Eigen::Matrix2d T;
+  T << t1.dot(H * t1), t1.dot(H * t2), t2.dot(H * t1), t2.dot(H * t2);
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(T).eigenvalues().cwiseAbs().maxCoeff() / (q.L * g.norm());
+}
+
+/// The largest principal curvature |kappa| of the height field on the axis (x = y = 0) [1/m].
+ASEE_INSTANCE_INLINE double height_field_curvature(const HeightField& c) {
+  Eigen::Matrix2d H;
+  H << 2 * c(3), c(4), c(4), 2 * c(5);
+  const double g2 = c(1) * c(1) + c(2) * c(2);
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(H).eigenvalues().cwiseAbs().maxCoeff() / (1.0 + g2);
+}
+
+// The implicit quadric's normal where the probe axis meets it, with z >= 0 (eq. 1); rms is the
+// weighted geometric residual [m]. False when there is no unique quadric or no root near z_guess.
+ASEE_INSTANCE_INLINE bool implicit_quadric_normal(const WeightedPoints& fit, double r2max, double z_guess,
+                                                  Eigen::Vector3d& n, double& rms) {
+  ImplicitQuadric q;
+  if (!fit_implicit_quadric(fit, r2max, q) || !implicit_axis_normal(q, z_guess, n, nullptr)) return false;
   if (n.z() < 0.0) n = -n;  // eq. (1)
-  // Geometric residual |F| / |grad F| [m].
   double num = 0.0, den = 0.0;
   for (const Eigen::Vector4d& f : fit) {
-    const Eigen::Vector3d q = f.head<3>();
-    const double w = f.w();
-    const Eigen::Vector3d u = q / L;
-    const double F = a.dot(phi(u) - mu);
-    const double G = (grad_rows(u) * a).norm();
-    if (!(G > 1e-12)) return false;
-    const double e = F / G * L;
-    num += w * e * e;
-    den += w;
+    const double e = implicit_distance(q, f.head<3>());
+    if (!std::isfinite(e)) return false;
+    num += f.w() * e * e;
+    den += f.w();
   }
   rms = std::sqrt(num / den);
   return std::isfinite(rms);

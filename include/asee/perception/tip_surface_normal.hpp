@@ -9,12 +9,15 @@
 //      under it, and a sparse frame may leave nothing in the thin strip beside it), among
 //      those within seed_fallback_radius,
 //   2. grows the connected surface from the seed (neighbours within connect_radius, so a depth
-//      step such as arm -> table ends the region), restricted to the ROI,
+//      step such as arm -> table ends the region), restricted to the ROI widened to fit_radius,
 //   3. fits z = a + b x + c y + d x^2 + e x y + f y^2 in the probe frame by weighted least
 //      squares (Gaussian weights of width fit_sigma, points within fit_radius of the axis),
 //   4. evaluates the normal at the tip's x-y: n = normalize(-b, -c, 1), so z >= 0 as eq. (1),
 //   5. also fits an implicit quadric (Taubin), exact for planes, cylinders and ellipsoids, and
-//      keeps its normal where the probe axis meets it when it fits the points better.
+//      keeps its normal where the probe axis meets it when it fits the points better,
+//   6. states how sure it is (sigma_deg, the RMS angle): a leave-one-sector-out jackknife of the
+//      chosen fit (normal_uncertainty.hpp) with the rig's calibration accuracy, which no frame
+//      shows; above max_sigma the frame gives kUncertain and no normal.
 // Given each voxel's cameras (the voxel grid's), step 3 then measures camera 2's displacement
 // against camera 1 in the voxels that hold both cameras' points, takes it out of each point in
 // proportion to its share of camera 2, and fits again: a cam1_T_cam2 error of 0.5 mm and 0.3 deg
@@ -22,14 +25,19 @@
 // for a slope (each camera sees its own side best). The displacement is measured, not fitted as
 // a term of the height field: that trades off against the surface's shape where the cameras'
 // sides differ.
-// It falls back to a plane (a + b x + c y) when the quadric is ill-conditioned. Steps 1 and
-// the ROI live here; step 2 is region_growing.hpp, steps 3-5 surface_fits.hpp.
+// Steps 3 and 5 fit the undeformed skin, not the points as they are: a pressing probe moves the
+// skin around it into the body, so both fits are made to the near envelope of the points
+// (skin_envelope.hpp), and the fit radius reaches past the ROI to the skin beyond the dimple.
+// The height field falls back to a plane (a + b x + c y) when it is ill-conditioned.
+// Steps 1 and the ROI live here; step 2 is region_growing.hpp, steps 3-5 surface_fits.hpp.
 #pragma once
 
 #include "asee/core/setting.hpp"
 #include "asee/perception/normal_estimate.hpp"
+#include "asee/perception/normal_uncertainty.hpp"
 #include "asee/perception/region_growing.hpp"
 #include "asee/perception/roi_normal.hpp"
+#include "asee/perception/skin_envelope.hpp"
 #include "asee/perception/surface_fits.hpp"
 #include "asee/points/fused_cloud.hpp"
 #include "asee/search/grid_index.hpp"
@@ -45,12 +53,21 @@ class TipSurfaceNormal {
     float seed_radius = 0.02f;        ///< seeds within this distance of the probe axis [m]
     float seed_fallback_radius = 0.03f;  ///< ... or within this one when none is [m]
     float connect_radius = 0.009f;    ///< region-growing neighbour distance [m] (>= 2 voxels)
-    float fit_radius = 0.045f;        ///< points within this distance of the axis are fitted [m]
-    float fit_sigma = 0.0225f;        ///< Gaussian weight width over the distance to the axis [m]
+    /// Points within this distance of the axis are fitted, beyond the ROI where it is wider [m]:
+    /// a pressing probe moves the skin within a few cm of its face, and the undeformed skin's
+    /// envelope needs the points beyond.
+    float fit_radius = 0.065f;
+    float fit_sigma = 0.035f;         ///< Gaussian weight width over the distance to the axis [m]
     std::size_t min_fit_points = 30;  ///< fewer fitted points give kTooFewPoints [points]
     /// Voxels holding both cameras' points (at least 2 each) needed to measure the offset
     /// between the cameras; with fewer it is not taken out; 0 never takes it out [voxels].
     std::size_t min_shared_voxels = 6;
+    /// The rig's calibration accuracy, which no frame shows: cam1_T_probe's rotation [deg] and
+    /// offset [m] (hand-eye calibration, docs/calibration.md); added to the stated uncertainty.
+    float calibration_rotation_deg = 0.3f;
+    float calibration_offset = 0.0005f;
+    /// A larger uncertainty gives kUncertain, no normal: 3 sigma stays within 5 deg [deg].
+    float max_sigma_deg = 1.65f;
   } settings;
 
   /// Its settings' one description (pipeline/stage_contract.hpp): f(SettingInfo, field). The
@@ -81,6 +98,16 @@ class TipSurfaceNormal {
                   "tip estimator: voxels with both cameras' points needed to take out camera 2's offset (0: never)",
                   Range::closed(0, kMaxSettingCount)},
       s.min_shared_voxels);
+    f(SettingInfo{"tip/calibration_rotation", "calibration-rotation", "deg",
+                  "tip estimator: cam1_T_probe's rotation accuracy, added to the stated uncertainty", Range::closed(0, 5)},
+      s.calibration_rotation_deg);
+    f(SettingInfo{"tip/calibration_offset", "calibration-offset", "m",
+                  "tip estimator: cam1_T_probe's offset accuracy, turned by the skin's curvature into the uncertainty",
+                  Range::closed(0, 0.01)},
+      s.calibration_offset);
+    f(SettingInfo{"tip/max_sigma", "max-sigma", "deg",
+                  "tip estimator: a larger stated uncertainty (1 sigma) gives kUncertain, no normal", Range::above(0, 30)},
+      s.max_sigma_deg);
   }
   /// The rule between its settings: "" when it holds. (Its reach against the voxel edge is a
   /// rule between two stages: validate_perception.)
@@ -112,6 +139,7 @@ class TipSurfaceNormal {
       return est;
     }
     const Eigen::Isometry3f probe_T_cam1 = cam1_T_probe.inverse();
+    const RoiSettings region = reach(roi);
     // The ROI's points in the probe frame: the region grows inside the ROI only, so the search
     // grid holds just these (a tenth of the cloud), not the whole cloud.
     roi_pts_.clear();
@@ -126,7 +154,7 @@ class TipSurfaceNormal {
         return est;
       }
       const Eigen::Vector3f q = probe_T_cam1 * cloud_cam1[i];
-      if (!roi.contains(q)) continue;
+      if (!region.contains(q)) continue;
       const float r2 = q.head<2>().squaredNorm();
       if (r2 <= s.seed_radius * s.seed_radius && q.z() < seed_z) {
         seed_z = q.z();
@@ -192,20 +220,47 @@ class TipSurfaceNormal {
         }
       }
     }
-    Eigen::Vector3d n = Eigen::Vector3d(-coef(1), -coef(2), 1.0).normalized();  // height field at the tip; eq. (1)
-    // An implicit quadric (Taubin fit) is exact for planes, cylinders and ellipsoids, where the
-    // height field is not (a forearm's flanks are steep); take whichever fits the points better.
-    // It must fit clearly better (its 9 parameters absorb some noise, and on a plane it is
-    // degenerate), so a margin keeps the height field where both explain the points.
-    Eigen::Vector3d n_implicit;
-    double rms_implicit = 0.0;
-    if (surface_fit::implicit_quadric_normal(fit_, r2max, coef(0), n_implicit, rms_implicit) &&
-        rms_implicit < kImplicitMargin * surface_fit::height_field_rms(fit_, coef)) {
-      n = n_implicit;
+    // The undeformed skin: the envelope of the points on the probe's side (skin_envelope.hpp),
+    // once as the height field and once as an implicit quadric (Taubin), exact for planes,
+    // cylinders and ellipsoids, where the height field is not (a forearm's flanks are steep).
+    fit_q_ = fit_;
+    HeightFieldModel hf;
+    hf.c = coef;
+    if (!envelope_.apply(fit_, hf)) {
+      est.status = Status::kDegenerate;
+      return est;
     }
+    coef = hf.c;
+    const double sigma_hf = envelope_.sigma() > 0.0 ? envelope_.sigma() : surface_fit::height_field_rms(fit_, coef);
+    Eigen::Vector3d n = Eigen::Vector3d(-coef(1), -coef(2), 1.0).normalized();  // height field at the tip; eq. (1)
+    // Take the quadric when its envelope is the tighter (its noise scale the smaller); on a plane
+    // it is degenerate (no unique quadric) and the height field stays.
+    QuadricModel qm;
+    qm.r2max = r2max;
+    qm.z_guess = coef(0);
+    double jack = 0.0, kappa = 0.0;
+    if (qm.refit(fit_q_) && envelope_.apply(fit_q_, qm) && envelope_.sigma() > 0.0 && envelope_.sigma() < sigma_hf) {
+      n = qm.normal;
+      jack = jackknife_angle_rms(fit_q_, qm, [](const QuadricModel& m) { return m.normal; }, scratch_, kSectors);
+      kappa = surface_fit::implicit_curvature(qm.q, Eigen::Vector3d(0.0, 0.0, qm.z_axis));
+    } else {
+      jack = jackknife_angle_rms(fit_, hf, [](const HeightFieldModel& m) {
+        return Eigen::Vector3d(-m.c(1), -m.c(2), 1.0).normalized();
+      }, scratch_, kSectors);
+      kappa = surface_fit::height_field_curvature(coef);
+    }
+    // What no frame shows: the rig's calibration. cam1_T_probe's rotation turns the probe frame;
+    // its offset moves the point the normal is taken at, which turns the normal by kappa x offset.
+    const double rot = static_cast<double>(s.calibration_rotation_deg) * kRadPerDeg<double>;
+    const double shift = kappa * static_cast<double>(s.calibration_offset);
+    est.sigma_deg = static_cast<float>(std::sqrt(jack * jack + rot * rot + shift * shift) * kDegPerRad<double>);
     est.spread_deg = surface_fit::height_field_spread_deg(fit_, coef);  // how the surface's normals turn
     if (!n.allFinite()) {
       est.status = Status::kDegenerate;
+      return est;
+    }
+    if (!(est.sigma_deg <= s.max_sigma_deg)) {  // also a jackknife sector that could not be fitted (inf)
+      est.status = Status::kUncertain;
       return est;
     }
     est.normal_probe = n.cast<float>();
@@ -214,19 +269,28 @@ class TipSurfaceNormal {
     return est;
   }
 
+  /// Where it reads: the ROI, widened to the fit radius.
+  RoiSettings reach(const RoiSettings& roi) const {
+    RoiSettings r = roi;
+    r.half_x = std::max(roi.half_x, settings.fit_radius);
+    r.half_y = std::max(roi.half_y, settings.fit_radius);
+    return r;
+  }
+
   /// Indices (into the last input) of the grown surface region.
   const std::vector<std::uint32_t>& region() const { return queue_; }
 
  private:
-  static constexpr double kImplicitMargin = 0.7;
+  static constexpr int kSectors = 8;  // the jackknife's
   // Buffers reused across frames (nothing allocated in steady state); no state passes between
   // the steps through them, each step's inputs and outputs are the arguments above.
   std::vector<Eigen::Vector3f> roi_pts_;  // the ROI's points in the probe frame [m]
   std::vector<std::uint32_t> roi_idx_, local_, queue_;  // ROI -> cloud index; region (ROI, cloud indices)
-  surface_fit::WeightedPoints fit_;
+  surface_fit::WeightedPoints fit_, fit_q_, scratch_;  // the height field's and the quadric's weights
   std::vector<std::uint32_t> fit_idx_;  // fitted point -> cloud index
   GridIndex grid_;
   RegionGrowing region_growing_;
+  SkinEnvelope envelope_;
 };
 
 }  // namespace asee

@@ -101,6 +101,7 @@ class Pipeline {
     ci.normal_valid = pr.estimate.valid();
     ci.normal_probe = pr.estimate.valid() ? Eigen::Vector3d(pr.estimate.normal_probe.cast<double>())
                                            : Eigen::Vector3d::UnitZ();
+    ci.normal_sigma = pr.estimate.valid() ? double(pr.estimate.sigma_deg) * kRadPerDeg<double> : 0.0;
     ci.normal_time = frame_time(in.cam1_stamp, in.cam2_stamp, has_cam1, has_cam2);
     ci.force_z = in.force_z;
     ci.force_time = in.force_stamp;

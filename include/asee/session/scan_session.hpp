@@ -43,6 +43,7 @@
 #include "asee/control/moving_average.hpp"
 #include "asee/control/probe_controller.hpp"
 #include "asee/control/pseudoinverse.hpp"
+#include "asee/core/constants.hpp"
 #include "asee/core/status.hpp"
 #include "asee/pipeline/workflow.hpp"
 #include "asee/session/perception_mailbox.hpp"
@@ -161,6 +162,7 @@ class ScanSession {
     fault_ = FaultCause::kNone;
     fault_motion_ = FaultMotion::kNone;
     last_control_ = last_normal_stamp_ = force_missing_since_ = nan();
+    normal_sigma_ = 0;
     frame_near_dz_ = nan();
     frame_pending_ = cap_latched_ = false;
     have_prev_q_ = false;
@@ -432,6 +434,7 @@ class ScanSession {
     average_.reset();
     control_ = ControlOutput<double>{};
     last_normal_stamp_ = last_control_ = nan();
+    normal_sigma_ = 0;
     frame_pending_ = cap_latched_ = false;
     start_time_ = in.now;
       start_T_ = T_;
@@ -463,7 +466,10 @@ class ScanSession {
       const Vector3 n = R * pr.estimate.normal_probe.cast<double>();
       Vector3 mean;
       const Status s = average_.push(n, mean);
-      if ((s == Status::kOk || s == Status::kDegenerate) && !(t <= last_normal_stamp_)) last_normal_stamp_ = t;
+      if ((s == Status::kOk || s == Status::kDegenerate) && !(t <= last_normal_stamp_)) {
+        last_normal_stamp_ = t;
+        normal_sigma_ = double(pr.estimate.sigma_deg) * kRadPerDeg<double>;  // the newest normal's
+      }
     }
     return true;
   }
@@ -485,6 +491,7 @@ class ScanSession {
     ci.normal_valid = have_normal;
     ci.normal_probe = n_probe;
     ci.normal_time = last_normal_stamp_;
+    ci.normal_sigma = normal_sigma_;
     ci.force_z = in.force_z;
     ci.force_time = in.force_stamp;
     ci.near_dz = frame_pending_ ? frame_near_dz_ : nan();
@@ -660,6 +667,7 @@ class ScanSession {
   bool have_prev_q_ = false;
   double frozen_travel_ = 0;  // commanded joint travel with q unchanged [rad]
   double start_time_ = 0, last_control_ = nan(), last_normal_stamp_ = nan(), force_missing_since_ = nan();
+  double normal_sigma_ = 0;  // the newest normal's stated uncertainty [rad]
   double frame_near_dz_ = nan();
   bool frame_pending_ = false;  // a usable frame not yet given to the laws
   bool cap_latched_ = false;    // above the cap since the laws last saw the force
