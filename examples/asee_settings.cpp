@@ -156,10 +156,10 @@ void tables(Row& row, bool titles) {
                   "ROS: `asee_control_node`.");
   asee::visit_controller_settings(controller, row);
   head("Workflow", "`visit_workflow_settings` (`include/asee/pipeline/workflow_settings.hpp`); "
-                   "ROS: `asee_control_node`.");
+                   "`asee::Pipeline`'s workflow at the frame rate (the ROS control node runs the scan session).");
   asee::visit_workflow_settings(workflow, row);
   head("Scan session", "`visit_session_settings` (`include/asee/session/session_settings.hpp`); "
-                       "flags: `asee_franka`.");
+                       "flags: `asee_franka`; ROS: `asee_control_node`.");
   asee::visit_session_settings(session, row);
 }
 

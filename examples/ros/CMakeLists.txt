@@ -54,6 +54,10 @@ if(ASEE_BUILD_TESTS)
   target_include_directories(asee_ros_view_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(asee_ros_view_test PRIVATE GTest::gtest GTest::gtest_main)
   gtest_discover_tests(asee_ros_view_test TEST_PREFIX "ros." DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
+  # The control node's input helpers: a perception frame from two topics, q by joint name.
+  asee_add_ros_executable(asee_ros_frames_test perception_frames_test.cpp)
+  target_link_libraries(asee_ros_frames_test PRIVATE GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(asee_ros_frames_test TEST_PREFIX "ros." DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 
   find_program(ASEE_ROSCORE roscore)
   find_program(ASEE_ROSLAUNCH roslaunch)
@@ -63,10 +67,18 @@ if(ASEE_BUILD_TESTS)
   endif()
   # The driver renders the simulated rig (examples/sim, tests/support).
   asee_add_ros_executable(asee_ros_test_driver test_driver.cpp)
-  target_link_libraries(asee_ros_test_driver PRIVATE asee_sim)
+  find_package(Threads REQUIRED)
+  target_link_libraries(asee_ros_test_driver PRIVATE asee_sim Threads::Threads)
   target_include_directories(asee_ros_test_driver PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  add_test(NAME ros.integration_roscore
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_integration_test.sh
-      ${ASEE_ROSCORE} ${ASEE_ROSLAUNCH} ${CMAKE_CURRENT_BINARY_DIR} $<TARGET_FILE:asee_ros_test_driver>)
-  set_tests_properties(ros.integration_roscore PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+  # The whole scan against a real roscore: the Panda on the Cartesian path, and the FR3 (its
+  # position-dependent joint speed bounds) on the joint path.
+  foreach(_run "roscore;panda;cartesian" "roscore_fr3_joint;fr3;joint")
+    list(GET _run 0 _name)
+    list(GET _run 1 _robot)
+    list(GET _run 2 _path)
+    add_test(NAME ros.integration_${_name}
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_integration_test.sh
+        ${ASEE_ROSCORE} ${ASEE_ROSLAUNCH} ${CMAKE_CURRENT_BINARY_DIR} $<TARGET_FILE:asee_ros_test_driver> ${_robot} ${_path})
+    set_tests_properties(ros.integration_${_name} PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+  endforeach()
 endif()

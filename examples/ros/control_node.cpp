@@ -1,150 +1,146 @@
 // SPDX-License-Identifier: MIT
-// asee_control_node: the paper's control half (Sec. II-C to II-E) on ROS. Runs the workflow of
-// Fig. 3 (asee::Workflow: home, landing, scanning, return home, fault) around
-// asee::ProbeController<double> at ~rate_hz [Hz] on the latest normal (asee/normal_probe), its
-// status (asee/normal_status), min(d_z) (asee/near_dz [m]), the tip wrench (wrench: force.z along
-// probe z [N], > 0 pressing), the joystick (joy: axes -> x, y, twist), the joint positions
-// (joint_states, else ~q_home) and the operator's requests (asee/request: "start", "finish",
-// "reset_fault"; ~autostart sends "start" itself), and publishes the body twist
-// (asee/twist_body), the tip twist in the base frame (asee/tip_twist_base), joint velocities
-// (asee/joint_velocities [rad/s]) and the state (asee/state). Twists are linear first,
-// [v; omega] [m/s; rad/s]. At home and in a fault every command is zero.
-#include "asee_ros/params.hpp"
+// asee_control_node: the paper's control half (Sec. II-C to II-E) on ROS, a thin driver around
+// asee::ScanSession (the workflow of Fig. 3, the laws of eqs. (2)-(7) on each new frame, the
+// 1 kHz supervisor, the return to the start pose and the JointSpaceShaper's stream). A 1 kHz
+// timer ticks the session; the callbacks only write its inputs:
+//   joint_states    q [rad], stamped with the message's header stamp;
+//   wrench          force.z along probe z [N], > 0 pressing, stamped with its header stamp;
+//   joy             the operator's slide (x, y) and twist, zero once older than ~joy/timeout;
+//   asee/request    "start", "finish", "reset_fault", "stop" (one tick each; ~autostart: "start");
+//   asee/diagnostics + asee/normal_probe  the perception node's frames, posted into the
+//                   session's PerceptionMailbox with their capture stamp (perception_frames.hpp).
+// Each tick publishes the session's command: asee/joint_velocities (q̇ [rad/s], the command of
+// the joint path) and asee/tip_twist_base (the probe tip's twist in the base frame, [v; ω]
+// [m/s; rad/s], the command of the Cartesian path); ~path names the one the robot takes. On each
+// control step asee/twist_body (the laws' body twist, probe frame; zero outside landing and
+// scanning). asee/state every ~state_every
+// ticks and on each change of state or fault: "<state> status= fault=<cause> perception= flags=".
+// The session judges every stamp against `now` = ros::Time::now() at the tick: a joint_states or
+// wrench stamped on another machine's clock needs the clocks synchronized well below
+// session/q_timeout. A late timer tick (a loaded machine) makes the inputs older, never newer:
+// the stale checks still hold. The shaper steps 1 ms per tick; roscpp runs a missed period at
+// once, so a tick closer than 0.95 ms (steady clock) to the last is skipped: the stream then never
+// steps faster than its period, and the shaper's joint_fraction (<= 0.9) of the acceleration and
+// jerk limits stays inside them in wall time ((1/0.95)^2 x 0.9 < 1).
+// Threads: ros::spin() runs every callback and the timer on this one thread, so the inputs need
+// no lock; the mailbox is wait-free anyway. Nothing is allocated in the tick but what roscpp's
+// publish() itself allocates (the messages are reused).
+#include "asee_ros/control_params.hpp"
+#include "asee_ros/joint_positions.hpp"
+#include "asee_ros/perception_frames.hpp"
+#include "asee_ros/session_state_text.hpp"
 
-#include <asee/control/controller_settings.hpp>
-#include <asee/control/probe_controller.hpp>
-#include <asee/core/asee2_rig.hpp>
-#include <asee/pipeline/workflow.hpp>
-#include <asee/pipeline/workflow_settings.hpp>
+#include <asee/session/scan_session.hpp>
 
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/TwistStamped.h>
 #include <geometry_msgs/Vector3Stamped.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
 #include <sensor_msgs/Joy.h>
-#include <std_msgs/Float64.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <std_msgs/String.h>
 
+#include <array>
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <string>
-#include <vector>
 
 namespace {
 
-using asee_ros::read_bool;
-using asee_ros::read_count;
-using asee_ros::read_real;
-using asee_ros::read_string;
-using asee_ros::read_transform;
-using Settings = asee::ProbeControllerSettings<double>;
+using asee_ros::ControlNodeParams;
 
-/// Node-level parameters (not library settings).
-struct NodeParams {
-  double rate_hz = 30.0;  ///< control rate [Hz]
-  bool autostart = false;  ///< request "start" on the first cycle (else wait for asee/request)
-  std::vector<std::string> joint_names = {"panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4",
-                                          "panda_joint5", "panda_joint6", "panda_joint7"};
-  int axis_x = 0, axis_y = 1, axis_twist = 2;  ///< sensor_msgs/Joy axes for x, y, twist [index]
-  double joy_timeout = 0.5;  ///< older joystick input reads as zero [s]
-  /// joint_states older than this while the arm moves: fault robot_state_stale [s] (Franka's
-  /// state publisher runs at up to 1 kHz; three control frames at 30 Hz).
-  double joints_timeout = 0.1;
-  std::string probe_frame = "probe", base_frame = "base";
-};
+/// A header stamp [s], or the receipt time when the sender left it zero.
+double stamp_or_now(const ros::Time& stamp) { return stamp.isZero() ? ros::Time::now().toSec() : stamp.toSec(); }
 
-/// Library settings from ~params, named as their description names them (docs/settings.md).
-bool load(const ros::NodeHandle& p, Settings& s, asee::WorkflowSettings& w, NodeParams& np) {
-  bool ok = true;
-  auto read = [&](const asee::SettingInfo& info, auto&& field) { ok &= asee_ros::read_setting(p, info, field); };
-  asee::visit_controller_settings(s, read);
-  asee::visit_workflow_settings(w, read);  // q_home: also the joint positions until the first joint_states
-  ok &= read_transform(p, "flange_T_probe", s.flange_T_probe);
-  // The landing threshold d~ of eq. (4) has one source, the rig: the tip's depth in cam1.
-  Eigen::Isometry3d cam1_T_probe = asee::asee2::cam1_T_probe<double>();
-  ok &= read_transform(p, "cam1_T_probe", cam1_T_probe);
-  s.force.d_threshold = cam1_T_probe.translation().z();
-  std::string robot = s.robot.name;
-  ok &= read_string(p, "robot", robot);
-  if (!asee::find_robot_model(robot.c_str(), s.robot)) {
-    ROS_ERROR("param ~robot: '%s' is not %s", robot.c_str(), asee::kRobotNames);
-    ok = false;
-  }
-  ok &= read_real(p, "rate_hz", np.rate_hz);
-  if (!(np.rate_hz > 0.0 && np.rate_hz <= 1000.0)) {
-    ROS_ERROR("param ~rate_hz: %g is not in (0, 1000]", np.rate_hz);
-    ok = false;
-  }
-  ok &= read_bool(p, "autostart", np.autostart);
-  if (p.hasParam("joint_names") && (!p.getParam("joint_names", np.joint_names) || np.joint_names.size() != 7)) {
-    ROS_ERROR("param ~joint_names: expected a list of 7 strings");
-    ok = false;
-  }
-  ok &= read_count(p, "joy/axis_x", np.axis_x);
-  ok &= read_count(p, "joy/axis_y", np.axis_y);
-  ok &= read_count(p, "joy/axis_twist", np.axis_twist);
-  ok &= read_real(p, "joy/timeout", np.joy_timeout);
-  ok &= read_real(p, "joints_timeout", np.joints_timeout);
-  ok &= read_string(p, "probe_frame", np.probe_frame);
-  ok &= read_string(p, "base_frame", np.base_frame);
-  return ok;
+/// A count written by the perception node's diagnostics; 0 unless finite and >= 0.
+std::size_t count(const std::string& text) {
+  const double v = std::strtod(text.c_str(), nullptr);
+  return std::isfinite(v) && v >= 0 ? static_cast<std::size_t>(v) : 0;
 }
 
-double stamp_or_now(const ros::Time& stamp) { return stamp.isZero() ? ros::Time::now().toSec() : stamp.toSec(); }
+void set_twist(geometry_msgs::TwistStamped& m, const Eigen::Matrix<double, 6, 1>& v, const ros::Time& t) {
+  m.header.stamp = t;
+  m.twist.linear.x = v(0);
+  m.twist.linear.y = v(1);
+  m.twist.linear.z = v(2);
+  m.twist.angular.x = v(3);
+  m.twist.angular.y = v(4);
+  m.twist.angular.z = v(5);
+}
 
 class ControlNode {
  public:
-  ControlNode(ros::NodeHandle& nh, const Settings& s, const asee::WorkflowSettings& w, const NodeParams& np)
-      : np_(np), workflow_(w) {
-    controller_.configure(s);  // validated in main()
-    settings_ = s;
-    in_.q = w.q_home;
+  ControlNode(ros::NodeHandle& nh, const ControlNodeParams& np) : np_(np), frames_(session_.mailbox()) {
     request_.start = np_.autostart;
+    twist_body_.header.frame_id = np_.probe_frame;
+    tip_twist_.header.frame_id = np_.base_frame;
+    qdot_.data.assign(7, 0.0);
+    state_.data.reserve(kStateChars);
+    std::strcpy(perception_.data(), "none");
     sub_normal_ = nh.subscribe("asee/normal_probe", 5, &ControlNode::on_normal, this);
-    sub_status_ = nh.subscribe("asee/normal_status", 5, &ControlNode::on_status, this);
-    sub_near_dz_ = nh.subscribe("asee/near_dz", 5, &ControlNode::on_near_dz, this);
+    sub_diag_ = nh.subscribe("asee/diagnostics", 5, &ControlNode::on_diagnostics, this);
     sub_wrench_ = nh.subscribe("wrench", 5, &ControlNode::on_wrench, this);
     sub_joy_ = nh.subscribe("joy", 5, &ControlNode::on_joy, this);
     sub_joints_ = nh.subscribe("joint_states", 5, &ControlNode::on_joints, this);
     sub_request_ = nh.subscribe("asee/request", 10, &ControlNode::on_request, this);
     pub_twist_body_ = nh.advertise<geometry_msgs::TwistStamped>("asee/twist_body", 5);
-    pub_tip_twist_base_ = nh.advertise<geometry_msgs::TwistStamped>("asee/tip_twist_base", 5);
-    pub_qdot_ = nh.advertise<std_msgs::Float64MultiArray>("asee/joint_velocities", 5);
-    pub_state_ = nh.advertise<std_msgs::String>("asee/state", 5);
-    timer_ = nh.createTimer(ros::Duration(1.0 / np_.rate_hz), &ControlNode::on_tick, this);
+    pub_tip_twist_base_ = nh.advertise<geometry_msgs::TwistStamped>("asee/tip_twist_base", 50);
+    pub_qdot_ = nh.advertise<std_msgs::Float64MultiArray>("asee/joint_velocities", 50);
+    pub_state_ = nh.advertise<std_msgs::String>("asee/state", 10);
+  }
+
+  /// `session` configured: called once by main() before spinning.
+  asee::ScanSession& session() { return session_; }
+
+  void start(ros::NodeHandle& nh) {
+    // The session's shaper steps 1 ms per tick (validate_session: shaper period 1 ms).
+    timer_ = nh.createTimer(ros::Duration(session_.settings().shaper.period), &ControlNode::on_tick, this);
   }
 
  private:
+  static constexpr std::size_t kStateChars = 256;
+
   void on_normal(const geometry_msgs::Vector3StampedConstPtr& m) {
-    in_.normal_probe = Eigen::Vector3d(m->vector.x, m->vector.y, m->vector.z);
-    in_.normal_time = stamp_or_now(m->header.stamp);
-    // The controller itself refuses a zero or non-finite normal, whatever this flag says.
-    in_.normal_valid = true;
+    frames_.on_normal(stamp_or_now(m->header.stamp),
+                      Eigen::Vector3f(float(m->vector.x), float(m->vector.y), float(m->vector.z)));
   }
-  // A failed estimate invalidates the held normal until the next one (the watchdog then holds
-  // the orientation if failures persist).
-  void on_status(const std_msgs::StringConstPtr& m) {
-    perception_status_ = m->data;
-    if (m->data != "ok") in_.normal_valid = false;
-  }
-  void on_near_dz(const std_msgs::Float64ConstPtr& m) {
-    near_dz_ = m->data;
-    near_dz_received_ = ros::Time::now().toSec();
+  // The frame's record: its status (the message), camera counts and min(d_z) (the values).
+  void on_diagnostics(const diagnostic_msgs::DiagnosticArrayConstPtr& m) {
+    if (m->status.empty()) return;
+    const diagnostic_msgs::DiagnosticStatus& d = m->status.front();
+    asee_ros::FrameRecord r;
+    r.stamp = stamp_or_now(m->header.stamp);
+    r.normal_ok = d.message == asee::to_string(asee::Status::kOk);
+    static const std::string k1 = asee_ros::count_key("cam1_in"), k2 = asee_ros::count_key("cam2_in");
+    for (const diagnostic_msgs::KeyValue& kv : d.values) {
+      // Counts are written as numbers (a large one in exponent form): read as a real.
+      if (kv.key == k1) r.cam1_in = count(kv.value);
+      if (kv.key == k2) r.cam2_in = count(kv.value);
+      if (kv.key == asee_ros::kNearDzKey) r.near_dz = std::strtof(kv.value.c_str(), nullptr);
+    }
+    std::snprintf(perception_.data(), perception_.size(), "%s", d.message.c_str());
+    frames_.on_record(r);
   }
   void on_wrench(const geometry_msgs::WrenchStampedConstPtr& m) {
-    in_.force_z = m->wrench.force.z;
-    in_.force_time = stamp_or_now(m->header.stamp);
+    if (!m->header.frame_id.empty() && m->header.frame_id != np_.probe_frame)
+      ROS_WARN_ONCE("wrench: frame '%s', not '%s': force.z is read as the force along probe z",
+                    m->header.frame_id.c_str(), np_.probe_frame.c_str());
+    in_.force_z = m->wrench.force.z;  // the session refuses a non-finite one (force_stale)
+    in_.force_stamp = stamp_or_now(m->header.stamp);
   }
   void on_joy(const sensor_msgs::JoyConstPtr& m) {
     auto axis = [&m](int i) { return i < static_cast<int>(m->axes.size()) ? static_cast<double>(m->axes[i]) : 0.0; };
     joy_.x = axis(np_.axis_x);
     joy_.y = axis(np_.axis_y);
     joy_.twist = axis(np_.axis_twist);
-    joy_time_ = stamp_or_now(m->header.stamp);
+    joy_stamp_ = stamp_or_now(m->header.stamp);
   }
-  // Requests hold until the next cycle, which consumes them.
+  // Requests hold until the next tick, which consumes them.
   void on_request(const std_msgs::StringConstPtr& m) {
     if (m->data == "start") {
       request_.start = true;
@@ -152,133 +148,87 @@ class ControlNode {
       request_.finish = true;
     } else if (m->data == "reset_fault") {
       request_.reset_fault = true;
+    } else if (m->data == "stop") {
+      request_.stop = true;
     } else {
-      ROS_WARN("asee/request: '%s' is not start, finish or reset_fault; ignored", m->data.c_str());
+      ROS_WARN("asee/request: '%s' is not start, finish, reset_fault or stop; ignored", m->data.c_str());
     }
   }
-  // Positions by joint name when names are given, else the first 7 in order.
   void on_joints(const sensor_msgs::JointStateConstPtr& m) {
-    Eigen::Matrix<double, 7, 1> q = in_.q;
-    if (!m->name.empty()) {
-      int found = 0;
-      for (std::size_t j = 0; j < 7; ++j) {
-        for (std::size_t k = 0; k < m->name.size() && k < m->position.size(); ++k) {
-          if (m->name[k] == np_.joint_names[j]) {
-            q(static_cast<int>(j)) = m->position[k];
-            ++found;
-            break;
-          }
-        }
-      }
-      if (found != 7) {
-        ROS_WARN_THROTTLE(5.0, "joint_states: %d of the 7 ~joint_names found; message ignored", found);
-        return;
-      }
-    } else if (m->position.size() >= 7) {
-      for (int j = 0; j < 7; ++j) q(j) = m->position[static_cast<std::size_t>(j)];
-    } else {
-      ROS_WARN_THROTTLE(5.0, "joint_states: fewer than 7 positions and no names; message ignored");
+    int found = 0;
+    if (!asee_ros::joint_positions(*m, np_.joint_names, in_.q, found)) {
+      ROS_WARN_THROTTLE(5.0, "joint_states: %d of the 7 ~joint_names found (or fewer than 7 positions); ignored",
+                        found);
       return;
     }
-    in_.q = q;
-    joints_time_ = stamp_or_now(m->header.stamp);
+    in_.q_stamp = stamp_or_now(m->header.stamp);
   }
 
-  void on_tick(const ros::TimerEvent& e) {
-    const double nominal = 1.0 / np_.rate_hz;
-    double dt = e.last_real.isZero() ? nominal : (e.current_real - e.last_real).toSec();
-    if (!(dt > 0.0 && dt < 10.0 * nominal)) dt = nominal;  // first tick or a stall: nominal interval
-    const double now = ros::Time::now().toSec();
-    in_.now = now;
-    in_.dt = dt;
-    const double age_dz = now - near_dz_received_;
-    // min(d_z) older than the normal watchdog is unavailable (NaN): landing then holds z.
-    const bool dz_fresh = age_dz >= 0.0 && age_dz <= settings_.safety.normal_timeout;
-    in_.near_dz = dz_fresh ? near_dz_ : std::numeric_limits<double>::quiet_NaN();
-    const double age_joy = now - joy_time_;
-    in_.joystick = (age_joy >= 0.0 && age_joy <= np_.joy_timeout) ? joy_ : asee::JoystickAxes<double>{};
-    // Joints that are old (or never came: q_home stands in) may not steer a motion.
-    const double age_q = now - joints_time_;
-    if (workflow_.state() != asee::WorkflowState::kHome && workflow_.state() != asee::WorkflowState::kFault &&
-        !(age_q >= 0.0 && age_q <= np_.joints_timeout)) {
-      workflow_.raise_fault(controller_, asee::FaultCause::kRobotStateStale);
-    }
-    workflow_.step(controller_, in_, request_, wf_);
-    request_ = asee::WorkflowRequest{};
-    publish();
-  }
-
-  void publish() {
+  void on_tick(const ros::TimerEvent&) {
+    const auto wall = std::chrono::steady_clock::now();
+    if (ticked_ && std::chrono::duration<double>(wall - last_tick_).count() < 0.95 * session_.settings().shaper.period)
+      return;  // a missed period run at once: skipped (see the file comment)
+    ticked_ = true;
+    last_tick_ = wall;
     const ros::Time t = ros::Time::now();
-    auto twist = [&t](const Eigen::Matrix<double, 6, 1>& v, const std::string& frame) {
-      geometry_msgs::TwistStamped m;
-      m.header.stamp = t;
-      m.header.frame_id = frame;
-      m.twist.linear.x = v(0);
-      m.twist.linear.y = v(1);
-      m.twist.linear.z = v(2);
-      m.twist.angular.x = v(3);
-      m.twist.angular.y = v(4);
-      m.twist.angular.z = v(5);
-      return m;
-    };
-    // The body twist is the controller's while landing and scanning; zero otherwise (the
-    // return home is a joint motion: asee/joint_velocities, and its tip twist in asee/tip_twist_base).
-    const bool controlling = wf_.state == asee::WorkflowState::kLanding || wf_.state == asee::WorkflowState::kScanning;
-    pub_twist_body_.publish(twist(controlling ? wf_.control.twist_body : Eigen::Matrix<double, 6, 1>::Zero(),
-                                   np_.probe_frame));
-    pub_tip_twist_base_.publish(twist(wf_.tip_twist_base, np_.base_frame));
-    std_msgs::Float64MultiArray q;
-    q.data.assign(wf_.qdot.data(), wf_.qdot.data() + 7);
-    pub_qdot_.publish(q);
-    std_msgs::String s;
-    s.data = state_string();
-    pub_state_.publish(s);
+    in_.now = t.toSec();
+    in_.request = request_;
+    request_ = asee::SessionRequest{};
+    // A joystick stamp in the future or older than the timeout reads as zero.
+    const double joy_age = in_.now - joy_stamp_;
+    in_.joystick = joy_age >= 0.0 && joy_age <= np_.joy_timeout ? joy_ : asee::JoystickAxes<double>{};
+    const asee::SessionState before = session_.state();
+    const asee::FaultCause fault_before = session_.fault();
+    // The status is the command's meaning (docs/safety.md); the command is the one to send
+    // whatever it says, and asee/state reports it.
+    session_.tick(in_, out_);
+    // The session writes finite commands; a non-finite one is never sent (zero instead).
+    if (!out_.qdot.allFinite() || !out_.tip_twist_base.allFinite()) {
+      ROS_ERROR_THROTTLE(1.0, "asee_control_node: non-finite command from the session; sending zero");
+      out_.qdot.setZero();
+      out_.tip_twist_base.setZero();
+    }
+    if (out_.flags.start_refused) ROS_WARN("asee_control_node: %s", session_.refusal());
+    if (out_.fault != fault_before && out_.state == asee::SessionState::kFault)
+      ROS_ERROR("asee_control_node: fault %s", asee::to_string(out_.fault));
+    publish(t, out_.state != before || out_.fault != fault_before);
   }
 
-  // "<workflow state> status=<controller status> fault=<cause> perception=<normal status>
-  // flags=<a,b|none>"; status and flags are the controller's of this cycle (ok / none when it
-  // did not run: home, returning, fault).
-  std::string state_string() const {
-    std::string s = asee::to_string(wf_.state);
-    s += " status=";
-    s += asee::to_string(wf_.control_status);
-    s += " fault=";
-    s += asee::to_string(wf_.fault);
-    s += " perception=" + (perception_status_.empty() ? std::string("none") : perception_status_);
-    std::string f;
-    const asee::ControlFlags& fl = wf_.control.flags;
-    auto add = [&f](bool on, const char* name) {
-      if (!on) return;
-      if (!f.empty()) f += ',';
-      f += name;
-    };
-    add(fl.watchdog, "watchdog");
-    add(fl.force_stale, "force_stale");
-    add(fl.force_cap, "force_cap");
-    add(fl.saturated, "saturated");
-    add(fl.near_singular, "near_singular");
-    add(fl.joint_limit, "joint_limit");
-    add(fl.invalid_input, "invalid_input");
-    add(fl.tare_rejected, "tare_rejected");
-    s += " flags=" + (f.empty() ? std::string("none") : f);
-    return s;
+  void publish(const ros::Time& t, bool changed) {
+    for (int i = 0; i < 7; ++i) qdot_.data[static_cast<std::size_t>(i)] = out_.qdot(i);
+    pub_qdot_.publish(qdot_);
+    set_twist(tip_twist_, out_.tip_twist_base, t);
+    pub_tip_twist_base_.publish(tip_twist_);
+    if (out_.flags.control_step) {
+      const bool laws = out_.state == asee::SessionState::kLanding || out_.state == asee::SessionState::kScanning;
+      set_twist(twist_body_, laws ? session_.last_control().twist_body : Eigen::Matrix<double, 6, 1>::Zero(), t);
+      pub_twist_body_.publish(twist_body_);
+    }
+    if (changed || ++ticks_since_state_ >= np_.state_every) {
+      ticks_since_state_ = 0;
+      std::array<char, kStateChars> text{};
+      asee_ros::session_state_text(out_, perception_.data(), text.data(), text.size());
+      state_.data.assign(text.data());  // within the reserved capacity
+      pub_state_.publish(state_);
+    }
   }
 
-  NodeParams np_;
-  Settings settings_;
-  asee::ProbeController<double> controller_;
-  double joints_time_ = -std::numeric_limits<double>::infinity();  // stamp of the last joint_states [s]
-  asee::Workflow<> workflow_;
-  asee::WorkflowRequest request_{};
-  asee::WorkflowOutput wf_{};
-  asee::ControlInput<double> in_;
+  ControlNodeParams np_;
+  asee::ScanSession session_;
+  asee_ros::FrameAssembler frames_;
+  asee::SessionInput in_{};
+  asee::SessionRequest request_{};
+  asee::SessionOutput out_{};
   asee::JoystickAxes<double> joy_{};
-  double joy_time_ = -std::numeric_limits<double>::infinity();
-  double near_dz_ = std::numeric_limits<double>::quiet_NaN();
-  double near_dz_received_ = -std::numeric_limits<double>::infinity();
-  std::string perception_status_;
-  ros::Subscriber sub_normal_, sub_status_, sub_near_dz_, sub_wrench_, sub_joy_, sub_joints_, sub_request_;
+  double joy_stamp_ = -std::numeric_limits<double>::infinity();
+  std::array<char, 48> perception_{};  // the last frame's status
+  int ticks_since_state_ = 0;
+  bool ticked_ = false;
+  std::chrono::steady_clock::time_point last_tick_{};
+  geometry_msgs::TwistStamped twist_body_, tip_twist_;
+  std_msgs::Float64MultiArray qdot_;
+  std_msgs::String state_;
+  ros::Subscriber sub_normal_, sub_diag_, sub_wrench_, sub_joy_, sub_joints_, sub_request_;
   ros::Publisher pub_twist_body_, pub_tip_twist_base_, pub_qdot_, pub_state_;
   ros::Timer timer_;
 };
@@ -288,25 +238,22 @@ class ControlNode {
 int main(int argc, char** argv) {
   ros::init(argc, argv, "asee_control_node");
   ros::NodeHandle nh, pnh("~");
-  Settings s;
-  asee::WorkflowSettings w;
-  NodeParams np;
-  bool ok = load(pnh, s, w, np);
-  if (ok) {
-    std::string why = asee::validate(s);
-    if (why.empty()) why = asee::validate_workflow(w, s.robot, s.joint_guard.limit_margin);
-    if (!why.empty()) {
-      ROS_ERROR("params: %s", why.c_str());
-      ok = false;
-    }
-  }
-  if (!ok) {
+  asee::ProbeControllerSettings<double> c;
+  asee::SessionSettings s;
+  ControlNodeParams np;
+  if (!asee_ros::load_control_params(pnh, c, s, np)) {
     ROS_FATAL("asee_control_node: invalid parameters (see above)");
     return 1;
   }
-  ControlNode node(nh, s, w, np);
-  ROS_INFO("asee_control_node: %s, %g Hz, force_ref %g N, %s", s.robot.name, np.rate_hz, s.force.force_ref,
-           np.autostart ? "autostart" : "at home until asee/request 'start'");
+  ControlNode node(nh, np);
+  if (node.session().configure(c, s) != asee::Status::kOk) {
+    ROS_FATAL("asee_control_node: ScanSession::configure refused the settings");
+    return 1;
+  }
+  node.start(nh);
+  ROS_INFO("asee_control_node: %s, %s path, 1 kHz, force_ref %g N, session/q_timeout %g s, %s", c.robot.name,
+           s.path == asee::CommandPath::kJointVelocity ? "joint velocity" : "Cartesian velocity", c.force.force_ref,
+           s.q_timeout, np.autostart ? "autostart" : "at home until asee/request 'start'");
   ros::spin();
   return 0;
 }

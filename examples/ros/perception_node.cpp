@@ -8,6 +8,7 @@
 // Its ~params are its pipeline's settings as they describe themselves (visit_perception_settings),
 // so a pipeline with stages of your own in `Perception` below reads their parameters too.
 #include "asee_ros/params.hpp"
+#include "asee_ros/perception_frames.hpp"
 #include "asee_ros/point_cloud2_view.hpp"
 
 #include <asee/pipeline/perception_pipeline.hpp>
@@ -129,11 +130,12 @@ class PerceptionNode {
       x.value = os.str();
       d.values.push_back(x);
     };
-    asee::visit_counts(r.counts, [&kv](const char* name, std::size_t n) { kv(std::string(name) + " [points]", n); });
+    // The control node reads cam1_in, cam2_in and near_dz back by these keys (perception_frames.hpp).
+    asee::visit_counts(r.counts, [&kv](const char* name, std::size_t n) { kv(asee_ros::count_key(name), n); });
     kv("points_in_roi [points]", r.estimate.points_in_roi);
     kv("points_used [points]", r.estimate.points_used);
     kv("spread_deg [deg]", r.estimate.spread_deg);
-    kv("near_dz [m]", r.near_dz);
+    kv(asee_ros::kNearDzKey, r.near_dz);
     asee::visit_timings(r.timings, [&kv](const char* name, double sec) { kv(std::string(name) + " [s]", sec); });
     a.status.push_back(d);
     pub_diag_.publish(a);

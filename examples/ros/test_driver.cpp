@@ -1,190 +1,46 @@
 // SPDX-License-Identifier: MIT
-// asee_ros_test_driver: the ROS integration test's client. Publishes the simulated A-SEE 2.0 rig
-// (two D405 clouds of a plane tilted under the probe tip, examples/sim + tests/support) as
-// sensor_msgs/PointCloud2 at ~rate_hz [Hz], a WrenchStamped (force.z = ~force [N] +/- noise), a
-// Joy stream and joint_states of a kinematic arm that integrates the commanded joint velocities,
-// drives the workflow through asee/request, and checks what asee_perception_node and
-// asee_control_node publish:
-//   - at home, before "start", every command is zero;
-//   - after "start" the node lands and scans; after "finish" it returns the joints to q_home
-//     and reports home;
-//   - every normal is unit, finite and within ~max_angle_deg [deg] of the truth (probe frame);
-//   - every normal status is "ok";
-//   - every twist (probe and base) and joint velocity is finite and within the library's
-//     default limits (SafetySettings, Panda qdot_max);
-//   - in steady state the probe is scanning and omega_x, omega_y turn probe z onto the normal
-//     (eq. (2): omega_y ~ +atan2(n_x, n_z), omega_x ~ -atan2(n_y, n_z)), v_x, v_y follow the
-//     joystick and omega_z = 0 (twist axis at 0).
-// Exits 0 when all hold for ~min_normals normals and ~steady_twists consecutive twists, 1 on any
-// violation or on ~timeout [s].
+// asee_ros_test_driver: the ROS integration test's client. Simulates the rig and the arm
+// (driver/skin_world.hpp: a kinematic ~robot whose joints follow asee/joint_velocities, a skin
+// ~gap [m] beyond the tip tilted ~tilt_deg about ~axis, a spring of ~stiffness [N/m]) and
+// publishes what a real rig would: joint_states and the wrench (force along probe z [N] +/- 0.05 N
+// noise) at ~state_rate_hz [Hz] stamped with the arm's time, a Joy stream, and both D405 clouds
+// rendered from the probe's pose at ~rate_hz [Hz] (a thread of their own: rendering takes
+// milliseconds the joint_states must not wait for). It drives the workflow through asee/request
+// and asserts driver/scan_checker.hpp: home, landing, scanning, finish, return home, then a second
+// start whose joint_states stop: the node must fault robot_state_stale and brake.
+// Exits 0 when every check holds, 1 on any violation or on ~timeout [s].
 #include "asee_ros/organized_to_msg.hpp"
 #include "asee_ros/params.hpp"
-#include "support/rig_scenes.hpp"
+#include "driver/scan_checker.hpp"
+#include "driver/skin_world.hpp"
 
-#include <asee/control/probe_controller.hpp>
-#include <asee/pipeline/workflow.hpp>
+#include <asee/pipeline/workflow_settings.hpp>
+#include <asee/robot/robot_model.hpp>
 
-#include <geometry_msgs/TwistStamped.h>
-#include <geometry_msgs/Vector3Stamped.h>
-#include <geometry_msgs/WrenchStamped.h>
 #include <ros/ros.h>
+#include <geometry_msgs/WrenchStamped.h>
 #include <sensor_msgs/JointState.h>
 #include <sensor_msgs/Joy.h>
 #include <sensor_msgs/PointCloud2.h>
-#include <std_msgs/Float64MultiArray.h>
-#include <std_msgs/String.h>
 
-#include <algorithm>
-#include <cmath>
+#include <atomic>
 #include <cstdio>
-#include <cstring>
+#include <mutex>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
 
-int sign(double v) { return (v > 0) - (v < 0); }
+using asee_ros_test::Phase;
+using Vector7 = Eigen::Matrix<double, 7, 1>;
 
-// The workflow as the driver sees it: home (commands must be zero), then "start" until the node
-// leaves home, scanning checks, then "finish" until it is home again.
-enum class Phase { kHome, kScanning, kReturning, kDone };
-
-struct Checker {
-  Phase phase = Phase::kHome;
-  int home_states = 0;
-  bool start_sent = false, returning_seen = false;
-  Eigen::Vector3d truth;
-  double max_angle_deg = 2.0;
-  int steady_needed = 30;
-  int min_normals = 60;  // about 2 s of frames at 30 Hz
-  asee::SafetySettings limits{};
-  int normals = 0, statuses = 0, twists = 0, steady = 0;
-  std::string last_state, failure;
-  int norm_pairs = 0;  // twist_body/tip_twist_base pairs of one cycle (same stamp) compared
-  ros::Time base_stamp, probe_stamp;
-  double base_wn = -1.0, probe_wn = -1.0;
-
-  void fail(const std::string& s) {
-    if (failure.empty()) failure = s;
-  }
-  void on_normal(const geometry_msgs::Vector3StampedConstPtr& m) {
-    const Eigen::Vector3d n(m->vector.x, m->vector.y, m->vector.z);
-    ++normals;
-    const double ang = asee::test::angle_deg(n, truth);
-    if (!n.allFinite() || std::fabs(n.norm() - 1.0) > 1e-3 || m->header.frame_id != "probe" || !(ang < max_angle_deg)) {
-      char b[200];
-      std::snprintf(b, sizeof b, "normal %d: (%.4f %.4f %.4f) frame '%s' is %.3f deg from truth (%.4f %.4f %.4f)",
-                    normals, n.x(), n.y(), n.z(), m->header.frame_id.c_str(), ang, truth.x(), truth.y(), truth.z());
-      fail(b);
-    }
-    if (normals == 1 || normals % 30 == 0) ROS_INFO("driver: normal %d is %.3f deg from truth", normals, ang);
-  }
-  void on_status(const std_msgs::StringConstPtr& m) {
-    ++statuses;
-    if (m->data != "ok") fail("normal status " + std::to_string(statuses) + ": '" + m->data + "'");
-  }
-  void on_state(const std_msgs::StringConstPtr& m) {
-    last_state = m->data;
-    const bool home = last_state.rfind("home ", 0) == 0;
-    if (phase == Phase::kHome && home) ++home_states;
-    if (phase == Phase::kReturning) {
-      if (last_state.rfind("returning ", 0) == 0) returning_seen = true;
-      if (home && returning_seen) phase = Phase::kDone;
-    }
-    if (last_state.rfind("fault ", 0) == 0) fail("the workflow faulted: '" + last_state + "'");
-  }
-  // Before "start": the node is at home and commands nothing.
-  void zero_at_home(double norm, const char* what) {
-    if (!start_sent && norm != 0.0) fail(std::string(what) + " not zero at home, before start");
-  }
-  bool bounded(const geometry_msgs::Twist& t, const char* which) {
-    const Eigen::Vector3d v(t.linear.x, t.linear.y, t.linear.z), w(t.angular.x, t.angular.y, t.angular.z);
-    if (!v.allFinite() || !w.allFinite() || v.norm() > limits.max_linear_speed + 1e-9 ||
-        w.norm() > limits.max_angular_speed + 1e-9) {
-      char b[200];
-      std::snprintf(b, sizeof b, "%s twist not finite or above the limits: v (%g %g %g) w (%g %g %g)", which, v.x(),
-                    v.y(), v.z(), w.x(), w.y(), w.z());
-      fail(b);
-      return false;
-    }
-    return true;
-  }
-  void on_twist_base(const geometry_msgs::TwistStampedConstPtr& m) {
-    if (m->header.frame_id != "base") fail("tip_twist_base frame '" + m->header.frame_id + "'");
-    const geometry_msgs::Twist& t = m->twist;
-    zero_at_home(std::hypot(std::hypot(t.linear.x, t.linear.y, t.linear.z), std::hypot(t.angular.x, t.angular.y, t.angular.z)),
-                 "tip_twist_base");
-    // The return home is a joint motion (bounded in joint space, on_qdot); its tip twist is not
-    // held to the scan's Cartesian limits.
-    if (phase == Phase::kReturning || phase == Phase::kDone) {
-      if (!Eigen::Vector3d(t.linear.x, t.linear.y, t.linear.z).allFinite() ||
-          !Eigen::Vector3d(t.angular.x, t.angular.y, t.angular.z).allFinite())
-        fail("tip_twist_base not finite while returning");
-      return;
-    }
-    if (!bounded(m->twist, "base")) return;
-    base_stamp = m->header.stamp;
-    base_wn = Eigen::Vector3d(m->twist.angular.x, m->twist.angular.y, m->twist.angular.z).norm();
-    compare_norms();
-  }
-  // Both twists of one cycle: |omega_base| = |R omega_probe| = |omega_probe|.
-  void compare_norms() {
-    if (base_stamp != probe_stamp || base_stamp.isZero()) return;
-    ++norm_pairs;
-    if (std::fabs(base_wn - probe_wn) > 1e-9 + 1e-6 * probe_wn)
-      fail("|omega| differs between tip_twist_base (" + std::to_string(base_wn) + ") and twist_body (" +
-           std::to_string(probe_wn) + ")");
-    base_stamp = ros::Time();
-  }
-  void on_qdot(const std_msgs::Float64MultiArrayConstPtr& m) {
-    if (m->data.size() != 7) return fail("joint_velocities: " + std::to_string(m->data.size()) + " values");
-    double largest = 0.0;
-    for (int i = 0; i < 7; ++i) {
-      const double q = m->data[static_cast<std::size_t>(i)];
-      if (!std::isfinite(q) || std::fabs(q) > asee::panda_model().qdot_max[i] + 1e-9)
-        fail("joint_velocities[" + std::to_string(i) + "] = " + std::to_string(q));
-      qdot(i) = std::isfinite(q) ? q : 0.0;
-      largest = std::max(largest, std::fabs(q));
-    }
-    zero_at_home(largest, "joint_velocities");
-    if (returning_seen && largest > return_max_qdot + 1e-9)
-      fail("returning at " + std::to_string(largest) + " rad/s, above workflow/return_max_qdot");
-  }
-  Eigen::Matrix<double, 7, 1> qdot = Eigen::Matrix<double, 7, 1>::Zero();  ///< last command [rad/s]
-  double return_max_qdot = asee::WorkflowSettings().return_max_qdot;
-  // Steady state: scanning, controller ok, and the twist's direction as the laws predict.
-  void on_twist_probe(const geometry_msgs::TwistStampedConstPtr& m) {
-    ++twists;
-    if (m->header.frame_id != "probe") fail("twist_body frame '" + m->header.frame_id + "'");
-    if (!bounded(m->twist, "probe")) return;
-    const geometry_msgs::Twist& t = m->twist;
-    zero_at_home(std::hypot(std::hypot(t.linear.x, t.linear.y, t.linear.z), std::hypot(t.angular.x, t.angular.y, t.angular.z)),
-                 "twist_body");
-    if (phase != Phase::kScanning) return;
-    const bool scanning = last_state.rfind("scanning status=ok", 0) == 0;
-    const double eps = 1e-4;
-    bool good = scanning && normals > 0;
-    // eq. (2): omega_y = +K_p atan2(n_x, n_z), omega_x = -K_p atan2(n_y, n_z) (+ D terms, 0 here).
-    if (std::fabs(truth.x()) > 0.05) good &= sign(t.angular.y) == sign(truth.x()) && std::fabs(t.angular.y) > eps;
-    if (std::fabs(truth.y()) > 0.05) good &= sign(t.angular.x) == -sign(truth.y()) && std::fabs(t.angular.x) > eps;
-    good &= t.linear.x > eps && t.linear.y < -eps;  // joystick x > 0, y < 0
-    good &= std::fabs(t.linear.z) < 0.005;         // force at the reference: v_z ~ 0
-    good &= t.angular.z == 0.0;                     // twist axis at 0
-    probe_stamp = m->header.stamp;
-    probe_wn = Eigen::Vector3d(t.angular.x, t.angular.y, t.angular.z).norm();
-    compare_norms();
-    steady = good ? steady + 1 : 0;
-    if (twists % 30 == 0)
-      ROS_INFO("driver: twist %d v (%.4f %.4f %.4f) w (%.4f %.4f %.4f) state '%s' steady %d", twists, t.linear.x,
-               t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z, last_state.c_str(), steady);
-  }
-  // The scan's checks hold: time to send "finish".
-  bool scanned() const {
-    return failure.empty() && normals >= min_normals && statuses >= min_normals && steady >= steady_needed &&
-           norm_pairs >= 10;
-  }
-  bool passed() const { return scanned() && phase == Phase::kDone; }
+/// The arm's joints as the render thread reads them, with their stamp.
+struct ArmState {
+  std::mutex m;
+  Vector7 q = Vector7::Zero();
+  ros::Time stamp;
 };
 
 }  // namespace
@@ -192,33 +48,48 @@ struct Checker {
 int main(int argc, char** argv) {
   ros::init(argc, argv, "asee_ros_test_driver");
   ros::NodeHandle nh, pnh("~");
-  double tilt_deg = 15.0, rate_hz = 30.0, force = 3.5, timeout = 60.0;
+  double tilt_deg = 15.0, rate_hz = 30.0, state_rate_hz = 500.0, timeout = 90.0, gap = 0.01, stiffness = 1000.0;
   std::vector<double> axis = {-1.0, 2.0, 0.0}, joy_axes = {0.6, -0.4, 0.0};
-  int width = 424, height = 240, frames = 4;
-  Checker chk;
+  // The Panda's q_home, each joint 0.05-0.15 rad off it (away from its soft bands).
+  const Vector7 home = asee::WorkflowSettings().q_home;
+  std::vector<double> q_start = {home(0) + 0.10, home(1) - 0.10, home(2) + 0.05, home(3) + 0.15,
+                                 home(4) - 0.10, home(5) + 0.10, home(6) - 0.05};
+  std::string robot_name = "panda";
+  int width = 424, height = 240;
+  asee::RobotModel robot;
+  double q_timeout = asee::SessionSettings().q_timeout;
+  int steady = 30, min_normals = 60;
+  double max_angle_deg = 2.0;
   bool ok = asee_ros::read_real(pnh, "tilt_deg", tilt_deg) && asee_ros::read_list(pnh, "axis", 3, axis) &&
-            asee_ros::read_real(pnh, "rate_hz", rate_hz) && asee_ros::read_real(pnh, "force", force) &&
+            asee_ros::read_real(pnh, "rate_hz", rate_hz) && asee_ros::read_real(pnh, "state_rate_hz", state_rate_hz) &&
             asee_ros::read_real(pnh, "timeout", timeout) && asee_ros::read_list(pnh, "joy_axes", 3, joy_axes) &&
-            asee_ros::read_count(pnh, "width", width, 16) && asee_ros::read_count(pnh, "height", height, 16) &&
-            asee_ros::read_count(pnh, "frames", frames, 1) &&
-            asee_ros::read_real(pnh, "max_angle_deg", chk.max_angle_deg) &&
-            asee_ros::read_count(pnh, "steady_twists", chk.steady_needed, 1) &&
-            asee_ros::read_count(pnh, "min_normals", chk.min_normals, 1);
-  if (!ok || !(rate_hz > 0)) return 1;
-  chk.truth = asee::test::tilted_normal_probe(tilt_deg, Eigen::Vector3d(axis[0], axis[1], axis[2]));
-
-  // A few noisy renders of the static scene, replayed with fresh stamps.
-  std::vector<sensor_msgs::PointCloud2> cam1, cam2;
-  for (int f = 0; f < frames; ++f) {
-    asee::sim::Scene scene;
-    asee::test::add_plane_under_tip(scene, chk.truth);
-    asee::OrganizedCloud c1, c2;
-    asee::test::render_pair(scene, c1, c2, 100 + static_cast<std::uint64_t>(f), width, height);
-    cam1.push_back(asee_ros::to_point_cloud2(c1, "cam1"));
-    cam2.push_back(asee_ros::to_point_cloud2(c2, "cam2"));
+            asee_ros::read_real(pnh, "gap", gap) && asee_ros::read_real(pnh, "stiffness", stiffness) &&
+            asee_ros::read_list(pnh, "q_start", 7, q_start) && asee_ros::read_string(pnh, "robot", robot_name) &&
+            asee_ros::read_real(pnh, "q_timeout", q_timeout) && asee_ros::read_count(pnh, "width", width, 16) &&
+            asee_ros::read_count(pnh, "height", height, 16) && asee_ros::read_real(pnh, "max_angle_deg", max_angle_deg) &&
+            asee_ros::read_count(pnh, "steady_twists", steady, 1) &&
+            asee_ros::read_count(pnh, "min_normals", min_normals, 1);
+  if (ok && !asee::find_robot_model(robot_name.c_str(), robot)) {
+    ROS_ERROR("param ~robot: '%s' is not %s", robot_name.c_str(), asee::kRobotNames);
+    ok = false;
   }
-  ROS_INFO("driver: %d frame pairs of %dx%d, plane tilted %.1f deg, truth n_probe (%.4f %.4f %.4f)", frames, width,
-           height, tilt_deg, chk.truth.x(), chk.truth.y(), chk.truth.z());
+  if (!ok || !(rate_hz > 0 && state_rate_hz >= rate_hz && stiffness > 0 && gap >= 0)) {
+    ROS_ERROR("asee_ros_test_driver: invalid parameters");
+    return 1;
+  }
+  Vector7 q0;
+  for (int i = 0; i < 7; ++i) q0(i) = q_start[static_cast<std::size_t>(i)];
+  const Eigen::Vector3d n0 = asee::test::tilted_normal_probe(tilt_deg, Eigen::Vector3d(axis[0], axis[1], axis[2]));
+  const asee_ros_test::SkinWorld world(robot, q0, n0, gap, stiffness);
+  asee_ros_test::Checker chk(robot, world);
+  chk.q = q0;
+  chk.q_timeout = q_timeout;
+  chk.max_angle_deg = max_angle_deg;
+  chk.steady_needed = steady;
+  chk.min_normals = min_normals;
+  ROS_INFO("driver: %s, skin %.1f mm beyond the tip tilted %.1f deg (n_probe %.4f %.4f %.4f), %.0f N/m; "
+           "clouds %dx%d at %.0f Hz, joint_states at %.0f Hz",
+           robot.name, gap * 1e3, tilt_deg, n0.x(), n0.y(), n0.z(), stiffness, width, height, rate_hz, state_rate_hz);
 
   ros::Publisher p1 = nh.advertise<sensor_msgs::PointCloud2>("cam1/points", 2);
   ros::Publisher p2 = nh.advertise<sensor_msgs::PointCloud2>("cam2/points", 2);
@@ -226,19 +97,44 @@ int main(int argc, char** argv) {
   ros::Publisher pj = nh.advertise<sensor_msgs::Joy>("joy", 10);
   ros::Publisher pq = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
   ros::Publisher pr = nh.advertise<std_msgs::String>("asee/request", 10);
-  ros::Subscriber s1 = nh.subscribe("asee/normal_probe", 50, &Checker::on_normal, &chk);
-  ros::Subscriber s2 = nh.subscribe("asee/normal_status", 50, &Checker::on_status, &chk);
-  ros::Subscriber s3 = nh.subscribe("asee/state", 50, &Checker::on_state, &chk);
-  ros::Subscriber s4 = nh.subscribe("asee/twist_body", 50, &Checker::on_twist_probe, &chk);
-  ros::Subscriber s5 = nh.subscribe("asee/tip_twist_base", 50, &Checker::on_twist_base, &chk);
-  ros::Subscriber s6 = nh.subscribe("asee/joint_velocities", 50, &Checker::on_qdot, &chk);
+  double now_s = 0;  // the main loop's clock, for the callbacks [s]
+  ros::Subscriber s1 = nh.subscribe("asee/normal_probe", 50, &asee_ros_test::Checker::on_normal, &chk);
+  ros::Subscriber s2 = nh.subscribe("asee/normal_status", 50, &asee_ros_test::Checker::on_status, &chk);
+  ros::Subscriber s3 = nh.subscribe<std_msgs::String>(
+      "asee/state", 50, [&](const std_msgs::StringConstPtr& m) { chk.on_state(m, now_s); });
+  ros::Subscriber s4 = nh.subscribe("asee/twist_body", 50, &asee_ros_test::Checker::on_twist_body, &chk);
+  ros::Subscriber s5 = nh.subscribe("asee/tip_twist_base", 2000, &asee_ros_test::Checker::on_twist_base, &chk);
+  ros::Subscriber s6 = nh.subscribe<std_msgs::Float64MultiArray>(
+      "asee/joint_velocities", 2000, [&](const std_msgs::Float64MultiArrayConstPtr& m) { chk.on_qdot(m, now_s); });
 
-  // The arm starts away from home, so that the return is a motion (each joint 0.05-0.15 rad off).
-  const Eigen::Matrix<double, 7, 1> q_home = asee::WorkflowSettings().q_home;
-  Eigen::Matrix<double, 7, 1> q = q_home;
-  q << q_home(0) + 0.10, q_home(1) - 0.10, q_home(2) + 0.05, q_home(3) + 0.15, q_home(4) - 0.10, q_home(5) + 0.10,
-      q_home(6) - 0.05;
-  const double home_tolerance = asee::WorkflowSettings().home_tolerance;
+  // The render thread: the clouds of the probe's pose at the last published joint_states,
+  // stamped with that pose's time (the truth of its normal is kept under the same stamp).
+  ArmState arm;
+  arm.q = q0;
+  arm.stamp = ros::Time::now();
+  std::atomic<bool> running{true};
+  std::thread render([&] {
+    ros::Rate r(rate_hz);
+    for (std::uint64_t k = 0; running && ros::ok(); ++k) {
+      Vector7 q;
+      ros::Time t;
+      {
+        std::lock_guard<std::mutex> lock(arm.m);
+        q = arm.q;
+        t = arm.stamp;
+      }
+      asee::OrganizedCloud c1, c2;
+      world.render(q, 100 + k, width, height, c1, c2);
+      sensor_msgs::PointCloud2 m1 = asee_ros::to_point_cloud2(c1, "cam1"), m2 = asee_ros::to_point_cloud2(c2, "cam2");
+      m1.header.stamp = t;
+      m2.header.stamp = t;
+      chk.add_truth(t.toSec(), world.normal_probe(q));
+      p1.publish(m1);
+      p2.publish(m2);
+      r.sleep();
+    }
+  });
+
   auto request = [&pr](const char* what) {
     std_msgs::String r;
     r.data = what;
@@ -246,39 +142,48 @@ int main(int argc, char** argv) {
   };
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0.0, 0.05);  // [N]
-  ros::Rate rate(rate_hz);
+  ros::Rate rate(state_rate_hz);
   const ros::WallTime t0 = ros::WallTime::now();
-  std::size_t k = 0;
-  while (ros::ok()) {
+  ros::Time last = ros::Time::now();
+  const int joy_every = std::max(1, static_cast<int>(state_rate_hz / rate_hz));
+  sensor_msgs::JointState js;
+  // Named as asee_control_node's default ~joint_names, whichever arm this is.
+  for (int i = 0; i < 7; ++i) js.name.push_back("panda_joint" + std::to_string(i + 1));
+  js.position.resize(7);
+  for (std::size_t k = 0; ros::ok(); ++k) {
     const ros::Time now = ros::Time::now();
-    sensor_msgs::PointCloud2& m1 = cam1[k % cam1.size()];
-    sensor_msgs::PointCloud2& m2 = cam2[k % cam2.size()];
-    m1.header.stamp = now;
-    m2.header.stamp = now + ros::Duration(0.002);  // the two cameras are not exactly in step
-    p1.publish(m1);
-    p2.publish(m2);
+    now_s = now.toSec();
+    // The arm follows the command exactly (a kinematic arm), over the time that really passed.
+    const double dt = std::min((now - last).toSec(), 0.05);
+    last = now;
+    chk.q += chk.qdot * dt;
+    const double F = world.force(chk.q);
+    if (F > chk.limits.force_cap) chk.fail("the skin's force reached " + std::to_string(F) + " N, above the cap");
+    if (chk.phase != Phase::kStale) {  // the last phase: joint_states stop
+      for (int i = 0; i < 7; ++i) js.position[static_cast<std::size_t>(i)] = chk.q(i);
+      js.header.stamp = now;
+      pq.publish(js);
+      std::lock_guard<std::mutex> lock(arm.m);
+      arm.q = chk.q;
+      arm.stamp = now;
+    }
     geometry_msgs::WrenchStamped w;
     w.header.stamp = now;
     w.header.frame_id = "probe";
-    w.wrench.force.z = force + noise(rng);
+    w.wrench.force.z = world.force_z(chk.q) + noise(rng);
     pw.publish(w);
-    sensor_msgs::Joy j;
-    j.header.stamp = now;
-    j.axes.assign(joy_axes.begin(), joy_axes.end());
-    pj.publish(j);
-    // The arm: held while scanning (the clouds are static), integrating the commanded joint
-    // velocities while returning home.
-    if (chk.phase == Phase::kReturning) q += chk.qdot / rate_hz;
-    sensor_msgs::JointState js;
-    js.header.stamp = now;
-    for (int i = 0; i < 7; ++i) {
-      js.name.push_back("panda_joint" + std::to_string(i + 1));
-      js.position.push_back(q(i));
+    if (k % static_cast<std::size_t>(joy_every) == 0) {
+      sensor_msgs::Joy j;
+      j.header.stamp = now;
+      j.axes.assign(joy_axes.begin(), joy_axes.end());
+      pj.publish(j);
     }
-    pq.publish(js);
-    // The operator: "start" once the node has shown itself at home, "finish" after the scan.
-    if (chk.phase == Phase::kHome && chk.home_states >= 10) {
-      if (chk.last_state.rfind("home ", 0) == 0) {
+    // The operator: "start" once the node has shown itself at home, "finish" after the scan,
+    // "start" again after the return, then joint_states stop once it is landing.
+    const bool home_state = asee_ros_test::starts_with(chk.last_state, "home ");
+    if (chk.phase == Phase::kHome && chk.home_states >= 10 && k % 25 == 0) {
+      if (home_state) {
+        if (!chk.start_sent) chk.start_pose = world.pose(chk.q);  // the arm is at rest at home
         request("start");
         chk.start_sent = true;
       } else {
@@ -287,31 +192,46 @@ int main(int argc, char** argv) {
       }
     }
     if (chk.phase == Phase::kScanning && chk.scanned()) {
-      chk.phase = Phase::kReturning;
-      ROS_INFO("driver: scan checks passed; finish");
+      chk.phase = Phase::kFinishing;
+      ROS_INFO("driver: scan checks passed (tilt %.2f deg, F %.2f N); finish",
+               world.tilt(chk.q) * asee::kDegPerRad<double>, F);
     }
-    if (chk.phase == Phase::kReturning && !chk.returning_seen) request("finish");
-    ++k;
+    if (chk.phase == Phase::kFinishing && !chk.returning_seen && k % 25 == 0) request("finish");
+    if (chk.phase == Phase::kRestart) {
+      if (chk.landing_again) {
+        chk.phase = Phase::kStale;
+        chk.stale_since = now_s;
+        ROS_INFO("driver: landing again; joint_states stop");
+      } else if (home_state && k % 25 == 0) {
+        request("start");
+      }
+    }
     ros::spinOnce();
-    if (chk.phase == Phase::kDone && (q - q_home).cwiseAbs().maxCoeff() > home_tolerance + 0.01)
-      chk.fail("home reported with the joints " + std::to_string((q - q_home).cwiseAbs().maxCoeff()) + " rad away");
-    if (!chk.failure.empty() || chk.passed()) break;
+    if (!chk.failure.empty() || chk.phase == Phase::kDone) break;
+    if (chk.phase == Phase::kStale && now_s - chk.stale_since > 2.0) chk.fail("no stale fault 2 s after joint_states stopped");
     if ((ros::WallTime::now() - t0).toSec() > timeout) {
       chk.fail("timeout after " + std::to_string(timeout) + " s: " + std::to_string(chk.normals) + " normals, " +
                std::to_string(chk.statuses) + " statuses, " + std::to_string(chk.twists) + " twists, steady " +
-               std::to_string(chk.steady) + ", " + std::to_string(chk.norm_pairs) + " twist pairs, phase " +
-               std::to_string(static_cast<int>(chk.phase)) + ", last state '" + chk.last_state + "'");
+               std::to_string(chk.steady) + ", turning " + std::to_string(chk.turning) + ", tilt " +
+               std::to_string(world.tilt(chk.q) * asee::kDegPerRad<double>) + " deg, F " + std::to_string(F) +
+               " N, phase " + std::to_string(static_cast<int>(chk.phase)) + ", last state '" + chk.last_state + "'");
       break;
     }
     rate.sleep();
   }
-  if (!chk.failure.empty() || !chk.passed()) {
+  running = false;
+  render.join();
+  if (chk.failure.empty() && chk.returning_twists < 100)
+    chk.fail("only " + std::to_string(chk.returning_twists) + " tip twists while returning");
+  if (!chk.failure.empty() || chk.phase != Phase::kDone) {
     std::fprintf(stderr, "asee_ros_test_driver: FAIL: %s\n", chk.failure.empty() ? "interrupted" : chk.failure.c_str());
     return 1;
   }
-  std::printf("asee_ros_test_driver: PASS: home with zero commands, landing and scanning: %d normals within %.1f deg, "
-              "%d statuses ok, %d twists; returned home (joints %.4f rad from q_home), last state '%s'\n",
-              chk.normals, chk.max_angle_deg, chk.statuses, chk.twists, (q - q_home).cwiseAbs().maxCoeff(),
-              chk.last_state.c_str());
+  std::printf("asee_ros_test_driver: PASS (%s): home with zero commands; landing and scanning: %d normals within "
+              "%.1f deg, %d statuses ok, %d twists, the probe turned onto the skin; returned to its start pose; "
+              "stale joint_states: fault robot_state_stale %.3f s after the last one, command braked to zero; "
+              "returning at up to %.4f m/s, %.4f rad/s (targets bounded by %.3f m/s, %.3f rad/s)\n",
+              robot.name, chk.normals, chk.max_angle_deg, chk.statuses, chk.twists, chk.fault_at - chk.stale_since,
+              chk.return_v, chk.return_w, chk.session.return_max_speed, chk.session.return_max_rot);
   return 0;
 }

@@ -8,8 +8,15 @@
   <arg name="perception_machine" default=""/>
   <arg name="control_machine" default=""/>
   <arg name="estimator" default="tip"/>          <!-- "tip" or "paper" -->
-  <arg name="rate_hz" default="30.0"/>           <!-- control rate [Hz] -->
   <arg name="autostart" default="false"/>        <!-- true: land at once; false: wait for asee/request "start" -->
+  <arg name="robot" default="panda"/>            <!-- "panda", "fr3" or "iiwa14" -->
+  <arg name="path" default="cartesian"/>         <!-- the command the robot takes: "cartesian" or "joint" -->
+  <!-- The session's freshness bounds, at the library's defaults (libfranka's 1 kHz state). Over
+       ROS, set them to about three periods of your joint_states and wrench publishers (docs/ros.md). -->
+  <arg name="q_timeout" default="0.005"/>        <!-- [s] -->
+  <arg name="q_frozen_motion" default="0.002"/>  <!-- [rad] -->
+  <arg name="force_timeout" default="0.01"/>     <!-- [s] -->
+  <arg name="force_lost" default="0.1"/>         <!-- [s] -->
 
   <!-- Machine tags for a two-machine set-up (uncomment and edit; the env-loader script must
        source the same ROS environment and export ROS_IP on the remote host):
@@ -43,13 +50,19 @@
 
   <node pkg="asee_ros" type="asee_control_node" name="asee_control" output="screen"
         machine="$(arg control_machine)">
-    <param name="rate_hz" value="$(arg rate_hz)"/>            <!-- [Hz] -->
     <param name="autostart" value="$(arg autostart)"/>
-    <rosparam param="q_home">[0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398]</rosparam>  <!-- [rad] -->
-    <param name="workflow/return_gain" value="1.0"/>          <!-- [1/s] -->
-    <param name="workflow/return_max_qdot" value="0.3"/>      <!-- [rad/s] -->
-    <param name="workflow/home_tolerance" value="0.01"/>      <!-- [rad] -->
-    <param name="workflow/fault_force_lost" value="0.5"/>     <!-- [s] -->
+    <param name="robot" value="$(arg robot)"/>
+    <param name="path" value="$(arg path)"/>
+    <param name="session/q_timeout" value="$(arg q_timeout)"/>              <!-- [s] -->
+    <param name="session/q_frozen_motion" value="$(arg q_frozen_motion)"/>  <!-- [rad] -->
+    <param name="session/force_timeout" value="$(arg force_timeout)"/>      <!-- [s] -->
+    <param name="session/force_lost" value="$(arg force_lost)"/>            <!-- [s] -->
+    <param name="session/perception_hold" value="0.25"/>      <!-- [s] -->
+    <param name="session/perception_lost" value="1.0"/>       <!-- [s] -->
+    <param name="session/travel_box" value="0.15"/>           <!-- [m] -->
+    <param name="session/leave_clearance" value="0.01"/>      <!-- [m] -->
+    <param name="session/return_max_speed" value="0.05"/>     <!-- [m/s] -->
+    <param name="session/return_max_rot" value="0.1"/>        <!-- [rad/s] -->
     <param name="moving_average/window" value="7"/>           <!-- [samples] -->
     <param name="orientation/kp" value="4.0"/>                <!-- [1/s] -->
     <param name="orientation/kd" value="0.05"/>               <!-- [-] -->
