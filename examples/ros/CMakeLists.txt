@@ -62,7 +62,7 @@ if(ASEE_BUILD_TESTS)
   find_program(ASEE_ROSCORE roscore)
   find_program(ASEE_ROSLAUNCH roslaunch)
   if(NOT ASEE_ROSCORE OR NOT ASEE_ROSLAUNCH)
-    message(STATUS "asee: roscore/roslaunch not found (Debian: ros-core); ros.integration_roscore skipped")
+    message(STATUS "asee: roscore/roslaunch not found (Debian: ros-core); ros.integration_roscore* skipped")
     return()
   endif()
   # The driver renders the simulated rig (examples/sim, tests/support).

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# ros.integration_roscore: a real roscore on a free loopback port, both nodes started by
+# ros.integration_roscore*: a real roscore on a free loopback port, both nodes started by
 # roslaunch from launch/asee.launch, then asee_ros_test_driver with a bounded timeout.
 # Everything started here is stopped on exit (trap), whatever the outcome.
 # Usage: run_integration_test.sh <roscore> <roslaunch> <build dir with the nodes> <driver> [robot [path]]
