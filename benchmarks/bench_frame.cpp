@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Per-frame latency of asee against the stock PCL chain on identical input, in one binary and
-// one run: two organized 848x480 D405-like clouds (NaN where no depth) of a curved surface from
-// the simulated rig, converted to pcl::PointCloud<pcl::PointXYZ> before timing starts. Both the
+// one run: two organized 848x480 D405-like clouds (NaN where no depth) of skin filling both views
+// from the simulated rig, converted to pcl::PointCloud<pcl::PointXYZ> before timing starts. Both the
 // library and PCL read that same pcl::PointCloud (asee through its PCL traits).
 //   BM_Frame/asee                 how an integrator runs tip-normal perception: the default
 //                                 pipeline with every stage the paper lists (crop, downsample,
@@ -62,7 +62,8 @@ struct Frame {
 #endif
 };
 
-// The benchmark scene (bench_scene.hpp): a pressed torso, the probe in view, D405 noise.
+// The benchmark scene (bench_scene.hpp): a pressed abdomen filling both views, the probe in
+// view, D405 noise.
 const Frame& frame(int width = 848, int height = 480) {
   static std::map<int, Frame> cache;
   const int key = width * 10000 + height;

@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: MIT
 // The benchmark scene, shared by asee_bench and the tests that check the reference chains on it:
-// a frame in contact. A torso-like ellipsoid (curved) is pressed by the probe at the reference
-// force, 3.5 N on 1 N/mm skin, so the skin, undeformed 3.5 mm above the tip, dimples down to it
-// over 15 mm (sim/skin.hpp); the probe body is in view; both D405s render with their stereo depth
-// noise (sim/d405_noise.hpp) at the A-SEE 2.0 rig geometry; fixed seed.
+// a frame in contact, with skin filling both views. A broad abdomen (an ellipsoid 60 cm wide,
+// 80 cm long, 30 cm deep, the probe on its front below the middle) is pressed by the probe at the
+// reference force, 3.5 N on 1 N/mm skin, so the skin, undeformed 3.5 mm above the tip, dimples
+// down to it over 15 mm (sim/skin.hpp); the probe body is in view; both D405s render at 848x480
+// with their stereo depth noise (sim/d405_noise.hpp) at the A-SEE 2.0 rig geometry; fixed seed.
+// Skin covers about nine tenths of each image within the z-crop's 25 cm.
 #pragma once
 
 #include <asee/core/asee2_rig.hpp>
@@ -40,11 +42,21 @@ Eigen::Vector3d render_pressed_scene(AddBody&& add_body, OrganizedCloud& cam1, O
   return truth;
 }
 
+/// The benchmark's body: semi-axes [m] and where the probe sits on it (sim::add_torso).
+struct BenchBody {
+  sim::TorsoGeometry geometry{Eigen::Vector3d(0.30, 0.40, 0.15)};
+  double azimuth = 0.0, elevation = -0.2, probe_tilt = 0.1;  ///< [rad]
+  Eigen::Vector3d add(sim::Scene& sc, const Eigen::Isometry3d& T) const {
+    return sim::add_torso(sc, T, azimuth, elevation, probe_tilt, geometry);
+  }
+};
+
 /// Renders the scene from both cameras (cam1 and cam2 in their own frames); returns the
 /// undeformed skin's normal where the probe axis meets it, in the probe frame.
-inline Eigen::Vector3d render_bench_scene(OrganizedCloud& cam1, OrganizedCloud& cam2, int width = 848, int height = 480) {
-  const auto torso = [](sim::Scene& sc, const Eigen::Isometry3d& T) { return sim::add_torso(sc, T, 0.5, 0.2, 0.1); };
-  return render_pressed_scene(torso, cam1, cam2, 42, width, height);
+inline Eigen::Vector3d render_bench_scene(OrganizedCloud& cam1, OrganizedCloud& cam2, int width = 848, int height = 480,
+                                          std::uint64_t seed = 42) {
+  const auto body = [](sim::Scene& sc, const Eigen::Isometry3d& T) { return BenchBody{}.add(sc, T); };
+  return render_pressed_scene(body, cam1, cam2, seed, width, height);
 }
 
 }  // namespace asee::bench

@@ -65,11 +65,19 @@ def main():
                "single thread." % (cpu_model(), platform.platform(), ctx.get("num_cpus", 0), ctx.get("mhz_per_cpu", "?"),
                                    ctx.get("date", "?"), "Release", ctx.get("library_build_type", "?"),
                                    repetitions(run)))
-    out.append("The machine is a shared 2-core VM whose speed drifts by up to 30 % over minutes (the PCL chain alone "
-               "has measured 68-92 ms here on the same binary), so ratios within one run are the steady figure.")
-    out.append("The scene (`benchmarks/bench_scene.hpp`): a torso pressed by the probe at 3.5 N (a 3.5 mm dimple "
-               "over 15 mm), the probe body in view, both D405s at 848x480 with Intel's stereo depth noise "
-               "(z^2 0.08 px / (f_x 18 mm), correlated over a few pixels).")
+    load = ctx.get("load_avg")
+    out.append("The machine is a shared 2-core VM whose speed drifts over minutes, so ratios within one run are the "
+               "steady figure%s." % (" (load average at the start of the run: %s)" % ", ".join("%.2f" % v for v in load)
+                                     if load else ""))
+    full_case = rows.get("BM_Frame/asee_full_chain", {})
+    frame_case = rows.get("BM_Frame/asee", {})
+    voxels = ""
+    if "voxels" in full_case:
+        voxels = " The stages leave %d voxels of 4 mm (%d within `BM_Frame/asee`'s ROI pre-crop)." % (
+            round(full_case["voxels"]), round(frame_case.get("voxels", 0)))
+    out.append("The scene (`benchmarks/bench_scene.hpp`): a broad abdomen pressed by the probe at 3.5 N (a 3.5 mm "
+               "dimple over 15 mm), skin filling both views, the probe body in view, both D405s at 848x480 with "
+               "Intel's stereo depth noise (z^2 0.08 px / (f_x 18 mm), correlated over a few pixels)." + voxels)
     out.append("")
     ref = ms("BM_Frame/pcl_reference")
     ref_u = ms("BM_Frame/pcl_reference_unorganized")

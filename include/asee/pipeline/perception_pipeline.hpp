@@ -127,7 +127,7 @@ class PerceptionPipeline {
   /// pass (stage e, in its probe frame, which set_rig makes the estimator's) it also removes every
   /// point farther than `margin` outside the estimator's ROI prism (|x| <= half_x + reach,
   /// |y| <= half_y + reach, any depth), so the voxel grid, the outlier removal and the estimator
-  /// cost what that region holds (two thirds of the voxels on the benchmark torso, under a third
+  /// cost what that region holds (a quarter of the voxels on the benchmark abdomen, under a third
   /// on a forearm), organized or unorganized clouds alike. Crop and downsample still see the whole
   /// image: the downsample's strata follow the count of all its valid pixels, so a crop before it
   /// would change which points are sampled; after it, every point kept is one the full chain has.
@@ -140,10 +140,11 @@ class PerceptionPipeline {
   /// Not bit-identical: the outlier threshold is the mean + sigma of the neighbour distances of
   /// the whole, now smaller, cloud, so points near it flip. The 50 mm default (16 mm beyond the
   /// exact-neighbourhood bound: it halves the effect against 35 mm) keeps the tip normal within
-  /// 0.04-0.06 deg mean, 0.15 deg max of the full chain's on the benchmark torso over seeds (the
-  /// full chain's own seed-to-seed spread there: 0.06 deg rms), 0.04-0.08 / 0.36 deg on a forearm
-  /// (spread 0.11 rms); BenchmarkScenes.RoiPrecropNormalAgreesWithTheFullChain holds it. near_dz is
-  /// then taken over the cropped region (the skin near the probe: 0.6 mm nearer on that torso).
+  /// 0.03 deg mean, 0.08 deg max of the full chain's on the benchmark abdomen over ten noise and
+  /// sampling seeds (the full chain's own seed-to-seed spread there: 0.08 deg rms), 0.04-0.08 /
+  /// 0.36 deg on a forearm (spread 0.11 rms); BenchmarkScenes.RoiPrecropNormalAgreesWithTheFullChain
+  /// holds it. near_dz is then taken over the cropped region (the skin near the probe: 0.25 mm
+  /// nearer on that abdomen).
   /// The pre-crop asks the estimator for the region it reads (precrop_half_extent(margin)) and
   /// hands it to the exclusion's apply(cloud, cam1_T_probe, keep_half_xy_probe); with a stage
   /// that lacks either there is none (kRoiPrecrop false: no roi_precrop setting is offered,
