@@ -122,6 +122,7 @@ class ControlNode {
       if (kv.key == k1) r.cam1_in = count(kv.value);
       if (kv.key == k2) r.cam2_in = count(kv.value);
       if (kv.key == asee_ros::kNearDzKey) r.near_dz = std::strtof(kv.value.c_str(), nullptr);
+      if (kv.key == asee_ros::kSigmaKey) r.sigma_deg = std::strtof(kv.value.c_str(), nullptr);
     }
     std::snprintf(perception_.data(), perception_.size(), "%s", d.message.c_str());
     frames_.on_record(r);

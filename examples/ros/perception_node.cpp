@@ -136,6 +136,7 @@ class PerceptionNode {
     kv("points_used [points]", r.estimate.points_used);
     kv("spread_deg [deg]", r.estimate.spread_deg);
     kv(asee_ros::kNearDzKey, r.near_dz);
+    kv(asee_ros::kSigmaKey, r.estimate.sigma_deg);
     asee::visit_timings(r.timings, [&kv](const char* name, double sec) { kv(std::string(name) + " [s]", sec); });
     a.status.push_back(d);
     pub_diag_.publish(a);

@@ -24,6 +24,8 @@ namespace asee_ros {
 inline std::string count_key(const char* count_name) { return std::string(count_name) + " [points]"; }
 /// The asee/diagnostics value key of eq. (4)'s min(d_z).
 constexpr const char* kNearDzKey = "near_dz [m]";
+/// The asee/diagnostics value key of the normal's stated uncertainty (NormalEstimate::sigma_deg).
+constexpr const char* kSigmaKey = "sigma_deg [deg]";
 
 /// What the diagnostics of one frame say (capture stamp on the control node's clock [s]).
 struct FrameRecord {
@@ -31,6 +33,7 @@ struct FrameRecord {
   bool normal_ok = false;          ///< the status is "ok": a normal of this stamp follows
   std::size_t cam1_in = 0, cam2_in = 0;  ///< points each camera gave [points]
   float near_dz = std::numeric_limits<float>::quiet_NaN();  ///< [m]
+  float sigma_deg = 0.0f;  ///< the normal's stated uncertainty, 1 sigma [deg] (0: none stated)
 };
 
 class FrameAssembler {
@@ -76,6 +79,10 @@ class FrameAssembler {
     if (n && n->allFinite() && std::fabs(n->norm() - 1.0f) < 1e-3f) {
       s.result.estimate.status = asee::Status::kOk;
       s.result.estimate.normal_probe = *n;
+      // An uncertainty that cannot be read holds the tilt (the controller takes NaN as unknown).
+      s.result.estimate.sigma_deg = std::isfinite(r.sigma_deg) && r.sigma_deg >= 0.0f
+                                        ? r.sigma_deg
+                                        : std::numeric_limits<float>::quiet_NaN();
     } else {
       s.result.estimate.status = asee::Status::kNotInitialized;  // no normal in this frame
     }
