@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "sim/scenes.hpp"
+
+#include <random>
 #include "support/rig_scenes.hpp"
 
 using namespace asee;
@@ -371,4 +373,60 @@ TEST(TipSurfaceNormal, TakesOutCameraTwosDisplacement) {
   const std::vector<VoxelCameras> short_list(3);
   EXPECT_EQ(tip.apply(voxels, Eigen::Isometry3f::Identity(), RoiSettings{}, &short_list).status,
             Status::kInvalidArgument);
+}
+
+// The implicit quadric's matrices read off the moments (QuadricMoments) against Taubin's fit
+// written out point by point: M = sum w (phi - mu)(phi - mu)^T, N = sum w J^T J. On a noisy
+// ellipsoid patch the generalized eigenvectors agree to rounding, and so do sums of sectors.
+TEST(SurfaceFits, QuadricFromMomentsIsTaubinsFitPointByPoint) {
+  using V9 = Eigen::Matrix<double, 9, 1>;
+  using M9 = Eigen::Matrix<double, 9, 9>;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> u(-0.05, 0.05), w(0.1, 1.0);
+  surface_fit::WeightedPoints pts;
+  for (int i = 0; i < 600; ++i) {  // an ellipsoid (0.17, 0.13, 0.11 m) near its pole, 0.3 mm noise
+    const double x = u(rng), y = u(rng);
+    const double z = 0.11 * (1.0 - std::sqrt(std::max(0.0, 1.0 - x * x / 0.0289 - y * y / 0.0169))) + 3e-4 * g(rng);
+    pts.push_back(Eigen::Vector4d(x, y, z, w(rng)));
+  }
+  const double L = 0.065;
+  auto phi = [](const Eigen::Vector3d& p) {
+    V9 f;
+    f << p.x() * p.x(), p.y() * p.y(), p.z() * p.z(), p.x() * p.y(), p.x() * p.z(), p.y() * p.z(), p.x(), p.y(), p.z();
+    return f;
+  };
+  V9 mu = V9::Zero();
+  double W = 0.0;
+  for (const Eigen::Vector4d& f : pts) {
+    mu += f.w() * phi(f.head<3>() / L);
+    W += f.w();
+  }
+  mu /= W;
+  M9 M = M9::Zero(), N = M9::Zero();
+  for (const Eigen::Vector4d& f : pts) {
+    const Eigen::Vector3d p = f.head<3>() / L;
+    const V9 d = phi(p) - mu;
+    M += f.w() * d * d.transpose();
+    Eigen::Matrix<double, 3, 9> J;
+    J << 2 * p.x(), 0, 0, p.y(), p.z(), 0, 1, 0, 0, 0, 2 * p.y(), 0, p.x(), 0, p.z(), 0, 1, 0, 0, 0, 2 * p.z(), 0,
+        p.x(), p.y(), 0, 0, 1;
+    N += f.w() * J.transpose() * J;
+  }
+  N.diagonal().array() += 1e-9 * N.trace();
+  Eigen::GeneralizedSelfAdjointEigenSolver<M9> ges(M, N);
+  const V9 want = ges.eigenvectors().col(0).normalized();
+  surface_fit::ImplicitQuadric q;
+  ASSERT_TRUE(surface_fit::fit_implicit_quadric(pts, L * L, q));
+  const V9 got = q.a.normalized();
+  EXPECT_LT(std::min((got - want).norm(), (got + want).norm()), 1e-9);
+  EXPECT_LT((q.mu - mu).norm(), 1e-12);
+  // Two halves' moments add up to the whole's.
+  surface_fit::QuadricMoments a(L), b(L), all(L);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    (i % 2 ? a : b).add(pts[i].head<3>(), pts[i].w());
+    all.add(pts[i].head<3>(), pts[i].w());
+  }
+  a += b;
+  for (int k = 0; k <= 4; ++k) EXPECT_NEAR(a(k, 0, 4 - k), all(k, 0, 4 - k), 1e-12 * std::fabs(all(k, 0, 4 - k)) + 1e-15);
 }

@@ -9,42 +9,41 @@
 // Gaussian in the tangent plane, |error| <= 3 sigma in 99.99 % of frames.
 #pragma once
 
-#include "asee/perception/surface_fits.hpp"
+#include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 namespace asee {
 
-/// fit: the points with the weights the model was fitted with; model: Model::refit(points) ->
-/// bool; normal(model): its normal on the axis (unit, z >= 0). scratch is reused. +inf when a
-/// sector's refit fails (the answer then rests on that sector alone).
-template <class Model, class Normal>
-double jackknife_angle_rms(const surface_fit::WeightedPoints& fit, const Model& model, Normal normal,
-                           surface_fit::WeightedPoints& scratch, int sectors = 4) {
-  const Eigen::Vector3d n = normal(model);
+/// The jackknife's sectors: K equal angles about the probe axis (probe frame x, y) [1].
+inline constexpr int kJackknifeSectors = 8;
+
+/// The sector (octant about the probe axis) of a point at (x, y) in the probe frame, 0 .. 7:
+/// by the signs of x and y and whether |x| > |y|, without a trigonometric call.
+inline int jackknife_sector(double x, double y) {
+  static_assert(kJackknifeSectors == 8, "octants");
+  return (x < 0.0 ? 4 : 0) + (y < 0.0 ? 2 : 0) + (std::fabs(x) > std::fabs(y) ? 1 : 0);
+}
+
+/// The jackknife's RMS angle [rad] from the full fit's normal n and the normals without each
+/// sector (unit, z >= 0); +inf when one of them is not finite (a sector's fit failed: the
+/// answer then rests on that sector alone).
+inline double jackknife_angle_rms(const Eigen::Vector3d& n, const Eigen::Vector3d (&without)[kJackknifeSectors]) {
+  constexpr int K = kJackknifeSectors;
   const Eigen::Vector3d t1 = n.unitOrthogonal(), t2 = n.cross(t1);
-  Eigen::Vector2d d[16];
-  sectors = std::max(2, std::min(sectors, 16));
+  Eigen::Vector2d d[K];
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  for (int k = 0; k < sectors; ++k) {
-    scratch = fit;
-    for (Eigen::Vector4d& p : scratch) {
-      const double a = std::atan2(p.y(), p.x()) + 3.141592653589793;  // [0, 2 pi]
-      const int s = std::min(sectors - 1, static_cast<int>(a * sectors / 6.283185307179586));
-      if (s == k) p.w() = 0.0;
-    }
-    Model m = model;
-    if (!m.refit(scratch)) return std::numeric_limits<double>::infinity();
-    const Eigen::Vector3d nk = normal(m);
-    if (!nk.allFinite()) return std::numeric_limits<double>::infinity();
-    d[k] = Eigen::Vector2d(nk.dot(t1), nk.dot(t2));
+  for (int k = 0; k < K; ++k) {
+    if (!without[k].allFinite()) return std::numeric_limits<double>::infinity();
+    d[k] = Eigen::Vector2d(without[k].dot(t1), without[k].dot(t2));
     mean += d[k];
   }
-  mean /= sectors;
+  mean /= K;
   double var = 0.0;
-  for (int k = 0; k < sectors; ++k) var += (d[k] - mean).squaredNorm();
-  return std::sqrt(var * (sectors - 1) / sectors);
+  for (int k = 0; k < K; ++k) var += (d[k] - mean).squaredNorm();
+  return std::sqrt(var * (K - 1) / K);
 }
 
 }  // namespace asee

@@ -30,6 +30,13 @@ struct HeightFieldModel {
     c = next;
     return true;
   }
+  bool refit(const surface_fit::QuadricMoments& m) {
+    surface_fit::HeightField next;
+    if (!surface_fit::fit_height_field(m, next)) return false;
+    c = next;
+    return true;
+  }
+  Eigen::Vector3d normal() const { return Eigen::Vector3d(-c(1), -c(2), 1.0).normalized(); }  // eq. (1)
   double distance(const Eigen::Vector3d& q) const {
     const double x = q.x(), y = q.y();
     const double h = c(0) + c(1) * x + c(2) * y + c(3) * x * x + c(4) * x * y + c(5) * y * y;
@@ -46,10 +53,16 @@ struct QuadricModel {
   double r2max = 0.0, z_guess = 0.0, sign = 1.0, z_axis = 0.0;  // z_axis: where the axis meets it [m]
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< on the axis, z >= 0 (eq. 1)
   bool refit(const surface_fit::WeightedPoints& fit) {
+    surface_fit::QuadricMoments m(std::sqrt(r2max));
+    for (const Eigen::Vector4d& f : fit)
+      if (f.w() > 0.0) m.add(f.head<3>(), f.w());
+    return refit(m);
+  }
+  /// From the points' moments (units of sqrt(r2max)).
+  bool refit(const surface_fit::QuadricMoments& m) {
     surface_fit::ImplicitQuadric next;
     Eigen::Vector3d g;
-    if (!surface_fit::fit_implicit_quadric(fit, r2max, next) ||
-        !surface_fit::implicit_axis_normal(next, z_guess, g, &z_axis))
+    if (!surface_fit::fit_implicit_quadric(m, next) || !surface_fit::implicit_axis_normal(next, z_guess, g, &z_axis))
       return false;
     q = next;
     sign = g.z() >= 0.0 ? 1.0 : -1.0;
@@ -62,7 +75,7 @@ struct QuadricModel {
 class SkinEnvelope {
  public:
   struct Settings {
-    int iterations = 8;      ///< reweighting passes (0: the plain fit) [1]
+    int iterations = 5;      ///< reweighting passes (0: the plain fit) [1]
     double deep_cut = 2.5;   ///< biweight cut on the far side [sigma]
     double near_cut = 4.7;   ///< biweight cut on the near side [sigma] (Tukey's 95 % efficiency)
     double min_sigma = 1e-4; ///< floor under the noise scale [m]

@@ -17,6 +17,7 @@
 #include <Eigen/StdVector>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -43,14 +44,72 @@ struct ImplicitQuadric {
   double L = 1.0;  ///< [m]
 };
 
+/// Weighted moments sum w x^a y^b z^c of points in units of L, for a + b + c <= 4: all the
+/// implicit quadric's fit needs (every entry of its two 9 x 9 matrices is one of them). Adding
+/// a point is 35 products; sums of sectors are sums of their moments.
+class QuadricMoments {
+ public:
+  static constexpr int kCount = 35;
+  explicit QuadricMoments(double L = 1.0) : L_(L) {}
+  void clear(double L) {
+    L_ = L;
+    m_.fill(0.0);
+  }
+  /// p [m], w >= 0.
+  void add(const Eigen::Vector3d& p, double w) {
+    // Written out in kExp's order: each degree from the one below, one product a term.
+    const double x = p.x() / L_, y = p.y() / L_, z = p.z() / L_;
+    double t[kCount];
+    t[0] = w;
+    t[1] = w * x, t[2] = w * y, t[3] = w * z;
+    t[4] = t[1] * x, t[5] = t[1] * y, t[6] = t[1] * z, t[7] = t[2] * y, t[8] = t[2] * z, t[9] = t[3] * z;
+    t[10] = t[4] * x, t[11] = t[4] * y, t[12] = t[4] * z, t[13] = t[5] * y, t[14] = t[5] * z, t[15] = t[6] * z;
+    t[16] = t[7] * y, t[17] = t[7] * z, t[18] = t[8] * z, t[19] = t[9] * z;
+    t[20] = t[10] * x, t[21] = t[10] * y, t[22] = t[10] * z, t[23] = t[11] * y, t[24] = t[11] * z;
+    t[25] = t[12] * z, t[26] = t[13] * y, t[27] = t[13] * z, t[28] = t[14] * z, t[29] = t[15] * z;
+    t[30] = t[16] * y, t[31] = t[16] * z, t[32] = t[17] * z, t[33] = t[18] * z, t[34] = t[19] * z;
+    for (int k = 0; k < kCount; ++k) m_[k] += t[k];
+  }
+  QuadricMoments& operator+=(const QuadricMoments& o) {
+    for (int k = 0; k < kCount; ++k) m_[k] += o.m_[k];
+    return *this;
+  }
+  QuadricMoments& operator-=(const QuadricMoments& o) {
+    for (int k = 0; k < kCount; ++k) m_[k] -= o.m_[k];
+    return *this;
+  }
+  /// sum w x^a y^b z^c (units of L), a + b + c <= 4.
+  double operator()(int a, int b, int c) const { return m_[index(a, b, c)]; }
+  double L() const { return L_; }
+
+ private:
+  // The exponents in order of total degree: index(a, b, c) inverts the table.
+  static constexpr int kExp[kCount][3] = {
+      {0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {2, 0, 0}, {1, 1, 0}, {1, 0, 1}, {0, 2, 0}, {0, 1, 1},
+      {0, 0, 2}, {3, 0, 0}, {2, 1, 0}, {2, 0, 1}, {1, 2, 0}, {1, 1, 1}, {1, 0, 2}, {0, 3, 0}, {0, 2, 1},
+      {0, 1, 2}, {0, 0, 3}, {4, 0, 0}, {3, 1, 0}, {3, 0, 1}, {2, 2, 0}, {2, 1, 1}, {2, 0, 2}, {1, 3, 0},
+      {1, 2, 1}, {1, 1, 2}, {1, 0, 3}, {0, 4, 0}, {0, 3, 1}, {0, 2, 2}, {0, 1, 3}, {0, 0, 4}};
+  static int index(int a, int b, int c) {
+    // Degree d starts at C(d + 2, 3); within it, a descending, then b descending.
+    const int d = a + b + c;
+    const int start = d * (d + 1) * (d + 2) / 6;
+    const int rest = d - a;  // b + c
+    return start + (d - a) * (d - a + 1) / 2 + (rest - b);
+  }
+  std::array<double, kCount> m_{};
+  double L_ = 1.0;
+};
+
 #if !ASEE_INSTANCE_BODIES
 // Compiled in asee::instances; each is described at its definition below.
+bool fit_height_field(const QuadricMoments& m, HeightField& coef);
 bool fit_height_field(const WeightedPoints& fit, HeightField& coef);
 double height_field_rms(const WeightedPoints& fit, const HeightField& c);
 float height_field_spread_deg(const WeightedPoints& fit, const HeightField& c);
 Eigen::Vector3d camera_displacement(const WeightedPoints& fit, const std::vector<std::uint32_t>& fit_index,
                                     const std::vector<VoxelCameras>& cameras, const Eigen::Matrix3f& probe_R_cam1,
                                     const HeightField& c, std::size_t min_shared);
+bool fit_implicit_quadric(const QuadricMoments& m, ImplicitQuadric& q);
 bool fit_implicit_quadric(const WeightedPoints& fit, double r2max, ImplicitQuadric& q);
 double implicit_distance(const ImplicitQuadric& q, const Eigen::Vector3d& p);
 bool implicit_axis_normal(const ImplicitQuadric& q, double z_guess, Eigen::Vector3d& g, double* z_axis);
@@ -59,19 +118,10 @@ double height_field_curvature(const HeightField& c);
 bool implicit_quadric_normal(const WeightedPoints& fit, double r2max, double z_guess, Eigen::Vector3d& n, double& rms);
 #else
 
-/// Fits the height field; false when even the plane fallback (a + b x + c y, d = e = f = 0) is
-/// ill-conditioned. Columns are scaled so the Gram matrix is well conditioned ([m] vs [m^2]).
-ASEE_INSTANCE_INLINE bool fit_height_field(const WeightedPoints& fit, HeightField& coef) {
-  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
-  HeightField rhs = HeightField::Zero();
-  for (const Eigen::Vector4d& f : fit) {
-    const Eigen::Vector3d q = f.head<3>();
-    const double w = f.w();
-    HeightField phi;
-    phi << 1.0, q.x(), q.y(), q.x() * q.x(), q.x() * q.y(), q.y() * q.y();
-    A.noalias() += w * phi * phi.transpose();
-    rhs.noalias() += w * q.z() * phi;
-  }
+namespace detail {
+// The normal equations A c = rhs of the height field, columns scaled so the Gram matrix is well
+// conditioned; the plane (a + b x + c y) when the quadric terms are not determined.
+inline bool solve_height_field(const Eigen::Matrix<double, 6, 6>& A, const HeightField& rhs, HeightField& coef) {
   const HeightField d = A.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
   const Eigen::Matrix<double, 6, 6> As = d.asDiagonal() * A * d.asDiagonal();
   Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(As);
@@ -89,6 +139,37 @@ ASEE_INSTANCE_INLINE bool fit_height_field(const WeightedPoints& fit, HeightFiel
   coef.head<3>() = c3;
   return c3.allFinite();
 }
+}  // namespace detail
+
+/// Fits the height field from the points' moments: its normal equations are sums of
+/// w x^a y^b (a + b <= 4) and w z x^a y^b (a + b <= 2), solved in units of L and scaled back.
+/// False when even the plane fallback (a + b x + c y, d = e = f = 0) is ill-conditioned.
+ASEE_INSTANCE_INLINE bool fit_height_field(const QuadricMoments& mo, HeightField& coef) {
+  static constexpr int e[6][2] = {{0, 0}, {1, 0}, {0, 1}, {2, 0}, {1, 1}, {0, 2}};  // 1 x y x^2 xy y^2
+  Eigen::Matrix<double, 6, 6> A;
+  HeightField rhs;
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) A(i, j) = mo(e[i][0] + e[j][0], e[i][1] + e[j][1], 0);
+    rhs(i) = mo(e[i][0], e[i][1], 1);
+  }
+  HeightField c;
+  if (!detail::solve_height_field(A, rhs, c)) return false;
+  // z / L = a' + b' x / L + ... : a = L a', b = b', d = d' / L.
+  const double L = mo.L();
+  coef << L * c(0), c(1), c(2), c(3) / L, c(4) / L, c(5) / L;
+  return coef.allFinite();
+}
+
+/// The same from the points.
+ASEE_INSTANCE_INLINE bool fit_height_field(const WeightedPoints& fit, HeightField& coef) {
+  double L = 0.0;
+  for (const Eigen::Vector4d& f : fit) L = std::max(L, std::max(std::fabs(f.x()), std::fabs(f.y())));
+  QuadricMoments mo(L > 0.0 ? L : 1.0);
+  for (const Eigen::Vector4d& f : fit)
+    if (f.w() > 0.0) mo.add(f.head<3>(), f.w());
+  return fit_height_field(mo, coef);
+}
+
 
 /// Weighted RMS of the height field's vertical residual scaled to a distance [m].
 ASEE_INSTANCE_INLINE double height_field_rms(const WeightedPoints& fit, const HeightField& c) {
@@ -168,28 +249,35 @@ inline Eigen::Matrix<double, 3, 9> quadric_grad_rows(const Eigen::Vector3d& p) {
 }
 }  // namespace detail
 
-// Taubin's fit of F(p) = a . (phi(p) - mu) = 0 in units of fit_radius: minimise sum w F^2 /
-// sum w |grad F|^2 (a generalized eigenproblem). False when there is no unique quadric.
-ASEE_INSTANCE_INLINE bool fit_implicit_quadric(const WeightedPoints& fit, double r2max, ImplicitQuadric& q) {
+// Taubin's fit of F(p) = a . (phi(p) - mu) = 0 in units of L: minimise sum w F^2 / sum w
+// |grad F|^2, a generalized eigenproblem M a = lambda N a with M = sum w (phi - mu)(phi - mu)^T
+// and N = sum w J^T J (J = d phi / dp), both read off the moments: phi's entries are the
+// monomials x^2 y^2 z^2 xy xz yz x y z, and so are, up to a factor, their derivatives. False when
+// there is no unique quadric.
+ASEE_INSTANCE_INLINE bool fit_implicit_quadric(const QuadricMoments& mo, ImplicitQuadric& q) {
   using V9 = Eigen::Matrix<double, 9, 1>;
   using M9 = Eigen::Matrix<double, 9, 9>;
-  const double L = std::sqrt(r2max);  // length unit for conditioning
-  V9 mu = V9::Zero();
-  double wsum = 0.0;
-  for (const Eigen::Vector4d& f : fit) {
-    mu += f.w() * detail::quadric_phi(f.head<3>() / L);
-    wsum += f.w();
-  }
-  if (!(wsum > 0.0) || !(L > 0.0)) return false;
-  mu /= wsum;
-  M9 M = M9::Zero(), N = M9::Zero();
-  for (const Eigen::Vector4d& f : fit) {
-    if (!(f.w() > 0.0)) continue;
-    const Eigen::Vector3d u = f.head<3>() / L;
-    const V9 d = detail::quadric_phi(u) - mu;
-    M.noalias() += f.w() * d * d.transpose();
-    const Eigen::Matrix<double, 3, 9> g = detail::quadric_grad_rows(u);
-    N.noalias() += f.w() * g.transpose() * g;
+  static constexpr int e[9][3] = {{2, 0, 0}, {0, 2, 0}, {0, 0, 2}, {1, 1, 0}, {1, 0, 1},
+                                  {0, 1, 1}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  const double W = mo(0, 0, 0);
+  if (!(W > 0.0) || !(mo.L() > 0.0)) return false;
+  V9 mu;
+  for (int i = 0; i < 9; ++i) mu(i) = mo(e[i][0], e[i][1], e[i][2]) / W;
+  M9 M, N;
+  for (int i = 0; i < 9; ++i) {
+    for (int j = i; j < 9; ++j) {
+      M(i, j) = mo(e[i][0] + e[j][0], e[i][1] + e[j][1], e[i][2] + e[j][2]) - W * mu(i) * mu(j);
+      double n = 0.0;
+      for (int k = 0; k < 3; ++k) {  // d(x^a y^b z^c)/dx_k = e_k x^(e - unit_k)
+        if (e[i][k] == 0 || e[j][k] == 0) continue;
+        int x[3] = {e[i][0] + e[j][0], e[i][1] + e[j][1], e[i][2] + e[j][2]};
+        x[k] -= 2;
+        n += e[i][k] * e[j][k] * mo(x[0], x[1], x[2]);
+      }
+      N(i, j) = n;
+      M(j, i) = M(i, j);
+      N(j, i) = n;
+    }
   }
   // Planar data leave N singular (no z^2 gradient); a tiny ridge keeps the problem definite,
   // and the residual comparison then prefers the height field's answer.
@@ -204,15 +292,29 @@ ASEE_INSTANCE_INLINE bool fit_implicit_quadric(const WeightedPoints& fit, double
   if (!a.allFinite()) return false;
   q.a = a;
   q.mu = mu;
-  q.L = L;
+  q.L = mo.L();
   return true;
+}
+
+/// The same from the points, in units of sqrt(r2max).
+ASEE_INSTANCE_INLINE bool fit_implicit_quadric(const WeightedPoints& fit, double r2max, ImplicitQuadric& q) {
+  QuadricMoments mo(std::sqrt(r2max));
+  for (const Eigen::Vector4d& f : fit)
+    if (f.w() > 0.0) mo.add(f.head<3>(), f.w());
+  return fit_implicit_quadric(mo, q);
 }
 
 /// The geometric distance |F| / |grad F| with F's sign [m]; NaN where the gradient vanishes.
 ASEE_INSTANCE_INLINE double implicit_distance(const ImplicitQuadric& q, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d u = p / q.L;
-  const double F = q.a.dot(detail::quadric_phi(u) - q.mu);
-  const double G = (detail::quadric_grad_rows(u) * q.a).norm();
+  // F and grad F written out (phi = [x^2 y^2 z^2 xy xz yz x y z]).
+  const double x = p.x() / q.L, y = p.y() / q.L, z = p.z() / q.L;
+  const Eigen::Matrix<double, 9, 1>& a = q.a;
+  const double F = a(0) * x * x + a(1) * y * y + a(2) * z * z + a(3) * x * y + a(4) * x * z + a(5) * y * z +
+                   a(6) * x + a(7) * y + a(8) * z - a.dot(q.mu);
+  const double gx = 2 * a(0) * x + a(3) * y + a(4) * z + a(6);
+  const double gy = 2 * a(1) * y + a(3) * x + a(5) * z + a(7);
+  const double gz = 2 * a(2) * z + a(4) * x + a(5) * y + a(8);
+  const double G = std::sqrt(gx * gx + gy * gy + gz * gz);
   return G > 1e-12 ? F / G * q.L : std::numeric_limits<double>::quiet_NaN();
 }
 

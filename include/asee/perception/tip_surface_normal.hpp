@@ -9,7 +9,8 @@
 //      under it, and a sparse frame may leave nothing in the thin strip beside it), among
 //      those within seed_fallback_radius,
 //   2. grows the connected surface from the seed (neighbours within connect_radius, so a depth
-//      step such as arm -> table ends the region), restricted to the ROI widened to fit_radius,
+//      step such as arm -> table ends the region), restricted to the ROI and the disc of
+//      fit_radius about the axis,
 //   3. fits z = a + b x + c y + d x^2 + e x y + f y^2 in the probe frame by weighted least
 //      squares (Gaussian weights of width fit_sigma, points within fit_radius of the axis),
 //   4. evaluates the normal at the tip's x-y: n = normalize(-b, -c, 1), so z >= 0 as eq. (1),
@@ -139,7 +140,7 @@ class TipSurfaceNormal {
       return est;
     }
     const Eigen::Isometry3f probe_T_cam1 = cam1_T_probe.inverse();
-    const RoiSettings region = reach(roi);
+    const float fit_r2 = s.fit_radius * s.fit_radius;
     // The ROI's points in the probe frame: the region grows inside the ROI only, so the search
     // grid holds just these (a tenth of the cloud), not the whole cloud.
     roi_pts_.clear();
@@ -154,8 +155,8 @@ class TipSurfaceNormal {
         return est;
       }
       const Eigen::Vector3f q = probe_T_cam1 * cloud_cam1[i];
-      if (!region.contains(q)) continue;
       const float r2 = q.head<2>().squaredNorm();
+      if (!roi.contains(q) && !(r2 <= fit_r2)) continue;  // the ROI and the fitted disc
       if (r2 <= s.seed_radius * s.seed_radius && q.z() < seed_z) {
         seed_z = q.z();
         seed = roi_pts_.size();
@@ -238,17 +239,17 @@ class TipSurfaceNormal {
     QuadricModel qm;
     qm.r2max = r2max;
     qm.z_guess = coef(0);
-    double jack = 0.0, kappa = 0.0;
+    double kappa = 0.0;
+    Eigen::Vector3d without[kJackknifeSectors];  // the normal without each sector (step 6)
     if (qm.refit(fit_q_) && envelope_.apply(fit_q_, qm) && envelope_.sigma() > 0.0 && envelope_.sigma() < sigma_hf) {
       n = qm.normal;
-      jack = jackknife_angle_rms(fit_q_, qm, [](const QuadricModel& m) { return m.normal; }, scratch_, kSectors);
       kappa = surface_fit::implicit_curvature(qm.q, Eigen::Vector3d(0.0, 0.0, qm.z_axis));
+      leave_one_sector_out(fit_q_, qm, r2max, without, [](const QuadricModel& m) { return m.normal; });
     } else {
-      jack = jackknife_angle_rms(fit_, hf, [](const HeightFieldModel& m) {
-        return Eigen::Vector3d(-m.c(1), -m.c(2), 1.0).normalized();
-      }, scratch_, kSectors);
       kappa = surface_fit::height_field_curvature(coef);
+      leave_one_sector_out(fit_, hf, r2max, without, [](const HeightFieldModel& m) { return m.normal(); });
     }
+    const double jack = jackknife_angle_rms(n, without);
     // What no frame shows: the rig's calibration. cam1_T_probe's rotation turns the probe frame;
     // its offset moves the point the normal is taken at, which turns the normal by kappa x offset.
     const double rot = static_cast<double>(s.calibration_rotation_deg) * kRadPerDeg<double>;
@@ -269,7 +270,25 @@ class TipSurfaceNormal {
     return est;
   }
 
-  /// Where it reads: the ROI, widened to the fit radius.
+  // Step 6's fits: each sector's moments once, and the model refitted to the whole's less each
+  // sector's (a failed fit gives NaN, which the jackknife reads as no answer).
+  template <class Model, class Normal>
+  static void leave_one_sector_out(const surface_fit::WeightedPoints& fit, const Model& model, double r2max,
+                                   Eigen::Vector3d (&without)[kJackknifeSectors], Normal normal) {
+    surface_fit::QuadricMoments sector[kJackknifeSectors], all(std::sqrt(r2max));
+    for (surface_fit::QuadricMoments& m : sector) m.clear(all.L());
+    for (const Eigen::Vector4d& f : fit)
+      if (f.w() > 0.0) sector[jackknife_sector(f.x(), f.y())].add(f.head<3>(), f.w());
+    for (const surface_fit::QuadricMoments& m : sector) all += m;
+    for (int k = 0; k < kJackknifeSectors; ++k) {
+      surface_fit::QuadricMoments rest = all;
+      rest -= sector[k];
+      Model m = model;
+      without[k] = m.refit(rest) ? normal(m) : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    }
+  }
+
+  /// Where it reads, as a rectangle: the ROI, widened to the fit radius.
   RoiSettings reach(const RoiSettings& roi) const {
     RoiSettings r = roi;
     r.half_x = std::max(roi.half_x, settings.fit_radius);
@@ -281,12 +300,11 @@ class TipSurfaceNormal {
   const std::vector<std::uint32_t>& region() const { return queue_; }
 
  private:
-  static constexpr int kSectors = 8;  // the jackknife's
   // Buffers reused across frames (nothing allocated in steady state); no state passes between
   // the steps through them, each step's inputs and outputs are the arguments above.
   std::vector<Eigen::Vector3f> roi_pts_;  // the ROI's points in the probe frame [m]
   std::vector<std::uint32_t> roi_idx_, local_, queue_;  // ROI -> cloud index; region (ROI, cloud indices)
-  surface_fit::WeightedPoints fit_, fit_q_, scratch_;  // the height field's and the quadric's weights
+  surface_fit::WeightedPoints fit_, fit_q_;  // the height field's and the quadric's weights
   std::vector<std::uint32_t> fit_idx_;  // fitted point -> cloud index
   GridIndex grid_;
   RegionGrowing region_growing_;
