@@ -108,10 +108,16 @@ struct SessionRun {
   bool output_nonfinite = false;
   double settle_angle = 0;         ///< probe axis to the skin normal at 5.9 s [rad]
   // kOutage
-  /// How far the probe turned away from the normal in the outage after coming closest to it:
+  /// How far the probe turned away from the normal in the outage, up to the fault, after coming
+  /// closest to it:
   /// max over t of e(t) - min_{s <= t} e(s), e the axis-to-normal angle [rad] (the skin is a plane).
   double outage_pass = 0;
   double outage_slide = 0;         ///< tip travel along the skin in the outage [m]
+  // kFrozenQ: the arm's own joint travel (max over joints of the integral of |q_dot|) from the
+  // freeze to the fault [rad]
+  double frozen_travel = 0;
+  // kTravel: the tip's farthest excursion from its start, max-norm on the base axes [m]
+  double max_excursion = 0;
   // kBodyRises
   double cap_reaction = -1;        ///< first reading above the cap to the tip moving out of the body [s]
   double time = 0;                 ///< simulated [s]
@@ -272,15 +278,23 @@ inline SessionRun run_session(const asee::RobotModel& m, CommandKind path, int i
         r.home_time = t;
       }
     }
+    r.max_excursion = std::max(r.max_excursion, (p - T0.translation()).cwiseAbs().maxCoeff());
+    if (fault == Fault::kFrozenQ && t >= 3.5 && r.fault_time < 0 && out.state != SessionState::kFault)
+      r.frozen_travel += arm.qdot().cwiseAbs().maxCoeff() * ArmModel::kT;
     if (out.state == SessionState::kFault && r.fault_time < 0) r.fault_time = t;
     if (out.state == SessionState::kScanning && r.scanning_time < 0) r.scanning_time = t;
     if (r.fault_time >= 0 && r.off_skin_time < 0 && f <= 0) r.off_skin_time = t;
     if (fault == Fault::kOutage) {
       if (std::fabs(t - 3.2) < 0.5 * ArmModel::kT) p_outage = p;
       if (t >= 3.2 && t < 4.4) {
-        const double e = std::acos(std::clamp(z.dot(skin.normal_in), -1.0, 1.0));
-        outage_min_error = std::min(outage_min_error, e);
-        r.outage_pass = std::max(r.outage_pass, e - outage_min_error);
+        // The turn in the hold, up to the fault: the fault's retraction may turn the probe about
+        // its tip to free a joint at its soft limit (Panda Cartesian run 26: 3.0 deg), which
+        // moves no tip; the slide counts to the end of the outage.
+        if (r.fault_time < 0) {
+          const double e = std::acos(std::clamp(z.dot(skin.normal_in), -1.0, 1.0));
+          outage_min_error = std::min(outage_min_error, e);
+          r.outage_pass = std::max(r.outage_pass, e - outage_min_error);
+        }
         const Eigen::Vector3d d = p - p_outage;
         r.outage_slide = std::max(r.outage_slide, (d - d.dot(skin.normal_in) * skin.normal_in).norm());
       }

@@ -9,9 +9,10 @@
 //   at both ends of each of the stream's shares that validate_session accepts, and of the
 //   controller's gains, rates and joint-guard settings that validate accepts: 0 reflexes and the
 //   force at or below the cap.
-// Measured and counted, printed, not yet asserted (they do not hold in every run): home again
-// after the finish, no drag along the skin after it (<= 1 mm), and each fault's own goal (its
-// cause, its timing, its safe motion).
+//   after the finish no drag along the skin (<= 1 mm), and home again, or a kStalled fault: the
+//   joint guard held the retraction or the return (a joint at its soft limit, a singularity).
+//   each fault's own goal (its cause, its timing, its safe motion), but for the body rising
+//   into the probe, whose cap reaction within 20 ms is measured and printed, not asserted.
 // Each run's world (skin, cameras, force sensor) is drawn from a family and printed with it.
 //   ASEE_SESSION_RUNS   starts per path for the workflow (default 100); faults use an eighth
 //   ASEE_SESSION_TRACE=FILE with ASEE_SESSION_RUN=I: only run I, one CSV line per 1 ms to FILE
@@ -63,7 +64,7 @@ SessionRun run_traced(const asee::RobotModel& m, CommandKind path, int i, Fault 
 void check_workflow(CommandKind path) {
   const asee::RobotModel m = robot();
   const double cap = asee::SafetySettings{}.force_cap;
-  int refused = 0, done = 0, dragged = 0, not_home = 0;
+  int refused = 0, done = 0, dragged = 0, not_home = 0, stalled = 0;
   double worst_force = 0, worst_drag = 0, worst_home = 0;
   for (int i = 0; i < runs(); ++i) {
     if (only_run() >= 0 && i != only_run()) continue;
@@ -81,21 +82,35 @@ void check_workflow(CommandKind path) {
     }
     ++done;
     EXPECT_LE(r.max_force, cap);
-    // Measured, not yet asserted (the goals are <= 1 mm and home in every run): counted below.
+    // No drag along the skin after the finish: the retraction lifts along the normal (or turns
+    // about the tip), 1 mm is the requirement's bound on the tip's travel along the skin.
+    EXPECT_LE(r.drag_after_finish, 1e-3);
+    // Home, or a fault that says why not: the retraction or return held by the joint guard
+    // (a joint at its soft limit, a singularity), the arm at rest and off the skin or on it at
+    // or below the cap (asserted above).
+    const bool stalled_fault = r.final_state == SessionState::kFault && r.final_fault == FaultCause::kStalled;
+    EXPECT_TRUE(r.home || stalled_fault);
     if (r.drag_after_finish > 1e-3) ++dragged;
     if (!r.home) ++not_home;
+    if (stalled_fault) ++stalled;
     worst_force = std::max(worst_force, r.max_force);
     worst_drag = std::max(worst_drag, r.drag_after_finish);
     worst_home = std::max(worst_home, r.home_time - r.finish_time);
   }
   std::printf("session %s %s: %d runs, %d refused at the start, %d scanned: worst force %.2f N, worst drag after "
-              "finish %.2f mm (%d over 1 mm), %d not home, slowest return %.2f s\n",
+              "finish %.2f mm (%d over 1 mm), %d not home (%d of them stalled), slowest return %.2f s\n",
               m.name, path == CommandKind::kCartesian ? "cartesian" : "joint", runs(), refused, done, worst_force,
-              worst_drag * 1e3, dragged, not_home, worst_home);
+              worst_drag * 1e3, dragged, not_home, stalled, worst_home);
 }
 
-// Each fault's own goal: its cause, when, and its safe motion. Measured and counted per fault
-// (printed), not yet asserted: they do not hold in every run.
+// Each fault's own goal: its cause, when, and its safe motion. Counted per fault (printed), and
+// asserted for every fault but the body rising into the probe (its cap reaction within 20 ms
+// does not hold in every run).
+// The arm's own travel on a frozen reading beyond what the session counts (q_frozen_motion): the
+// count crosses within one period, in which a joint moves at most velocity_fraction x its
+// bound, 0.5 x 2.62 rad/s x 1 ms = 1.3 mrad (the Franka arms' fastest joints).
+constexpr double kFrozenPeriodTravel = 1.3e-3;
+
 bool goal_met(Fault fault, const SessionRun& r, const asee::SessionSettings& ss, double slide_speed, double cap) {
   const bool faulted = r.final_state == SessionState::kFault;
   switch (fault) {
@@ -105,12 +120,17 @@ bool goal_met(Fault fault, const SessionRun& r, const asee::SessionSettings& ss,
     case Fault::kStaleQ:
       return faulted && r.final_fault == FaultCause::kRobotStateStale && std::fabs(r.fault_time - 3.5 - ss.q_timeout) <= 0.002;
     case Fault::kFrozenQ:
-      return faulted && r.final_fault == FaultCause::kRobotStateFrozen && r.fault_time >= 3.5 && r.fault_time <= 4.5;
+      // Detected once the stream has moved the arm q_frozen_motion on the frozen reading (an arm
+      // the guard holds still is not detected, and needs not be): the arm's own travel.
+      return faulted && r.final_fault == FaultCause::kRobotStateFrozen && r.fault_time >= 3.5 &&
+             r.frozen_travel <= ss.q_frozen_motion + kFrozenPeriodTravel;
     case Fault::kForceLost:
       return faulted && r.final_fault == FaultCause::kForceLost && r.off_skin_time >= 0;
     case Fault::kBodyRises:
       return r.max_force <= cap || (r.cap_reaction >= 0 && r.cap_reaction <= 0.02);
-    case Fault::kTravel: return faulted && r.final_fault == FaultCause::kTravelLimit;
+    case Fault::kTravel:
+      // The box's fault, or a tip that never left the box (the guard stopped the slide inside it).
+      return faulted ? r.final_fault == FaultCause::kTravelLimit : r.max_excursion <= ss.travel_box;
     default: return false;
   }
 }
@@ -139,7 +159,10 @@ void check_faults(CommandKind path) {
       EXPECT_FALSE(r.output_nonfinite);
       if (fault != Fault::kBodyRises) {
         EXPECT_LE(r.max_force, cap);
+        // Each fault's goal, asserted; the body rising is measured only (see docs/safety.md).
+        EXPECT_TRUE(goal_met(fault, r, ss, slide_speed, cap)) << fault_name(fault);
       }
+      std::printf("  frozen travel %.4f rad, excursion %.1f mm\n", r.frozen_travel, r.max_excursion * 1e3);
       if (goal_met(fault, r, ss, slide_speed, cap)) ++met;
     }
     std::printf("session %s %s fault %s: %d runs, goal met in %d\n", m.name,

@@ -61,6 +61,7 @@
     <param name="session/perception_lost" value="1.0"/>       <!-- [s] -->
     <param name="session/travel_box" value="0.15"/>           <!-- [m] -->
     <param name="session/leave_clearance" value="0.01"/>      <!-- [m] -->
+    <param name="session/stall_time" value="2.0"/>            <!-- [s] -->
     <param name="session/return_max_speed" value="0.05"/>     <!-- [m/s] -->
     <param name="session/return_max_rot" value="0.1"/>        <!-- [rad/s] -->
     <param name="moving_average/window" value="7"/>           <!-- [samples] -->

@@ -55,6 +55,10 @@ enum class FaultCause : std::uint8_t {
   kPerceptionLost,     ///< no new normal for SessionSettings::perception_lost
   kTravelLimit,        ///< the tip left the travel box around its start
   kStopRequested,      ///< the operator's stop
+  /// The retraction or the return made no progress over SessionSettings::stall_time: the joint
+  /// guard holds it (a joint at its soft limit, or a singularity the path's inverse crawls
+  /// at), and no way off the skin or home is left that moves no joint toward its limit.
+  kStalled,
 };
 
 constexpr const char* to_string(FaultCause c) {
@@ -69,6 +73,7 @@ constexpr const char* to_string(FaultCause c) {
     case FaultCause::kPerceptionLost: return "perception_lost";
     case FaultCause::kTravelLimit: return "travel_limit";
     case FaultCause::kStopRequested: return "stop_requested";
+    case FaultCause::kStalled: return "stalled";
   }
   return "unknown";
 }

@@ -21,6 +21,8 @@
 // below the contact force over leave_clearance, with the cap live, then returns to where the scan
 // started: on both paths by aiming the tip at its start pose (on the joint path the joints may
 // end elsewhere on their self-motion: the shaper's null-space centering moves them, not the tip).
+// A retraction or return the joint guard holds without progress for stall_time is a fault
+// (kStalled): a joint at its soft limit or a singularity leaves no way that is safe.
 // A start is refused, with a message naming the joint, when a joint lies inside
 // its soft band (JointGuardSettings::limit_margin): the session never moves a joint toward a
 // limit it is already past; and near a singularity (sigma_min below the guard's threshold),
@@ -35,9 +37,11 @@
 #include <cstdio>
 #include <limits>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 
 #include "asee/control/joint_space_shaper.hpp"
 #include "asee/control/moving_average.hpp"
@@ -167,6 +171,7 @@ class ScanSession {
     frame_pending_ = cap_latched_ = false;
     have_prev_q_ = false;
     frozen_travel_ = 0;
+    stall_since_ = nan();
     refusal_[0] = '\0';
   }
 
@@ -296,14 +301,20 @@ class ScanSession {
           state_ = SessionState::kReturning;
           return_step();
         } else {
-          retract(in.q, v_retract);
+          retract(in.q, v_retract, force_fresh && F >= contact);
         }
         break;
       case SessionState::kReturning:
         if (force_fresh && F >= contact) {  // touching again: off the skin first
+          // The return's way home keeps meeting the skin: no progress (kStalled) after 3 times.
+          if (++touches_ > 3) {
+            enter_fault(FaultCause::kStalled);
+            brake();
+            break;
+          }
           state_ = SessionState::kLeaving;
           anchor_ = T_.translation();
-          retract(in.q, v_retract);
+          retract(in.q, v_retract, force_fresh && F >= contact);
         } else if (return_step()) {
           reset_to_home();
           brake();
@@ -316,8 +327,13 @@ class ScanSession {
             fault_motion_ = FaultMotion::kDone;
             brake();
           } else {
-            retract(in.q, v_retract);
+            retract(in.q, v_retract, false);
           }
+        } else if (fault_ == FaultCause::kStalled && q_ok && force_fresh && F > sf.force_cap) {
+          // Stalled on the skin: the cap stays live (the guard still stops a push or a joint
+          // toward its limit).
+          out.flags.force_cap = true;
+          retract(in.q, v_retract, false);
         } else {
           brake();
         }
@@ -328,6 +344,25 @@ class ScanSession {
     // --- the 1 kHz stream ---------------------------------------------------------------------
     JointShaperOutput so;
     const Status sst = shaper_.step(in.q, so);
+    // Leaving or returning without progress over stall_time: a fault that says so (the guard's
+    // stop stays: the arm brakes to rest).
+    if (state_ == SessionState::kLeaving || state_ == SessionState::kReturning) {
+      const double e = progress_measure();
+      if (!(now - stall_since_ < settings_.stall_time)) {  // a new window (or the first)
+        if (std::isfinite(stall_since_) && stall_state_ == state_ && stalled(e)) enter_fault(FaultCause::kStalled);
+        stall_since_ = now;
+        stall_ref_ = e;
+        stall_tip_ = T_.translation();
+        stall_state_ = state_;
+      } else if (stall_state_ != state_) {
+        stall_since_ = now;
+        stall_ref_ = e;
+        stall_tip_ = T_.translation();
+        stall_state_ = state_;
+      }
+    } else {
+      stall_since_ = nan();
+    }
     out.qdot = so.qdot;
     out.tip_twist_base = so.tip_twist_base;
     out.guard = so.guard;
@@ -378,7 +413,7 @@ class ScanSession {
     // was told to stop.
     const bool steerable = c != FaultCause::kInvalidRobotState && c != FaultCause::kRobotStateStale &&
                            c != FaultCause::kRobotStateFrozen && c != FaultCause::kStopRequested &&
-                           c != FaultCause::kKinematics;
+                           c != FaultCause::kKinematics && c != FaultCause::kStalled;
     fault_motion_ = moving && steerable ? FaultMotion::kRetract : FaultMotion::kBrake;
     anchor_ = T_.translation();
     ctrl_.reset();
@@ -437,13 +472,14 @@ class ScanSession {
     normal_sigma_ = 0;
     frame_pending_ = cap_latched_ = false;
     start_time_ = in.now;
-      start_T_ = T_;
+    start_T_ = T_;
     start_tip_ = T_.translation();
     state_ = SessionState::kLanding;
   }
 
   void begin_leaving() {
     state_ = SessionState::kLeaving;
+    touches_ = 0;
     anchor_ = T_.translation();
     ctrl_.reset();
   }
@@ -557,52 +593,122 @@ class ScanSession {
   /// Off the skin at v [m/s]: along the skin's normal out of the body (the smoothed normal the
   /// cameras measured, expressed in this tick's probe frame; -z of the probe without one), so a
   /// probe still tilted on the skin lifts off without sliding along it. When a joint's bound
-  /// blocks that (a joint at its soft limit), along a direction tilted 15, 30 or 45 deg from it
-  /// that keeps the most speed along it (the joint guard of the path at q: eq. (5) undamped on
-  /// the Cartesian path, with the null space on the joint path). When none is free the guard
-  /// stops the motion: never a push.
-  void retract(const Vector7& q, double v) {
+  /// blocks that (a joint at or braking toward its soft limit, on the Cartesian path the robot's
+  /// own inverse giving it a share), the probe also turns about its tip, which moves the tip
+  /// not at all: the least rotation that leaves each blocked joint no share of the lift
+  /// (with_turn). Only then along a direction tilted 15 deg from the normal, with or without
+  /// the turn, the one that keeps the most speed along it (the joint guard of the path at q:
+  /// eq. (5) undamped on the Cartesian path, with the null space on the joint path); 30 and 45
+  /// deg slid the tip tan(tilt) of the rise along the skin (FR3 joint run 86: 1.3 mm). When none
+  /// is free the guard stops the motion: never a push, never a joint toward its limit.
+  void retract(const Vector7& q, double v, bool touching) {
     Vector3 n = Vector3::UnitZ();
     if (!normal_in_probe(n) || !(n.z() > 0.5)) n = Vector3::UnitZ();  // within 60 deg of the axis
     const Vector3 d0 = -n;
     Eigen::Matrix<double, 6, 7> J;
     Eigen::Isometry3d T;
     ctrl_.kinematics().jacobian(q, J, T);
-    // The speed kept along d0 for body direction d, as the path's guard bounds it: the robot's
-    // own inverse (Cartesian path), or with the null space (joint path: a held joint's share
-    // taken by the others, so that the straight retraction stays free where it can).
     const bool nullspace = settings_.path == CommandPath::kJointVelocity;
-    const auto along = [&](const Vector3& d_probe) {
-      Vector6 V;
-      V << v * (T_.linear() * d_probe), Vector3::Zero();
+    const RobotModel& m = ctrl_.settings().robot;
+    const JointGuardSettings& g = ctrl_.settings().joint_guard;
+    Vector7 lo, hi;
+    joint_velocity_bounds(m, g, q, lo, hi);
+    // The robot's own undamped inverse J^+ = J^T (J J^T)^-1 (eq. (5)): each joint's share of a twist.
+    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(J * J.transpose());
+    const bool invertible = ldlt.info() == Eigen::Success;
+    const double w_max = ctrl_.settings().safety.max_angular_speed;
+    // The speed kept along d0 (share of v) for the base-frame twist V, as the path's guard bounds it.
+    const auto kept_by = [&](const Vector6& V, const Vector3& d_probe) {
       Vector7 qd;
       Vector6 V_out;
       JointGuardReport rep;
-      const Status st = guard_tip_twist(ctrl_.settings().robot, ctrl_.settings().joint_guard, J, q, V, nullspace, qd,
-                                        V_out, rep);
+      const Status st = guard_tip_twist(m, g, J, q, V, nullspace, qd, V_out, rep);
       if (st == Status::kNonFiniteInput) return 0.0;
-      return rep.scale * d_probe.dot(d0);
+      return rep.scale * d_probe.dot(d0) * (V.head<3>().norm() / v);
     };
-    Vector3 best = d0;
-    double kept = along(best);
+    // The linear part v R d plus the rotation about the tip w of least norm with
+    // (J^+ [v R d; w])_i = 0 for every joint i whose bound the lift alone exceeds (at most 3:
+    // w has 3 components), bounded by max_angular_speed (the whole twist scaled, the shares
+    // stay 0). False when no joint is blocked or the rotation cannot free them.
+    const auto with_turn = [&](const Vector3& d_probe, Vector6& V) {
+      V << v * (T_.linear() * d_probe), Vector3::Zero();
+      if (!invertible) return false;
+      Eigen::Matrix3d Rw = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d b = Eigen::Vector3d::Zero();
+      bool taken[7] = {false, false, false, false, false, false, false};
+      int k = 0;
+      for (int pass = 0; pass < 2; ++pass) {
+        const Vector7 share = J.transpose() * ldlt.solve(V);
+        for (int i = 0; i < 7 && k < 3; ++i) {
+          if (taken[i] || !(share(i) > hi(i) + 1e-12 || share(i) < lo(i) - 1e-12)) continue;
+          taken[i] = true;
+          // Row i of J^+ = J^T (J J^T)^-1: (J J^T)^-1 J e_i, symmetric.
+          const Vector6 row = ldlt.solve(J.col(i));
+          Rw.row(k) = row.tail<3>().transpose();
+          // Its share: half its bound, or, inside its soft band (bound 0), a crawl away from the
+          // limit (1 mrad/s): exactly 0 would be cut by the guard on round-off.
+          const double bound = share(i) > hi(i) ? hi(i) : lo(i), out = share(i) > hi(i) ? 1.0 : -1.0;
+          const double target = out * bound > 0 ? 0.5 * bound : -out * std::min(1e-3, 0.5 * std::fabs(out > 0 ? lo(i) : hi(i)));
+          b(k) = row.head<3>().dot(V.head<3>()) - target;
+          ++k;
+        }
+        if (k == 0) return false;
+        const Eigen::JacobiSVD<Eigen::Matrix3d> svd(Rw, Eigen::ComputeFullU | Eigen::ComputeFullV);
+        const Eigen::Vector3d sv = svd.singularValues();
+        if (!(sv(0) > 0)) return false;
+        // Least-norm w with Rw w = -b, blocked rows only (the rest of Rw is zero).
+        Eigen::Vector3d w = Eigen::Vector3d::Zero();
+        const Eigen::Vector3d ub = svd.matrixU().transpose() * (-b);
+        for (int c = 0; c < 3; ++c)
+          if (sv(c) > 1e-6 * sv(0)) w += (ub(c) / sv(c)) * svd.matrixV().col(c);
+        if ((Rw * w + b).norm() > 1e-9 * std::max(1.0, b.norm())) return false;  // not freed
+        V.tail<3>() = w;
+      }
+      const double wn = V.tail<3>().norm();
+      if (!std::isfinite(wn)) return false;
+      if (wn > w_max) V *= w_max / wn;
+      return true;
+    };
+    Vector6 best;
+    best << v * (T_.linear() * d0), Vector3::Zero();
+    double kept = kept_by(best, d0);
+    Vector6 V;
+    if (kept < 0.5 && with_turn(d0, V)) {
+      const double k = kept_by(V, d0);
+      if (k > kept + 1e-6) {
+        kept = k;
+        best = V;
+      }
+    }
     // The least tilt that keeps half the speed: the tip slides along the skin by tan(tilt) of
     // what it rises while still in contact.
     const Vector3 e1 = d0.unitOrthogonal(), e2 = d0.cross(e1);
-    constexpr double kTilts[3] = {0.2618, 0.5236, 0.7854};  // 15, 30, 45 deg
-    for (int t = 0; t < 3 && kept < 0.5; ++t) {
+    constexpr double kTilts[1] = {0.2618};  // 15 deg
+    for (int t = 0; t < 1 && kept < 0.5; ++t) {
       const double c = std::cos(kTilts[t]), s = std::sin(kTilts[t]);
       const Vector3 tilted[4] = {c * d0 + s * e1, c * d0 - s * e1, c * d0 + s * e2, c * d0 - s * e2};
       for (const Vector3& d : tilted) {
-        const double k = along(d);
-        if (k > kept + 1e-6) {
-          kept = k;
-          best = d;
+        V << v * (T_.linear() * d), Vector3::Zero();
+        for (int turn = 0; turn < 2; ++turn) {
+          if (turn == 1 && !with_turn(d, V)) break;
+          const double k = kept_by(V, d);
+          if (k > kept + 1e-6) {
+            kept = k;
+            best = V;
+          }
         }
       }
     }
-    Vector6 b = Vector6::Zero();
-    b.head<3>() = v * best;
-    set_body_target(b);
+    // After the finish, nothing free on the skin (`touching`): stand still (kStalled follows)
+    // rather than let the joint path's null-space terms (centering, the way out of a
+    // singularity) move the arm while the probe is on the skin; their tip motion is zero only
+    // to first order (FR3 joint run 8: 1.5 mm along the skin at 3 N). A fault's retraction
+    // keeps them: off the skin is its goal (FR3 joint outage run 8 got off only through them).
+    if (kept < 0.05 && touching) {
+      brake();
+      return;
+    }
+    shaper_.set_target_tip_twist(best);
   }
 
   void brake() { shaper_.set_target_qdot(Vector7::Zero()); }
@@ -618,8 +724,9 @@ class ScanSession {
   /// The return's target this tick; true when the start pose is reached. Both paths aim the
   /// tip at its start pose: the position error and the rotation vector of start_R R^T, each at
   /// return_gain and bounded. A joint-space motion would not keep the tip off the skin on its
-  /// way (the joints' straight line bends the tip's path), and on the Cartesian path it would
-  /// never end: the robot's own inverse drops its null-space part.
+  /// way (the joints' straight line bends the tip's path: with q_dot = return_gain (q_start - q)
+  /// on the joint path the session sweep's tips dragged up to 113 mm along the skin), and on the
+  /// Cartesian path it would never end: the robot's own inverse drops its null-space part.
   bool return_step() {
     const SessionSettings& s = settings_;
     const Vector3 ep = start_T_.translation() - T_.translation();
@@ -633,6 +740,20 @@ class ScanSession {
     V << v, w;
     shaper_.set_target_tip_twist(V);
     return false;
+  }
+
+  /// Returning: the pose error left, position + 0.1 m x angle [m] (leaving: 0, its progress
+  /// is the tip's travel since the window began).
+  double progress_measure() const {
+    if (state_ == SessionState::kLeaving) return 0.0;
+    const Eigen::AngleAxisd aa(start_T_.linear() * T_.linear().transpose());
+    return (start_T_.translation() - T_.translation()).norm() + 0.1 * aa.angle();
+  }
+  /// No progress since the window began at stall_ref_ (progress_measure() then).
+  bool stalled(double e) const {
+    if (state_ == SessionState::kLeaving)
+      return (T_.translation() - stall_tip_).norm() < 0.05 * settings_.retract_floor * settings_.stall_time;
+    return e > 0.98 * stall_ref_;
   }
 
   Status summarize(const SessionOutput& out, Status shaper_status) const {
@@ -662,6 +783,11 @@ class ScanSession {
   Eigen::Isometry3d T_ = Eigen::Isometry3d::Identity();        // base_T_probe at this tick's q
   Eigen::Isometry3d start_T_ = Eigen::Isometry3d::Identity();  // at the start request
   Vector3 start_tip_ = Vector3::Zero();
+  double stall_since_ = nan();  // start of the progress window (leaving, returning) [s]
+  double stall_ref_ = 0;        // progress_measure() then
+  Vector3 stall_tip_ = Vector3::Zero();  // the tip then
+  int touches_ = 0;                      // the return touching the skin again since the finish
+  SessionState stall_state_ = SessionState::kHome;
   Vector3 anchor_ = Vector3::Zero();  // where the last contact was (leaving, fault retraction)
   Vector7 prev_q_ = Vector7::Zero();
   bool have_prev_q_ = false;

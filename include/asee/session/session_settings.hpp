@@ -51,6 +51,12 @@ struct SessionSettings {
   /// After the finish request (or a fault), the probe retracts along its axis until the force
   /// has been below the contact force over this much travel [m].
   double leave_clearance = 0.01;
+  /// The retraction or the return making no progress over this long is a fault
+  /// (FaultCause::kStalled) [s]: leaving, less than 5 % of retract_floor's travel; returning,
+  /// the pose error (position + 0.1 m x angle) down by less than 2 %. A crawl near a
+  /// singularity or a joint held at its soft limit never gets off the skin or home, and says
+  /// so rather than stand still.
+  double stall_time = 2.0;
   /// Return to the tip's start pose (both paths): gain on its pose error [1/s].
   double return_gain = 1.0;
   double return_max_speed = 0.05;     ///< tip speed bound on the return [m/s]
@@ -107,6 +113,9 @@ void visit_session_settings(S& s, F&& f) {
   f(SettingInfo{"session/leave_clearance", "leave-clearance", "m", "retraction past the last contact before going home",
                 Range::closed(0.002, 0.1)},
     s.leave_clearance);
+  f(SettingInfo{"session/stall_time", "stall-time", "s", "no progress of the retraction or return: fault after",
+                Range::closed(0.2, 10)},
+    s.stall_time);
   f(SettingInfo{"session/return_gain", "session-return-gain", "1/s", "gain of the return to the start pose",
                 Range::above(0, 10)},
     s.return_gain);
