@@ -667,6 +667,15 @@ class ScanSession {
       const double wn = V.tail<3>().norm();
       if (!std::isfinite(wn)) return false;
       if (wn > w_max) V *= w_max / wn;
+      // No corner of the probe face may move into the body: in the probe frame a corner r of
+      // the face moves along the axis by v_z + (w x r)_z = v_z + w_x r_y - w_y r_x, so the turn
+      // is cut to |w_x| h_y + |w_y| h_x <= -v_z (the lift keeps every corner off the skin).
+      const Vector3 vp = T_.linear().transpose() * V.head<3>(), wp = T_.linear().transpose() * V.tail<3>();
+      const double edge = std::fabs(wp.x()) * settings_.face_half_y + std::fabs(wp.y()) * settings_.face_half_x;
+      if (edge > 0.0 && vp.z() + edge > 0.0) {
+        const double keep = std::max(0.0, -vp.z()) / edge;
+        V.tail<3>() *= keep;
+      }
       return true;
     };
     Vector6 best;

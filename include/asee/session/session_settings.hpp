@@ -51,6 +51,11 @@ struct SessionSettings {
   /// After the finish request (or a fault), the probe retracts along its axis until the force
   /// has been below the contact force over this much travel [m].
   double leave_clearance = 0.01;
+  /// The probe face's half extents along probe x and y [m] (a C1-6-sized head, 6 x 2 cm): a
+  /// retraction that turns the probe about its tip to free a joint never moves a corner of the
+  /// face into the body.
+  double face_half_x = 0.030;
+  double face_half_y = 0.010;
   /// The retraction or the return making no progress over this long is a fault
   /// (FaultCause::kStalled) [s]: leaving, less than 5 % of retract_floor's travel; returning,
   /// the pose error (position + 0.1 m x angle) down by less than 2 %. A crawl near a
@@ -113,6 +118,13 @@ void visit_session_settings(S& s, F&& f) {
   f(SettingInfo{"session/leave_clearance", "leave-clearance", "m", "retraction past the last contact before going home",
                 Range::closed(0.002, 0.1)},
     s.leave_clearance);
+  f(SettingInfo{"session/face_half_x", "face-half-x", "m",
+                "probe face half extent along probe x: a turn while retracting never moves a corner into the body",
+                Range::closed(0, 0.1)},
+    s.face_half_x);
+  f(SettingInfo{"session/face_half_y", "face-half-y", "m", "probe face half extent along probe y (as face_half_x)",
+                Range::closed(0, 0.1)},
+    s.face_half_y);
   f(SettingInfo{"session/stall_time", "stall-time", "s", "no progress of the retraction or return: fault after",
                 Range::closed(0.2, 10)},
     s.stall_time);
