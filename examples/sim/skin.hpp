@@ -84,10 +84,14 @@ struct Dimple {
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();  ///< the dimple's centre off the axis (friction's drag), axis frame [m]
   Eigen::Vector2d face_half = Eigen::Vector2d(0.030, 0.010);  ///< the probe face's half extents, probe x, y [m]
 
+  /// The axis frame's orientation in the probe frame: z onto axis_probe by the least rotation.
+  Eigen::Matrix3d probe_R_axis() const {
+    return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis_probe).toRotationMatrix();
+  }
   /// Origin at the tip, z along axis_probe.
   Eigen::Isometry3d world_T_axis() const {
     Eigen::Isometry3d probe_T_axis = Eigen::Isometry3d::Identity();
-    probe_T_axis.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis_probe).toRotationMatrix();
+    probe_T_axis.linear() = probe_R_axis();
     return world_T_probe * probe_T_axis;
   }
   /// Displacement along the axis at (x, y) across it, axis frame [m].
@@ -97,8 +101,7 @@ struct Dimple {
       case DimpleProfile::kQuartic: return depth * dimple_profile(std::hypot(u, v), radius);
       case DimpleProfile::kRaisedCosine: return depth * raised_cosine_profile(std::hypot(u, v), radius);
       case DimpleProfile::kFlatPunch: {
-        const Eigen::Vector3d p = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis_probe) *
-                                  Eigen::Vector3d(u, v, 0.0);  // in the probe frame
+        const Eigen::Vector3d p = probe_R_axis() * Eigen::Vector3d(u, v, 0.0);  // in the probe frame
         return depth * flat_punch_profile(p.x(), p.y(), face_half.x(), face_half.y(), radius);
       }
     }

@@ -75,6 +75,12 @@ struct SkinDraw {
   double gel_share = 0.0;         ///< [1]
 };
 
+/// The dimple's depth under a resting probe at a breath's phase [rad]: from depth_min to
+/// depth_min + twice the amplitude [m].
+inline double breath_depth(const SkinFamilySettings& s, double phase) {
+  return s.depth_min + s.breathing_amplitude * (1.0 - std::cos(phase));
+}
+
 /// Draws a frame of the member (profile, axis); breathing only where the body breathes (torso).
 inline SkinDraw draw_skin(DimpleProfile profile, DimpleAxis axis, bool breathes, const SkinFamilySettings& s,
                           std::mt19937_64& rng) {
@@ -97,9 +103,9 @@ inline SkinDraw draw_skin(DimpleProfile profile, DimpleAxis axis, bool breathes,
     d.drag = in(0.0, s.max_drag);
   }
   d.breathing = breathes && !d.moving;
-  if (d.breathing) {  // the depth rides on the breath: from depth_min to depth_min + 2 amplitude
+  if (d.breathing) {  // the depth rides on the breath
     d.breathing_phase = in(0.0, 6.283185307179586);
-    d.depth = s.depth_min + s.breathing_amplitude * (1.0 - std::cos(d.breathing_phase));
+    d.depth = breath_depth(s, d.breathing_phase);
   } else {
     d.depth = in(s.depth_min, s.depth_max);
   }
@@ -171,8 +177,7 @@ void render_family_frame(Build build, const SkinDraw& d, const PressRig& rig, co
   const double dt = d.camera_offset;
   const Eigen::Isometry3d probe2 = cam1_T_probe * probe_motion(d, dt);
   double depth2 = d.depth;
-  if (d.breathing)
-    depth2 = s.depth_min + s.breathing_amplitude * (1.0 - std::cos(d.breathing_phase + 6.283185307179586 * s.breathing_hz * dt));
+  if (d.breathing) depth2 = breath_depth(s, d.breathing_phase + 6.283185307179586 * s.breathing_hz * dt);
   auto scene_at = [&](Scene& scene, const Eigen::Isometry3d& world_T_probe, double depth, Eigen::Vector3d& truth) {
     truth = build(scene, cam1_T_probe * Eigen::Translation3d(0.0, 0.0, -depth));  // the skin, fixed in the world
     scene.dimple.probe_surface = static_cast<int>(scene.size());
@@ -184,9 +189,7 @@ void render_family_frame(Build build, const SkinDraw& d, const PressRig& rig, co
     dm.profile = d.profile;
     dm.axis_probe = ((1.0 - d.axis_share) * Eigen::Vector3d::UnitZ() + d.axis_share * truth).normalized();
     const Eigen::Vector3d drag_probe = -d.drag * d.extent * d.slide_probe.normalized();
-    const Eigen::Matrix3d probe_R_axis =
-        Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), dm.axis_probe).toRotationMatrix();
-    dm.centre = d.moving && d.slide_probe.norm() > 0.0 ? (probe_R_axis.transpose() * drag_probe).head<2>().eval()
+    dm.centre = d.moving && d.slide_probe.norm() > 0.0 ? (dm.probe_R_axis().transpose() * drag_probe).head<2>().eval()
                                                         : Eigen::Vector2d::Zero().eval();
   };
   Scene scene1, scene2;

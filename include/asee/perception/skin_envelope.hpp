@@ -24,25 +24,16 @@ namespace asee {
 /// The height field z = h(x, y) as an envelope model: distance = the geometric residual.
 struct HeightFieldModel {
   surface_fit::HeightField c = surface_fit::HeightField::Zero();
-  bool refit(const surface_fit::WeightedPoints& fit) {
+  /// From the points (WeightedPoints) or their moments (QuadricMoments).
+  template <class Data>
+  bool refit(const Data& d) {
     surface_fit::HeightField next;
-    if (!surface_fit::fit_height_field(fit, next)) return false;
+    if (!surface_fit::fit_height_field(d, next)) return false;
     c = next;
     return true;
   }
-  bool refit(const surface_fit::QuadricMoments& m) {
-    surface_fit::HeightField next;
-    if (!surface_fit::fit_height_field(m, next)) return false;
-    c = next;
-    return true;
-  }
-  Eigen::Vector3d normal() const { return Eigen::Vector3d(-c(1), -c(2), 1.0).normalized(); }  // eq. (1)
-  double distance(const Eigen::Vector3d& q) const {
-    const double x = q.x(), y = q.y();
-    const double h = c(0) + c(1) * x + c(2) * y + c(3) * x * x + c(4) * x * y + c(5) * y * y;
-    const double hx = c(1) + 2 * c(3) * x + c(4) * y, hy = c(2) + c(4) * x + 2 * c(5) * y;
-    return (q.z() - h) / std::sqrt(1.0 + hx * hx + hy * hy);  // probe +z is into the body
-  }
+  Eigen::Vector3d normal() const { return surface_fit::height_field_normal(c); }
+  double distance(const Eigen::Vector3d& q) const { return surface_fit::height_field_distance(c, q); }
 };
 
 /// The implicit quadric (Taubin) as an envelope model: distance = F / |grad F|, signed so that
@@ -54,8 +45,7 @@ struct QuadricModel {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< on the axis, z >= 0 (eq. 1)
   bool refit(const surface_fit::WeightedPoints& fit) {
     surface_fit::QuadricMoments m(std::sqrt(r2max));
-    for (const Eigen::Vector4d& f : fit)
-      if (f.w() > 0.0) m.add(f.head<3>(), f.w());
+    m.add(fit);
     return refit(m);
   }
   /// From the points' moments (units of sqrt(r2max)).

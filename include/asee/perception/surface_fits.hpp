@@ -44,9 +44,11 @@ struct ImplicitQuadric {
   double L = 1.0;  ///< [m]
 };
 
-/// Weighted moments sum w x^a y^b z^c of points in units of L, for a + b + c <= 4: all the
-/// implicit quadric's fit needs (every entry of its two 9 x 9 matrices is one of them). Adding
-/// a point is 35 products; sums of sectors are sums of their moments.
+/// Weighted moments sum w x^a y^b z^c of points in units of L, for a + b + c <= 4: all that the
+/// implicit quadric's fit and the height field's need (every entry of their matrices is one of
+/// them). Adding a point is 35 products; sums of sectors are sums of their moments. Stored in
+/// order of total degree, within a degree a descending, then b descending: 1, x, y, z, x^2, xy,
+/// xz, y^2, yz, z^2, x^3, ...
 class QuadricMoments {
  public:
   static constexpr int kCount = 35;
@@ -57,7 +59,7 @@ class QuadricMoments {
   }
   /// p [m], w >= 0.
   void add(const Eigen::Vector3d& p, double w) {
-    // Written out in kExp's order: each degree from the one below, one product a term.
+    // Written out in the stored order: each degree from the one below, one product a term.
     const double x = p.x() / L_, y = p.y() / L_, z = p.z() / L_;
     double t[kCount];
     t[0] = w;
@@ -69,6 +71,11 @@ class QuadricMoments {
     t[25] = t[12] * z, t[26] = t[13] * y, t[27] = t[13] * z, t[28] = t[14] * z, t[29] = t[15] * z;
     t[30] = t[16] * y, t[31] = t[16] * z, t[32] = t[17] * z, t[33] = t[18] * z, t[34] = t[19] * z;
     for (int k = 0; k < kCount; ++k) m_[k] += t[k];
+  }
+  /// Every point of positive weight.
+  void add(const WeightedPoints& fit) {
+    for (const Eigen::Vector4d& f : fit)
+      if (f.w() > 0.0) add(f.head<3>(), f.w());
   }
   QuadricMoments& operator+=(const QuadricMoments& o) {
     for (int k = 0; k < kCount; ++k) m_[k] += o.m_[k];
@@ -83,22 +90,26 @@ class QuadricMoments {
   double L() const { return L_; }
 
  private:
-  // The exponents in order of total degree: index(a, b, c) inverts the table.
-  static constexpr int kExp[kCount][3] = {
-      {0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {2, 0, 0}, {1, 1, 0}, {1, 0, 1}, {0, 2, 0}, {0, 1, 1},
-      {0, 0, 2}, {3, 0, 0}, {2, 1, 0}, {2, 0, 1}, {1, 2, 0}, {1, 1, 1}, {1, 0, 2}, {0, 3, 0}, {0, 2, 1},
-      {0, 1, 2}, {0, 0, 3}, {4, 0, 0}, {3, 1, 0}, {3, 0, 1}, {2, 2, 0}, {2, 1, 1}, {2, 0, 2}, {1, 3, 0},
-      {1, 2, 1}, {1, 1, 2}, {1, 0, 3}, {0, 4, 0}, {0, 3, 1}, {0, 2, 2}, {0, 1, 3}, {0, 0, 4}};
   static int index(int a, int b, int c) {
-    // Degree d starts at C(d + 2, 3); within it, a descending, then b descending.
-    const int d = a + b + c;
-    const int start = d * (d + 1) * (d + 2) / 6;
-    const int rest = d - a;  // b + c
-    return start + (d - a) * (d - a + 1) / 2 + (rest - b);
+    // Degree d starts at C(d + 2, 3); within it, the r = b + c = d - a before come first.
+    const int d = a + b + c, r = d - a;
+    return d * (d + 1) * (d + 2) / 6 + r * (r + 1) / 2 + (r - b);
   }
   std::array<double, kCount> m_{};
   double L_ = 1.0;
 };
+
+/// The height field's geometric distance of q from it, > 0 deeper (probe +z is into the body)
+/// [m]: the vertical residual over the slope's length.
+inline double height_field_distance(const HeightField& c, const Eigen::Vector3d& q) {
+  const double x = q.x(), y = q.y();
+  const double h = c(0) + c(1) * x + c(2) * y + c(3) * x * x + c(4) * x * y + c(5) * y * y;
+  const double hx = c(1) + 2 * c(3) * x + c(4) * y, hy = c(2) + c(4) * x + 2 * c(5) * y;
+  return (q.z() - h) / std::sqrt(1.0 + hx * hx + hy * hy);
+}
+
+/// The height field's normal on the axis (x = y = 0): normalize(-b, -c, 1), z > 0 as eq. (1).
+inline Eigen::Vector3d height_field_normal(const HeightField& c) { return Eigen::Vector3d(-c(1), -c(2), 1.0).normalized(); }
 
 #if !ASEE_INSTANCE_BODIES
 // Compiled in asee::instances; each is described at its definition below.
@@ -115,7 +126,6 @@ double implicit_distance(const ImplicitQuadric& q, const Eigen::Vector3d& p);
 bool implicit_axis_normal(const ImplicitQuadric& q, double z_guess, Eigen::Vector3d& g, double* z_axis);
 double implicit_curvature(const ImplicitQuadric& q, const Eigen::Vector3d& p);
 double height_field_curvature(const HeightField& c);
-bool implicit_quadric_normal(const WeightedPoints& fit, double r2max, double z_guess, Eigen::Vector3d& n, double& rms);
 #else
 
 namespace detail {
@@ -165,8 +175,7 @@ ASEE_INSTANCE_INLINE bool fit_height_field(const WeightedPoints& fit, HeightFiel
   double L = 0.0;
   for (const Eigen::Vector4d& f : fit) L = std::max(L, std::max(std::fabs(f.x()), std::fabs(f.y())));
   QuadricMoments mo(L > 0.0 ? L : 1.0);
-  for (const Eigen::Vector4d& f : fit)
-    if (f.w() > 0.0) mo.add(f.head<3>(), f.w());
+  mo.add(fit);
   return fit_height_field(mo, coef);
 }
 
@@ -175,14 +184,9 @@ ASEE_INSTANCE_INLINE bool fit_height_field(const WeightedPoints& fit, HeightFiel
 ASEE_INSTANCE_INLINE double height_field_rms(const WeightedPoints& fit, const HeightField& c) {
   double num = 0.0, den = 0.0;
   for (const Eigen::Vector4d& pt : fit) {
-    const Eigen::Vector3d q = pt.head<3>();
-    const double w = pt.w();
-    const double f = c(0) + c(1) * q.x() + c(2) * q.y() + c(3) * q.x() * q.x() + c(4) * q.x() * q.y() + c(5) * q.y() * q.y();
-    const double fx = c(1) + 2 * c(3) * q.x() + c(4) * q.y();
-    const double fy = c(2) + c(4) * q.x() + 2 * c(5) * q.y();
-    const double e = (q.z() - f) / std::sqrt(1.0 + fx * fx + fy * fy);
-    num += w * e * e;
-    den += w;
+    const double e = height_field_distance(c, pt.head<3>());
+    num += pt.w() * e * e;
+    den += pt.w();
   }
   return den > 0.0 ? std::sqrt(num / den) : std::numeric_limits<double>::infinity();
 }
@@ -235,11 +239,6 @@ ASEE_INSTANCE_INLINE Eigen::Vector3d camera_displacement(const WeightedPoints& f
 }
 
 namespace detail {
-inline Eigen::Matrix<double, 9, 1> quadric_phi(const Eigen::Vector3d& p) {
-  Eigen::Matrix<double, 9, 1> f;
-  f << p.x() * p.x(), p.y() * p.y(), p.z() * p.z(), p.x() * p.y(), p.x() * p.z(), p.y() * p.z(), p.x(), p.y(), p.z();
-  return f;
-}
 inline Eigen::Matrix<double, 3, 9> quadric_grad_rows(const Eigen::Vector3d& p) {
   Eigen::Matrix<double, 3, 9> g;
   g << 2 * p.x(), 0, 0, p.y(), p.z(), 0, 1, 0, 0,  //
@@ -299,8 +298,7 @@ ASEE_INSTANCE_INLINE bool fit_implicit_quadric(const QuadricMoments& mo, Implici
 /// The same from the points, in units of sqrt(r2max).
 ASEE_INSTANCE_INLINE bool fit_implicit_quadric(const WeightedPoints& fit, double r2max, ImplicitQuadric& q) {
   QuadricMoments mo(std::sqrt(r2max));
-  for (const Eigen::Vector4d& f : fit)
-    if (f.w() > 0.0) mo.add(f.head<3>(), f.w());
+  mo.add(fit);
   return fit_implicit_quadric(mo, q);
 }
 
@@ -366,24 +364,6 @@ ASEE_INSTANCE_INLINE double height_field_curvature(const HeightField& c) {
   H << 2 * c(3), c(4), c(4), 2 * c(5);
   const double g2 = c(1) * c(1) + c(2) * c(2);
   return Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(H).eigenvalues().cwiseAbs().maxCoeff() / (1.0 + g2);
-}
-
-// The implicit quadric's normal where the probe axis meets it, with z >= 0 (eq. 1); rms is the
-// weighted geometric residual [m]. False when there is no unique quadric or no root near z_guess.
-ASEE_INSTANCE_INLINE bool implicit_quadric_normal(const WeightedPoints& fit, double r2max, double z_guess,
-                                                  Eigen::Vector3d& n, double& rms) {
-  ImplicitQuadric q;
-  if (!fit_implicit_quadric(fit, r2max, q) || !implicit_axis_normal(q, z_guess, n, nullptr)) return false;
-  if (n.z() < 0.0) n = -n;  // eq. (1)
-  double num = 0.0, den = 0.0;
-  for (const Eigen::Vector4d& f : fit) {
-    const double e = implicit_distance(q, f.head<3>());
-    if (!std::isfinite(e)) return false;
-    num += f.w() * e * e;
-    den += f.w();
-  }
-  rms = std::sqrt(num / den);
-  return std::isfinite(rms);
 }
 
 #endif  // ASEE_INSTANCE_BODIES

@@ -233,7 +233,7 @@ class TipSurfaceNormal {
     }
     coef = hf.c;
     const double sigma_hf = envelope_.sigma() > 0.0 ? envelope_.sigma() : surface_fit::height_field_rms(fit_, coef);
-    Eigen::Vector3d n = Eigen::Vector3d(-coef(1), -coef(2), 1.0).normalized();  // height field at the tip; eq. (1)
+    Eigen::Vector3d n = hf.normal();  // the height field at the tip; eq. (1)
     // Take the quadric when its envelope is the tighter (its noise scale the smaller); on a plane
     // it is degenerate (no unique quadric) and the height field stays.
     QuadricModel qm;

@@ -681,31 +681,26 @@ class ScanSession {
     Vector6 best;
     best << v * (T_.linear() * d0), Vector3::Zero();
     double kept = kept_by(best, d0);
-    Vector6 V;
-    if (kept < 0.5 && with_turn(d0, V)) {
-      const double k = kept_by(V, d0);
+    const auto consider = [&](const Vector6& V, const Vector3& d) {  // keep V when it keeps more
+      const double k = kept_by(V, d);
       if (k > kept + 1e-6) {
         kept = k;
         best = V;
       }
-    }
+    };
+    Vector6 V;
+    if (kept < 0.5 && with_turn(d0, V)) consider(V, d0);
     // The least tilt that keeps half the speed: the tip slides along the skin by tan(tilt) of
     // what it rises while still in contact.
-    const Vector3 e1 = d0.unitOrthogonal(), e2 = d0.cross(e1);
-    constexpr double kTilts[1] = {0.2618};  // 15 deg
-    for (int t = 0; t < 1 && kept < 0.5; ++t) {
-      const double c = std::cos(kTilts[t]), s = std::sin(kTilts[t]);
+    if (kept < 0.5) {
+      const Vector3 e1 = d0.unitOrthogonal(), e2 = d0.cross(e1);
+      constexpr double kTilt = 0.2618;  // 15 deg
+      const double c = std::cos(kTilt), s = std::sin(kTilt);
       const Vector3 tilted[4] = {c * d0 + s * e1, c * d0 - s * e1, c * d0 + s * e2, c * d0 - s * e2};
       for (const Vector3& d : tilted) {
         V << v * (T_.linear() * d), Vector3::Zero();
-        for (int turn = 0; turn < 2; ++turn) {
-          if (turn == 1 && !with_turn(d, V)) break;
-          const double k = kept_by(V, d);
-          if (k > kept + 1e-6) {
-            kept = k;
-            best = V;
-          }
-        }
+        consider(V, d);
+        if (with_turn(d, V)) consider(V, d);
       }
     }
     // After the finish, nothing free on the skin (`touching`): stand still (kStalled follows)
