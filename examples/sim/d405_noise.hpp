@@ -95,13 +95,13 @@ class CorrelatedNoiseField {
     if (white_.size() % 2) white_.back() = 0.0f;
     const float* k = kernel_.data();
     const int n = 2 * r + 1;
-    for (int y = 0; y < ph; ++y) {  // horizontal pass: padded rows -> w columns
+    for (int y = 0; y < ph; ++y) {  // horizontal pass: padded rows -> w columns, a tap at a time
       const float* in = white_.data() + static_cast<std::size_t>(y) * pw;
       float* out = rows_.data() + static_cast<std::size_t>(y) * w;
-      for (int x = 0; x < w; ++x) {
-        float s = 0.0f;
-        for (int j = 0; j < n; ++j) s += k[j] * in[x + j];
-        out[x] = s;
+      std::fill(out, out + w, 0.0f);
+      for (int j = 0; j < n; ++j) {
+        const float kj = k[j];
+        for (int x = 0; x < w; ++x) out[x] += kj * in[x + j];
       }
     }
     for (int y = 0; y < h; ++y) {  // vertical pass, a row at a time (contiguous)

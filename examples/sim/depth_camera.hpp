@@ -49,9 +49,10 @@ class DepthCamera {
     const Eigen::Matrix3d R = world_T_cam.linear();
     const Eigen::Vector3d o = world_T_cam.translation();
     Hit hit;
+    const DimpleFrame frame(scene.dimple);
     for (std::size_t i = 0; i < z_.size(); ++i) {
       const Eigen::Vector4d& r = rays_[i];  // unit direction (camera frame), 1 / |ray with z = 1|
-      if (!scene.intersect(o, R * r.head<3>(), hit)) continue;
+      if (!scene.intersect(frame, o, R * r.head<3>(), hit)) continue;
       z_[i] = hit.t * r.w();  // depth along the optical axis
       if (surface_id) (*surface_id)[i] = hit.surface;
     }

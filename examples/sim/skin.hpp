@@ -95,13 +95,15 @@ struct Dimple {
     return world_T_probe * probe_T_axis;
   }
   /// Displacement along the axis at (x, y) across it, axis frame [m].
-  double at(double x, double y) const {
+  double at(double x, double y) const { return at(x, y, probe_R_axis()); }
+  /// The same with probe_R_axis() given (a ray caster computes it once per image).
+  double at(double x, double y, const Eigen::Matrix3d& probe_R_axis) const {
     const double u = x - centre.x(), v = y - centre.y();
     switch (profile) {
       case DimpleProfile::kQuartic: return depth * dimple_profile(std::hypot(u, v), radius);
       case DimpleProfile::kRaisedCosine: return depth * raised_cosine_profile(std::hypot(u, v), radius);
       case DimpleProfile::kFlatPunch: {
-        const Eigen::Vector3d p = probe_R_axis() * Eigen::Vector3d(u, v, 0.0);  // in the probe frame
+        const Eigen::Vector3d p = probe_R_axis * Eigen::Vector3d(u, v, 0.0);  // in the probe frame
         return depth * flat_punch_profile(p.x(), p.y(), face_half.x(), face_half.y(), radius);
       }
     }
@@ -114,6 +116,19 @@ struct Dimple {
     return reach + centre.norm();
   }
   bool active() const { return depth > 0.0 && radius > 0.0; }
+};
+
+/// What a ray caster needs of a Dimple, computed once per image rather than once per ray.
+struct DimpleFrame {
+  Eigen::Matrix3d probe_R_axis;
+  Eigen::Isometry3d world_T_axis, axis_T_world;
+  double support_radius = 0.0;  ///< [m]
+
+  explicit DimpleFrame(const Dimple& d)
+      : probe_R_axis(d.probe_R_axis()),
+        world_T_axis(d.world_T_axis()),
+        axis_T_world(world_T_axis.inverse()),
+        support_radius(d.support_radius()) {}
 };
 
 }  // namespace asee::sim

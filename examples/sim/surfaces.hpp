@@ -208,7 +208,14 @@ class Scene {
                  int ignore = -1) const {
     if (!intersect_rigid(o, d, hit, t_min, ignore)) return false;
     if (!dimple.active() || hit.surface == dimple.probe_surface) return true;
-    return indent(o, d, hit, ignore);
+    return indent(DimpleFrame(dimple), o, d, hit, ignore);
+  }
+  /// The same with the dimple's frame given: DimpleFrame(dimple), made once for many rays.
+  bool intersect(const DimpleFrame& frame, const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit& hit,
+                 double t_min = 1e-6, int ignore = -1) const {
+    if (!intersect_rigid(o, d, hit, t_min, ignore)) return false;
+    if (!dimple.active() || hit.surface == dimple.probe_surface) return true;
+    return indent(frame, o, d, hit, ignore);
   }
 
   /// Nearest hit with the undeformed surfaces.
@@ -258,15 +265,16 @@ class Scene {
   // dimple(x, y) (h0 the rigid skin's height) by stepping to a bracket and regula falsi; the
   // probe body may still come first. Rays that leave the dimple's cylinder above the skin go on
   // to the rigid scene.
-  bool indent(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit& hit, int ignore) const {
-    const double t0 = hit.t, R = dimple.support_radius();
-    const Eigen::Isometry3d world_T_axis = dimple.world_T_axis();
+  bool indent(const DimpleFrame& frame, const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit& hit,
+              int ignore) const {
+    const double t0 = hit.t, R = frame.support_radius;
+    const Eigen::Isometry3d& world_T_axis = frame.world_T_axis;
     {  // distance of the rigid hit from the axis, in the world frame (most rays stop here)
       const Eigen::Vector3d v = o + t0 * d - world_T_axis.translation();
       const double along = v.dot(world_T_axis.linear().col(2));
       if (v.squaredNorm() - along * along >= R * R) return true;
     }
-    const Eigen::Isometry3d axis_T_world = world_T_axis.inverse();
+    const Eigen::Isometry3d& axis_T_world = frame.axis_T_world;
     const Eigen::Vector3d P = axis_T_world * o, D = axis_T_world.linear() * d;
     const Eigen::Vector3d P0 = P + t0 * D;
     if (P0.head<2>().squaredNorm() >= R * R) return true;  // outside the dimple: as rigid
@@ -275,7 +283,7 @@ class Scene {
       const Eigen::Vector3d q = P + t * D;
       double h0 = 0.0;
       ok = skin_height(world_T_axis, q.x(), q.y(), z_from, h0, ignore);
-      return ok ? q.z() - (h0 + dimple.at(q.x(), q.y())) : -1.0;
+      return ok ? q.z() - (h0 + dimple.at(q.x(), q.y(), frame.probe_R_axis)) : -1.0;
     };
     // Exit of the ray from the cylinder r < R (the larger root).
     const double a = D.head<2>().squaredNorm(), b = P0.head<2>().dot(D.head<2>());

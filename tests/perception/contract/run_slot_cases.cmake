@@ -15,7 +15,9 @@ set(expected
   "slot Estimator \\(member estimator\\): precrop_half_extent must be"
   "check_settings must be std::string check_settings\\(\\) const"
   "slot Estimator \\(member estimator\\) has no Eigen::Vector2f precrop_half_extent")
-set(flags -std=c++17 -fsyntax-only)
+# -DASEE_USE_INSTANCES: the surface fits and the joint guard only declared, as for a consumer of
+# asee::instances; the contract is in the pipeline's templates, and a syntax check links nothing.
+set(flags -std=c++17 -fsyntax-only -DASEE_USE_INSTANCES)
 foreach(dir IN LISTS INCLUDES)
   list(APPEND flags -isystem ${dir})
 endforeach()
