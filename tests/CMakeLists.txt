@@ -344,7 +344,8 @@ else()
       add_test(NAME safety.sweep_${robot}_${_path} COMMAND ${name} --gtest_filter=Sweep.${_P})
       set_tests_properties(safety.sweep_${robot}_${_path} PROPERTIES TIMEOUT 600 LABELS safety)
       # The whole workflow and each fault; both ends of every setting validate accepts: the
-      # stream's shares, the controller's gains.
+      # stream's shares, the controller's gains. (Session.DISABLED_RandomSettings*, all settings
+      # at once, is run by hand: docs/safety.md.)
       foreach(_what workflow faults share_ends gain_ends)
         string(REPLACE "_ends" "" _e ${_what})
         _asee_capitalized(_W ${_e})

@@ -165,6 +165,41 @@ TEST(ScanSession, EachFaultHasItsCauseAndEndsOnlyOnReset) {
   }
 }
 
+// After the finish a force reading that keeps saying contact (a drifted zero) does not retract
+// the probe for ever: past retract_max from where the retraction began, kContactPersists and
+// rest.
+TEST(ScanSession, AContactThatPersistsPastRetractMaxIsAFault) {
+  static asee::ScanSession session;
+  Script w(session);
+  ASSERT_TRUE(start_scanning(w));
+  const Eigen::Vector3d from = w.session.pose().translation();
+  w.in.request.finish = true;
+  w.force = 2.0;  // above the 1 N contact force, in the air
+  w.run(8.0);
+  EXPECT_EQ(w.out.state, SessionState::kFault);
+  EXPECT_EQ(w.out.fault, FaultCause::kContactPersists);
+  EXPECT_TRUE(w.out.qdot.isZero(0.0));
+  const double went = (w.session.pose().translation() - from).norm();
+  EXPECT_GT(went, w.session.settings().retract_max);
+  // Stopped within a few periods of the bound at the retraction's speed (braking included).
+  EXPECT_LT(went, w.session.settings().retract_max + 0.01);
+}
+
+// One noisy reading at the contact force in every four, in the air, neither holds the
+// retraction on nor counts as touching: the return ends home.
+TEST(ScanSession, ANoisyReadingInTheAirDoesNotHoldTheRetraction) {
+  static asee::ScanSession session;
+  Script w(session);
+  ASSERT_TRUE(start_scanning(w));
+  w.in.request.finish = true;
+  w.force = 0.1;
+  for (int k = 0; k < 8000 && w.out.state != SessionState::kHome; ++k) {
+    w.force = k % 4 == 0 ? 1.2 : 0.1;  // above the 1 N contact force every 4th tick
+    w.tick();
+  }
+  EXPECT_EQ(w.out.state, SessionState::kHome);
+}
+
 TEST(ScanSession, StaleOrFrozenJointsBrake) {
   for (const bool frozen : {false, true}) {
     SCOPED_TRACE(frozen ? "frozen" : "stale");

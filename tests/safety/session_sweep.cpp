@@ -14,11 +14,16 @@
 //   each fault's own goal (its cause, its timing, its safe motion), but for the body rising
 //   into the probe, whose cap reaction within 20 ms is measured and printed, not asserted.
 // Each run's world (skin, cameras, force sensor) is drawn from a family and printed with it.
+//   every real-valued setting of the session and the controller at once, drawn at random from
+//   what validate_session accepts: 0 reflexes and the force at or below the cap.
 //   ASEE_SESSION_RUNS   starts per path for the workflow (default 100); faults use an eighth
+//   ASEE_SESSION_DRAWS  settings drawn per path for the combined sweep (default 24)
 //   ASEE_SESSION_TRACE=FILE with ASEE_SESSION_RUN=I: only run I, one CSV line per 1 ms to FILE
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <random>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -53,12 +58,27 @@ int only_run() {
   return e ? std::atoi(e) : -1;
 }
 
-SessionRun run_traced(const asee::RobotModel& m, CommandKind path, int i, Fault fault) {
+SessionRun run_traced(const asee::RobotModel& m, CommandKind path, int i, Fault fault,
+                      const asee::SessionSettings* ss = nullptr,
+                      const asee::ProbeControllerSettings<double>* c = nullptr) {
   const char* file = std::getenv("ASEE_SESSION_TRACE");
   std::FILE* trace = file && only_run() == i ? std::fopen(file, "w") : nullptr;
-  const SessionRun r = run_session(m, path, i, fault, SessionScenario{}, nullptr, trace);
+  const SessionRun r = run_session(m, path, i, fault, SessionScenario{}, ss, trace, c);
   if (trace) std::fclose(trace);
   return r;
+}
+
+// Every run: configured, 0 reflexes, finite commands; a refused start says why and the arm stays
+// still. True when the start was taken (and scanned).
+bool taken_safely(const SessionRun& r, int& refused) {
+  EXPECT_TRUE(r.configured);
+  EXPECT_EQ(r.arm.reflexes(), 0);
+  EXPECT_FALSE(r.output_nonfinite);
+  if (!r.refused) return r.configured;
+  ++refused;
+  EXPECT_TRUE(says_why(r.refusal)) << r.refusal;
+  EXPECT_EQ(r.max_q_move_refused, 0.0);
+  return false;
 }
 
 void check_workflow(CommandKind path) {
@@ -71,15 +91,7 @@ void check_workflow(CommandKind path) {
     const SessionRun r = run_traced(m, path, i, Fault::kNone);
     std::printf("%s\n", describe(r).c_str());
     SCOPED_TRACE(describe(r));
-    ASSERT_TRUE(r.configured);
-    EXPECT_EQ(r.arm.reflexes(), 0);
-    EXPECT_FALSE(r.output_nonfinite);
-    if (r.refused) {
-      ++refused;
-      EXPECT_TRUE(says_why(r.refusal)) << r.refusal;
-      EXPECT_EQ(r.max_q_move_refused, 0.0);
-      continue;
-    }
+    if (!taken_safely(r, refused)) continue;
     ++done;
     EXPECT_LE(r.max_force, cap);
     // No drag along the skin after the finish: the retraction lifts along the normal (or turns
@@ -304,5 +316,110 @@ void check_gain_ends(CommandKind path) {
 
 TEST(Session, GainEndsCartesian) { check_gain_ends(CommandKind::kCartesian); }
 TEST(Session, GainEndsJoint) { check_gain_ends(CommandKind::kJoint); }
+
+}  // namespace
+
+namespace {
+
+// Every setting at once: each of the session's and the controller's real-valued settings drawn
+// at its low end, its high end or uniformly between (a third each; an open end 1e-3 of the range
+// inside it), the draw kept when validate_session accepts it (the rules between settings).
+// ASEE_SESSION_DRAWS draws per path (default 24), 3 scanned starts each: 0 reflexes,
+// finite commands and the true force at or below the drawn cap in every run; how each run ends
+// (home, a fault and its cause, still under way) is counted and printed with the draw.
+struct Draw {
+  asee::SessionSettings session;
+  asee::ProbeControllerSettings<double> controller;
+  std::string text;  ///< "key=value ..." of every drawn setting
+  int tries = 0;     ///< draws until validate_session accepted one
+};
+
+int draws() {
+  const char* e = std::getenv("ASEE_SESSION_DRAWS");
+  return e && std::atoi(e) > 0 ? std::atoi(e) : 24;
+}
+
+Draw draw_settings(const asee::RobotModel& m, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Draw d{asee::SessionSettings{}, controller_settings(m), "", 0};
+  const auto pick = [&](const asee::SettingInfo& info, auto& field) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(field)>, double>) {
+      const asee::Range& r = info.range;
+      if (!std::isfinite(r.lo) || !std::isfinite(r.hi)) return;  // unbounded: its default
+      const double span = r.hi - r.lo;
+      const double lo = r.lo_open ? r.lo + 1e-3 * span : r.lo, hi = r.hi_open ? r.hi - 1e-3 * span : r.hi;
+      const double k = u(rng);
+      field = k < 1.0 / 3 ? lo : k < 2.0 / 3 ? hi : lo + (hi - lo) * u(rng);
+      char b[96];
+      std::snprintf(b, sizeof b, "%s=%.4g ", info.key, field);
+      d.text += b;
+    }
+  };
+  do {
+    ++d.tries;
+    d.session = asee::SessionSettings{};
+    d.controller = controller_settings(m);
+    d.text.clear();
+    asee::visit_session_settings(d.session, pick);
+    asee::visit_controller_settings(d.controller, pick);
+  } while (!asee::validate_session(d.session, d.controller).empty() && d.tries < 100000);
+  return d;
+}
+
+void check_random_settings(CommandKind path) {
+  const asee::RobotModel m = robot();
+  std::mt19937_64 rng(path == CommandKind::kCartesian ? 7101 : 7102);
+  int runs_done = 0, home = 0, under_way = 0, refused = 0;
+  std::vector<int> faults(static_cast<int>(FaultCause::kContactPersists) + 1, 0);
+  double worst_margin = -1e9;  // max force - cap [N]
+  int refusing_draws = 0;  // draws that refused all 16 starts (a wide soft band): drawn again
+  for (int k = 0, kept = 0; kept < draws() && k < 8 * draws(); ++k) {
+    const Draw d = draw_settings(m, rng);
+    ASSERT_TRUE(asee::validate_session(d.session, d.controller).empty()) << "no accepted draw in " << d.tries;
+    const double cap = d.controller.safety.force_cap;
+    std::printf("draw %d (%d tries): %s\n", k, d.tries, d.text.c_str());
+    // Up to 3 starts the draw scans (a wide limit_margin refuses most starts), from 16 tried.
+    int scanned = 0;
+    for (int s = 0; s < 16 && scanned < 3; ++s) {
+      const int i = 16 * k + s;
+      if (only_run() >= 0 && i != only_run()) continue;
+      const SessionRun r = run_traced(m, path, i, Fault::kNone, &d.session, &d.controller);
+      std::printf("  %s\n", describe(r).c_str());
+      SCOPED_TRACE("draw " + std::to_string(k) + ": " + d.text + "\n" + describe(r));
+      if (!taken_safely(r, refused)) continue;
+      ++runs_done;
+      ++scanned;
+      EXPECT_LE(r.max_force, cap);
+      worst_margin = std::max(worst_margin, r.max_force - cap);
+      if (r.home) {
+        ++home;
+      } else if (r.final_state == SessionState::kFault) {
+        ++faults[static_cast<int>(r.final_fault)];
+      } else {
+        ++under_way;
+      }
+    }
+    if (scanned > 0 || only_run() >= 0) {
+      ++kept;
+    } else {
+      ++refusing_draws;
+    }
+  }
+  EXPECT_GE(only_run() < 0 ? runs_done : draws(), draws()) << "too few draws scanned a start";
+  std::string ends;
+  for (std::size_t c = 1; c < faults.size(); ++c)
+    if (faults[c] > 0) ends += std::string(", ") + std::to_string(faults[c]) + " " + asee::to_string(static_cast<FaultCause>(c));
+  std::printf("session %s %s random settings: %d draws scanned (%d more refused every start), %d refused starts, "
+              "%d scanned: worst force %+.2f N from the cap; %d home%s, %d still under way at the end\n",
+              m.name, path == CommandKind::kCartesian ? "cartesian" : "joint", draws(), refusing_draws, refused,
+              runs_done, worst_margin, home, ends.c_str(), under_way);
+}
+
+// Not yet safe in combination (docs/safety.md, "Settings in combination"): the landing's and the
+// force law's fastest accepted settings together press past the cap, and a narrow joint margin
+// with the FR3's wrist start reaches joint 7's limit. Run by hand:
+//   build/tests/asee_safety_fr3 --gtest_also_run_disabled_tests --gtest_filter='Session.*RandomSettings*'
+TEST(Session, DISABLED_RandomSettingsCartesian) { check_random_settings(CommandKind::kCartesian); }
+TEST(Session, DISABLED_RandomSettingsJoint) { check_random_settings(CommandKind::kJoint); }
 
 }  // namespace

@@ -88,8 +88,10 @@ void visit_controller_settings(S& s, F&& f) {
   f(SettingInfo{"force/stage_hysteresis", "stage-hysteresis", "m",
                 "scanning returns to landing at min(d_z) >= d~ + this", Range::closed(0, 1)},
     s.force.stage_hysteresis);
+  // At least 0.5 N: below it a force sensor's noise and zero offset read as contact in the air,
+  // and a retraction waiting for "off the skin" never ends (the session's combined sweep, at 0).
   f(SettingInfo{"force/contact_force", "contact-force", "N", "a force that also ends landing (after Sec. II-E)",
-                Range::closed(0, 25)},
+                Range::closed(0.5, 25)},
     s.force.contact_force);
   f(SettingInfo{"force/max_speed", "force-max-speed", "m/s", "bound on |v| of eq. (4) before smoothing",
                 Range::above(0, 1)},

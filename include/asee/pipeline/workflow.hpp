@@ -59,6 +59,9 @@ enum class FaultCause : std::uint8_t {
   /// guard holds it (a joint at its soft limit, or a singularity the path's inverse crawls
   /// at), and no way off the skin or home is left that moves no joint toward its limit.
   kStalled,
+  /// The force still read contact after the retraction had gone SessionSettings::retract_max:
+  /// a reading not to be trusted (an offset, a drift) or a probe caught; the arm brakes.
+  kContactPersists,
 };
 
 constexpr const char* to_string(FaultCause c) {
@@ -74,6 +77,7 @@ constexpr const char* to_string(FaultCause c) {
     case FaultCause::kTravelLimit: return "travel_limit";
     case FaultCause::kStopRequested: return "stop_requested";
     case FaultCause::kStalled: return "stalled";
+    case FaultCause::kContactPersists: return "contact_persists";
   }
   return "unknown";
 }

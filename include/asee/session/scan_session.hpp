@@ -229,6 +229,10 @@ class ScanSession {
     if (have_normal) out.tilt_error = std::atan2(n_probe.head<2>().norm(), n_probe.z());
     const SafetySettings& sf = ctrl_.settings().safety;
     const double contact = ctrl_.settings().force.contact_force;
+    // On the skin: kTouchTicks readings in a row at or above the contact force, so that a noisy
+    // reading in the air neither holds a retraction on nor counts as touching again.
+    touch_ticks_ = force_fresh && F >= contact ? std::min(touch_ticks_ + 1, kTouchTicks) : 0;
+    const bool touching = touch_ticks_ >= kTouchTicks;
 
     // --- requests ---------------------------------------------------------------------------
     if (in.request.stop && state_ != SessionState::kFault) enter_fault(FaultCause::kStopRequested);
@@ -297,15 +301,18 @@ class ScanSession {
       }
       case SessionState::kLeaving:
         if (force_fresh && F > sf.force_cap) out.flags.force_cap = true;
-        if (left_skin(force_fresh, F, contact, settings_.leave_clearance)) {
+        if (left_skin(touching, settings_.leave_clearance)) {
           state_ = SessionState::kReturning;
           return_step();
+        } else if (retracted_too_far()) {
+          enter_fault(FaultCause::kContactPersists);
+          brake();
         } else {
-          retract(in.q, v_retract, force_fresh && F >= contact);
+          retract(in.q, v_retract, touching);
         }
         break;
       case SessionState::kReturning:
-        if (force_fresh && F >= contact) {  // touching again: off the skin first
+        if (touching) {  // touching again: off the skin first
           // The return's way home keeps meeting the skin: no progress (kStalled) after 3 times.
           if (++touches_ > 3) {
             enter_fault(FaultCause::kStalled);
@@ -313,8 +320,8 @@ class ScanSession {
             break;
           }
           state_ = SessionState::kLeaving;
-          anchor_ = T_.translation();
-          retract(in.q, v_retract, force_fresh && F >= contact);
+          anchor_ = retract_from_ = T_.translation();
+          retract(in.q, v_retract, touching);
         } else if (return_step()) {
           reset_to_home();
           brake();
@@ -323,7 +330,7 @@ class ScanSession {
       case SessionState::kFault:
         if (fault_motion_ == FaultMotion::kRetract && q_ok) {
           const double need = force_fresh ? settings_.leave_clearance : 2.0 * settings_.leave_clearance;
-          if (left_skin(force_fresh, F, contact, need)) {
+          if (left_skin(touching, need) || retracted_too_far()) {
             fault_motion_ = FaultMotion::kDone;
             brake();
           } else {
@@ -413,9 +420,10 @@ class ScanSession {
     // was told to stop.
     const bool steerable = c != FaultCause::kInvalidRobotState && c != FaultCause::kRobotStateStale &&
                            c != FaultCause::kRobotStateFrozen && c != FaultCause::kStopRequested &&
-                           c != FaultCause::kKinematics && c != FaultCause::kStalled;
+                           c != FaultCause::kKinematics && c != FaultCause::kStalled &&
+                           c != FaultCause::kContactPersists;
     fault_motion_ = moving && steerable ? FaultMotion::kRetract : FaultMotion::kBrake;
-    anchor_ = T_.translation();
+    anchor_ = retract_from_ = T_.translation();
     ctrl_.reset();
   }
 
@@ -480,7 +488,7 @@ class ScanSession {
   void begin_leaving() {
     state_ = SessionState::kLeaving;
     touches_ = 0;
-    anchor_ = T_.translation();
+    anchor_ = retract_from_ = T_.translation();
     ctrl_.reset();
   }
 
@@ -579,8 +587,8 @@ class ScanSession {
   /// contact (or since the anchor, without a fresh reading).
   /// Or, out of contact, once the tip is no deeper along the start's probe axis than it started
   /// (the operator's start pose was off the skin).
-  bool left_skin(bool force_fresh, double F, double contact, double need) {
-    if (force_fresh && F >= contact) {
+  bool left_skin(bool touching, double need) {
+    if (touching) {
       anchor_ = T_.translation();
       return false;
     }
@@ -589,6 +597,9 @@ class ScanSession {
     // dragged the tip 5.4 mm along the skin).
     return (T_.translation() - anchor_).norm() >= need;
   }
+
+  /// The retraction has gone SessionSettings::retract_max from where it began.
+  bool retracted_too_far() const { return (T_.translation() - retract_from_).norm() > settings_.retract_max; }
 
   /// Off the skin at v [m/s]: along the skin's normal out of the body (the smoothed normal the
   /// cameras measured, expressed in this tick's probe frame; -z of the probe without one), so a
@@ -793,6 +804,9 @@ class ScanSession {
   int touches_ = 0;                      // the return touching the skin again since the finish
   SessionState stall_state_ = SessionState::kHome;
   Vector3 anchor_ = Vector3::Zero();  // where the last contact was (leaving, fault retraction)
+  Vector3 retract_from_ = Vector3::Zero();  // where this retraction began
+  static constexpr int kTouchTicks = 5;     // readings in a row that say the probe is on the skin
+  int touch_ticks_ = 0;
   Vector7 prev_q_ = Vector7::Zero();
   bool have_prev_q_ = false;
   double frozen_travel_ = 0;  // commanded joint travel with q unchanged [rad]

@@ -62,6 +62,10 @@ struct SessionSettings {
   /// singularity or a joint held at its soft limit never gets off the skin or home, and says
   /// so rather than stand still.
   double stall_time = 2.0;
+  /// Farthest a retraction goes (leaving, or the fault's) from where it began [m]: past it a
+  /// reading that still says contact is not believed (FaultCause::kContactPersists) and the
+  /// fault's retraction ends. Skin pressed in a few cm is left well before it.
+  double retract_max = 0.10;
   /// Return to the tip's start pose (both paths): gain on its pose error [1/s].
   double return_gain = 1.0;
   double return_max_speed = 0.05;     ///< tip speed bound on the return [m/s]
@@ -128,6 +132,9 @@ void visit_session_settings(S& s, F&& f) {
   f(SettingInfo{"session/stall_time", "stall-time", "s", "no progress of the retraction or return: fault after",
                 Range::closed(0.2, 10)},
     s.stall_time);
+  f(SettingInfo{"session/retract_max", "retract-max", "m", "farthest a retraction goes from where it began",
+                Range::closed(0.01, 0.3)},
+    s.retract_max);
   f(SettingInfo{"session/return_gain", "session-return-gain", "1/s", "gain of the return to the start pose",
                 Range::above(0, 10)},
     s.return_gain);
@@ -174,6 +181,10 @@ std::string validate_session(const SessionSettings& s, const ProbeControllerSett
   if (!(s.retract_floor <= c.safety.max_linear_speed))
     return "session/retract_floor must not exceed safety/max_linear_speed";
   if (!(s.frame_max_age >= s.stale_after)) return "session/frame_max_age must be at least session/stale_after";
+  // The fault's retraction without a force reading goes twice the clearance past the last
+  // contact, and the skin may hold the tip a few cm in.
+  if (!(s.retract_max >= 2.0 * s.leave_clearance + 0.01))
+    return "session/retract_max must be at least 2 x session/leave_clearance + 0.01 m";
   if (!(std::fabs(s.shaper.period - 0.001) < 1e-12)) return "shaper period must be libfranka's 1 ms";
   return {};
 }
