@@ -81,9 +81,13 @@ void visit_controller_settings(S& s, F&& f) {
                 Range::closed(0, 100)},
     s.force.kp_landing);
   f(SettingInfo{"force/kp_scanning", "kp-scanning", "m/(N s)",
-                "K_p2 of eq. (4), scanning; stable for skin up to 5 N/mm at 30 Hz", Range::closed(0, 1)},
+                "K_p2 of eq. (4), scanning; stable for skin up to 5 N/mm at 30 Hz", Range::closed(0, 0.01)},
     s.force.kp_scanning);
-  f(SettingInfo{"force/smoothing", "smoothing", "1", "w of eq. (3); this library's choice", Range::open(0, 1)},
+  // kp_scanning at most 0.01 m/(N s) (6.7x the default) and w at least 0.1: at 1 m/(N s), or w =
+  // 0.001 (a 1000-frame lag, an undamped loop), the session's combined sweep pressed 26-32 N
+  // against a 25 N cap.
+  f(SettingInfo{"force/smoothing", "smoothing", "1", "w of eq. (3); this library's choice",
+                Range{0.1, 1.0, false, true}},
     s.force.smoothing);
   f(SettingInfo{"force/stage_hysteresis", "stage-hysteresis", "m",
                 "scanning returns to landing at min(d_z) >= d~ + this", Range::closed(0, 1)},
@@ -94,7 +98,7 @@ void visit_controller_settings(S& s, F&& f) {
                 Range::closed(0.5, 25)},
     s.force.contact_force);
   f(SettingInfo{"force/max_speed", "force-max-speed", "m/s", "bound on |v| of eq. (4) before smoothing",
-                Range::above(0, 1)},
+                Range::above(0, 0.1)},
     s.force.max_speed);
   f(SettingInfo{"force_tare/enabled", "tare", "", "take the force sensor's zero in the air during landing"},
     s.force_tare.enabled);
@@ -155,10 +159,12 @@ void visit_controller_settings(S& s, F&& f) {
     s.joint_guard.singular_stop);
   f(SettingInfo{"joint_guard/nullspace_gain", "nullspace-gain", "rad/s",
                 "joint centering in the null space, per unit of normalised distance from mid-range (joint path)",
-                Range::closed(0, 10)},
+                Range::closed(0, 1)},
     s.joint_guard.nullspace_gain);
+  // The null space's ends at most 1 rad/s: at 2-10 rad/s with limit_margin at 0.02 rad the
+  // session's combined sweep drove a joint into its limit on the joint path (both arms).
   f(SettingInfo{"joint_guard/nullspace_max", "nullspace-max", "rad/s", "bound on each joint's null-space velocity",
-                Range::closed(0, 10)},
+                Range::closed(0, 1)},
     s.joint_guard.nullspace_max);
 }
 
@@ -187,6 +193,12 @@ std::string validate(const ProbeControllerSettings<Scalar>& s) {
     return "safety speed limits must not exceed the robot's Cartesian velocity limits";
   if (!(s.joint_guard.singular_stop < s.joint_guard.singular_threshold))
     return "joint_guard/singular_stop must be below joint_guard/singular_threshold";
+  // The null space's fastest joint brakes to rest within the soft margin at brake_acc:
+  // v^2 / (2 a) <= margin. Faster, with a 0.02 rad margin, the session's combined sweep drove a
+  // joint into its limit on the joint path (Panda, FR3, iiwa14).
+  if (!(s.joint_guard.nullspace_max * s.joint_guard.nullspace_max <=
+        2.0 * s.joint_guard.brake_acc * s.joint_guard.limit_margin))
+    return "joint_guard/nullspace_max must be at most sqrt(2 x joint_guard/brake_acc x joint_guard/limit_margin)";
   if (!s.flange_T_probe.matrix().allFinite()) return "flange_T_probe must be finite";
   if (std::string why = validate(s.robot); !why.empty()) return why;
   return {};

@@ -229,9 +229,10 @@ class ScanSession {
     if (have_normal) out.tilt_error = std::atan2(n_probe.head<2>().norm(), n_probe.z());
     const SafetySettings& sf = ctrl_.settings().safety;
     const double contact = ctrl_.settings().force.contact_force;
-    // On the skin: kTouchTicks readings in a row at or above the contact force, so that a noisy
-    // reading in the air neither holds a retraction on nor counts as touching again.
-    touch_ticks_ = force_fresh && F >= contact ? std::min(touch_ticks_ + 1, kTouchTicks) : 0;
+    // On the skin: kTouchTicks fresh readings in a row at or above the contact force, so that a
+    // noisy reading in the air neither holds a retraction on nor counts as touching again (a
+    // stale tick neither adds nor clears).
+    if (force_fresh) touch_ticks_ = F >= contact ? std::min(touch_ticks_ + 1, kTouchTicks) : 0;
     const bool touching = touch_ticks_ >= kTouchTicks;
 
     // --- requests ---------------------------------------------------------------------------

@@ -84,13 +84,16 @@ struct SessionSettings {
 /// session's sweep measures both ends of each).
 template <class S, class F>
 void visit_session_settings(S& s, F&& f) {
-  f(SettingInfo{"session/q_timeout", "q-timeout", "s", "joint positions older than this: fault", Range::above(0, 0.1)},
+  // The timeouts of the 1 kHz readings are at least two periods: below, a reading a period old
+  // is stale on most ticks (the combined sweep, force_timeout 0.1 ms: 77 N on the way home).
+  f(SettingInfo{"session/q_timeout", "q-timeout", "s", "joint positions older than this: fault",
+                Range::closed(0.002, 0.1)},
     s.q_timeout);
   f(SettingInfo{"session/q_frozen_motion", "q-frozen-motion", "rad",
                 "commanded joint travel with q unchanged that counts as frozen: fault", Range::above(0, 0.1)},
     s.q_frozen_motion);
   f(SettingInfo{"session/force_timeout", "session-force-timeout", "s",
-                "an older force reading stops motion along the probe axis and teleop", Range::above(0, 0.1)},
+                "an older force reading stops motion along the probe axis and teleop", Range::closed(0.002, 0.1)},
     s.force_timeout);
   f(SettingInfo{"session/force_lost", "force-lost", "s", "force reading missing this long: fault, leave the skin",
                 Range::above(0, 1)},
