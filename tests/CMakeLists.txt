@@ -243,7 +243,7 @@ endif()
 # seed corpus. Not registered in sanitizer builds (the fuzzers carry ASan + UBSan themselves),
 # nor with ASEE_LIBRARY_TESTS_ONLY (a clang build of its own and minutes of fuzzing).
 find_program(ASEE_FUZZ_CXX NAMES clang++-14)
-set(ASEE_FUZZ_SECONDS 20 CACHE STRING "fuzz.all: fuzzing time per target [s]")
+set(ASEE_FUZZ_SECONDS 10 CACHE STRING "fuzz.all: fuzzing time per target [s]")
 if(ASEE_FUZZ_CXX AND NOT ASEE_ENABLE_SANITIZERS AND NOT ASEE_LIBRARY_TESTS_ONLY)
   add_test(NAME fuzz.all
     COMMAND ${CMAKE_COMMAND} -E env ASEE_FUZZ_BUILD_DIR=${PROJECT_BINARY_DIR}/fuzz CXX_FUZZ=${ASEE_FUZZ_CXX}

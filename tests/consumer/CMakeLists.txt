@@ -4,19 +4,21 @@
 #   -DASEE_CONSUMER_EXPECT_IO=OFF  asee::io must not be (configure with
 #                                  -DCMAKE_DISABLE_FIND_PACKAGE_nlohmann_json=ON): asee::asee alone
 #   -DASEE_CONSUMER_PCL=ON         also consumer_pcl_stages through COMPONENTS pcl (needs PCL)
-# consumer_pipeline and consumer_readme_session link the opt-in asee::instances (the package's
-# heavy pieces precompiled); every other program here is header-only (asee::asee), so both ways
-# build.
+# consumer_app, consumer_pipeline and consumer_readme_session link the opt-in asee::instances (the
+# package's heavy pieces precompiled); consumer_pcl_stages (every stage and the estimator),
+# consumer_parallel and consumer_io are header-only (asee::asee), so both ways build.
 cmake_minimum_required(VERSION 3.16)
 project(asee_consumer LANGUAGES CXX)
 option(ASEE_CONSUMER_EXPECT_IO "asee::io must be provided" ON)
 option(ASEE_CONSUMER_PCL "build consumer_pcl_stages with asee::pcl" OFF)
 find_package(asee 0.1 CONFIG REQUIRED)
+# The umbrella header with Eigen only; its heavy bodies precompiled (asee::instances declares them),
+# so this file checks what the header pulls in, not the fits' instantiation again.
 add_executable(consumer_app main.cpp)
-target_link_libraries(consumer_app PRIVATE asee::asee)
+target_link_libraries(consumer_app PRIVATE asee::instances)
 # The README's ScanSession snippet (package.readme_snippet checks the README holds these lines),
 # linked as the README suggests for a real app: with the precompiled pieces (a quarter of the
-# compile time; main.cpp and pcl_stages.cpp keep the header-only path built).
+# compile time).
 add_executable(consumer_readme_session readme_session.cpp)
 target_link_libraries(consumer_readme_session PRIVATE asee::instances)
 # The opt-in two-thread stages through their own target.

@@ -92,7 +92,7 @@ TEST(Settings, PerceptionRangesAndRulesNameTheSetting) {
 TEST(Settings, ControllerAndWorkflowRangesAndRulesNameTheSetting) {
   ProbeControllerSettings<double> c;
   c.force.smoothing = 1.0;
-  EXPECT_EQ(validate(c), "force/smoothing = 1 is outside (0, 1) [1]");
+  EXPECT_EQ(validate(c), "force/smoothing = 1 is outside [0.1, 1) [1]");
   c = {};
   c.force_tare.min_samples = 129;
   EXPECT_TRUE(has(validate(c), "force_tare/min_samples = 129"));
