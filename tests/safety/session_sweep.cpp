@@ -13,9 +13,10 @@
 //   joint guard held the retraction or the return (a joint at its soft limit, a singularity).
 //   each fault's own goal (its cause, its timing, its safe motion), but for the body rising
 //   into the probe, whose cap reaction within 20 ms is measured and printed, not asserted.
+//   by hand (DISABLED_RandomSettings*): every real-valued setting of the session and the
+//   controller at once, drawn at random from what validate_session accepts: 0 reflexes and the
+//   force at or below the cap plus the force sensor's own error.
 // Each run's world (skin, cameras, force sensor) is drawn from a family and printed with it.
-//   every real-valued setting of the session and the controller at once, drawn at random from
-//   what validate_session accepts: 0 reflexes and the force at or below the cap.
 //   ASEE_SESSION_RUNS   starts per path for the workflow (default 100); faults use an eighth
 //   ASEE_SESSION_DRAWS  settings drawn per path for the combined sweep (default 24)
 //   ASEE_SESSION_SEED   another family of draws for it (default 0)
@@ -52,6 +53,12 @@ bool says_why(const std::string& msg) {
   for (int j = 1; j <= 7; ++j)
     if (msg.find("joint " + std::to_string(j) + " at ") != std::string::npos) return true;
   return msg.find("near a singularity (sigma_min ") != std::string::npos;
+}
+
+// A range's end as the sweeps run it: an open end 1e-3 of the range inside it.
+double inner_end(const asee::Range& r, bool high) {
+  const double span = r.hi - r.lo;
+  return high ? (r.hi_open ? r.hi - 1e-3 * span : r.hi) : (r.lo_open ? r.lo + 1e-3 * span : r.lo);
 }
 
 // ASEE_SESSION_RUN=I: only run I (-1: all).
@@ -286,7 +293,6 @@ void check_gain_ends(CommandKind path) {
         }
       }
     });
-    const double span = range.hi - range.lo;
     const auto with = [&](double v) {
       asee::ProbeControllerSettings<double> c = controller_settings(m);
       asee::visit_controller_settings(c, [&](const asee::SettingInfo& info, auto& field) {
@@ -299,7 +305,7 @@ void check_gain_ends(CommandKind path) {
     const auto accepted = [](const asee::ProbeControllerSettings<double>& c) {
       return asee::validate_session(asee::SessionSettings{}, c).empty();
     };
-    for (double v : {range.lo_open ? range.lo + 1e-3 * span : range.lo, range.hi_open ? range.hi - 1e-3 * span : range.hi}) {
+    for (double v : {inner_end(range, false), inner_end(range, true)}) {
       // Where a rule between settings refuses the range's end, the last value it accepts.
       if (!accepted(with(v))) {
         double ok = def, bad = v;
@@ -351,8 +357,7 @@ Draw draw_settings(const asee::RobotModel& m, std::mt19937_64& rng) {
       const asee::Range& r = info.range;
       if (!std::isfinite(r.lo) || !std::isfinite(r.hi)) return;  // unbounded: its default
       if (!only.empty() && only != info.key) return;
-      const double span = r.hi - r.lo;
-      const double lo = r.lo_open ? r.lo + 1e-3 * span : r.lo, hi = r.hi_open ? r.hi - 1e-3 * span : r.hi;
+      const double lo = inner_end(r, false), hi = inner_end(r, true);
       const double k = u(rng);
       field = k < 1.0 / 3 ? lo : k < 2.0 / 3 ? hi : lo + (hi - lo) * u(rng);
     }

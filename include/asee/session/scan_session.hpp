@@ -321,7 +321,7 @@ class ScanSession {
             break;
           }
           state_ = SessionState::kLeaving;
-          anchor_ = retract_from_ = T_.translation();
+          begin_retraction();
           retract(in.q, v_retract, touching);
         } else if (return_step()) {
           reset_to_home();
@@ -424,7 +424,7 @@ class ScanSession {
                            c != FaultCause::kKinematics && c != FaultCause::kStalled &&
                            c != FaultCause::kContactPersists;
     fault_motion_ = moving && steerable ? FaultMotion::kRetract : FaultMotion::kBrake;
-    anchor_ = retract_from_ = T_.translation();
+    begin_retraction();
     ctrl_.reset();
   }
 
@@ -489,9 +489,12 @@ class ScanSession {
   void begin_leaving() {
     state_ = SessionState::kLeaving;
     touches_ = 0;
-    anchor_ = retract_from_ = T_.translation();
+    begin_retraction();
     ctrl_.reset();
   }
+
+  /// A retraction starts here: its last contact and its origin (retracted_too_far).
+  void begin_retraction() { anchor_ = retract_from_ = T_.translation(); }
 
   /// The snapshot's capture time, its normal into the base frame (pushed into the average) and
   /// its min(d_z) for the next control step. False when the capture time cannot be used.
