@@ -344,13 +344,15 @@ else()
       add_test(NAME safety.sweep_${robot}_${_path} COMMAND ${name} --gtest_filter=Sweep.${_P})
       set_tests_properties(safety.sweep_${robot}_${_path} PROPERTIES TIMEOUT 600 LABELS safety)
       # The whole workflow and each fault; both ends of every setting validate accepts: the
-      # stream's shares, the controller's gains. (Session.DISABLED_RandomSettings*, all settings
-      # at once, is run by hand: docs/safety.md.)
-      foreach(_what workflow faults share_ends gain_ends)
+      # stream's shares, the controller's gains; every setting at once, drawn (random_settings:
+      # in this build only, not again under the sanitizers or g++-11, for CI's time).
+      foreach(_what workflow faults share_ends gain_ends random_settings)
         string(REPLACE "_ends" "" _e ${_what})
         _asee_capitalized(_W ${_e})
         if(_what MATCHES "_ends$")
           set(_W "${_W}Ends")
+        elseif(_what STREQUAL "random_settings")
+          set(_W "RandomSettings")
         endif()
         add_test(NAME safety.session_${robot}_${_what}_${_path} COMMAND ${name} --gtest_filter=Session.${_W}${_P})
         set_tests_properties(safety.session_${robot}_${_what}_${_path} PROPERTIES TIMEOUT 600 LABELS safety)

@@ -277,27 +277,54 @@ TEST(JointGuard, SlowsNearTheElbowSingularityAndStopsAtIt) {
 }
 
 // Leaving a singular neighbourhood the twist is not slowed (the joint speeds fall as
-// 1 / sigma_min by themselves); approaching it, it is, down to the stop.
+// 1 / sigma_min by themselves); approaching it, it is, down to the stop. Whether a twist leaves
+// is judged against sigma_min of the SVD a small step along the robot's inverse either way
+// (Eigen's JacobiSVD and pseudo-inverse, not the guard's gradient): over random twists at three
+// poses near the stretched elbow the guard says so (sigma_away) and does not slow it, and
+// slows the twists that approach unless the caller's trend says sigma_min rose.
 TEST(JointGuard, SlowsOnlyWhileSigmaFalls) {
   const asee::RobotModel m = asee::panda_model();
   asee::JointGuardSettings s;
-  V7 q = ready_pose();
-  q(3) = -0.52;  // near the stretched elbow: sigma_min below the threshold
-  const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
-  V6 V;
-  V << 0.002, 0.001, -0.003, 0.02, -0.01, 0.03;  // small: no velocity bound binds
-  V7 qd;
-  V6 Vo;
-  asee::JointGuardReport falling, rising;
-  EXPECT_EQ(asee::guard_tip_twist(m, s, J, q, V, false, qd, Vo, falling, false), Status::kNearSingular);
-  EXPECT_EQ(asee::guard_tip_twist(m, s, J, q, V, false, qd, Vo, rising, true), Status::kNearSingular);
-  ASSERT_LT(falling.sigma_min, s.singular_threshold);
-  ASSERT_GT(falling.sigma_min, s.singular_stop);
-  EXPECT_NEAR(falling.scale, asee::singular_slowdown(s, falling.sigma_min), 1e-12);
-  EXPECT_LT(falling.scale, 1.0);
-  EXPECT_EQ(rising.scale, 1.0);
-  EXPECT_TRUE(rising.near_singular) << "still reported";
-  EXPECT_LT((Vo - V).norm(), 1e-15);
+  const auto sigma_at = [](const V7& q) {
+    return Eigen::JacobiSVD<Eigen::Matrix<double, 6, 7>>(tip_jacobian(q)).singularValues()(5);
+  };
+  int away = 0, toward = 0;
+  for (double q4 : {-0.6, -0.52, -0.49}) {
+    V7 q = ready_pose();
+    q(3) = q4;  // near the stretched elbow: sigma_min below the threshold
+    const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
+    const Eigen::Matrix<double, 7, 6> Jp = J.completeOrthogonalDecomposition().pseudoInverse();
+    auto rng = rng_for(91, static_cast<int>(q4 * -100));
+    std::uniform_real_distribution<double> lin(-3e-4, 3e-4), ang(-3e-3, 3e-3);  // small: no velocity bound binds
+    for (int c = 0; c < 40; ++c) {
+      V6 V;
+      V << lin(rng), lin(rng), lin(rng), ang(rng), ang(rng), ang(rng);
+      const double h = 1e-3 / (Jp * V).norm();  // a 1 mrad step of the joints
+      const double rate = (sigma_at(q + h * Jp * V) - sigma_at(q - h * Jp * V)) / (2 * h);  // [m/rad per s]
+      if (std::abs(rate) < 1e-4 * V.norm()) continue;  // along the neighbourhood: either may hold
+      V7 qd;
+      V6 Vo;
+      asee::JointGuardReport plain, trend;
+      EXPECT_EQ(asee::guard_tip_twist(m, s, J, q, V, false, qd, Vo, plain, false), Status::kNearSingular);
+      ASSERT_LT(plain.sigma_min, s.singular_threshold);
+      ASSERT_GT(plain.sigma_min, s.singular_stop);
+      EXPECT_TRUE(plain.near_singular) << "still reported";
+      EXPECT_EQ(plain.sigma_away, rate > 0) << q4 << " " << c;
+      if (rate > 0) {
+        ++away;
+        EXPECT_EQ(plain.scale, 1.0);
+        EXPECT_LT((Vo - V).norm(), 1e-15);
+      } else {
+        ++toward;
+        EXPECT_NEAR(plain.scale, asee::singular_slowdown(s, plain.sigma_min), 1e-12);
+        EXPECT_LT(plain.scale, 1.0);
+        asee::guard_tip_twist(m, s, J, q, V, false, qd, Vo, trend, true);  // the caller saw sigma_min rise
+        EXPECT_EQ(trend.scale, 1.0);
+      }
+    }
+  }
+  EXPECT_GT(away, 20);
+  EXPECT_GT(toward, 20);
 }
 
 // V_keep (the force law's v_z) gets back what the bounds leave once a fast turn has scaled the
@@ -325,7 +352,7 @@ TEST(JointGuard, GivesTheKeptPartWhatTheBoundsLeave) {
       ASSERT_NE(st, Status::kNonFiniteInput);
       if (r.sigma_min <= s.singular_stop) continue;
       EXPECT_GE(r.scale_keep, r.scale - 1e-15) << c;
-      EXPECT_LE(r.scale_keep, asee::singular_slowdown(s, r.sigma_min) + 1e-15) << c;
+      EXPECT_LE(r.scale_keep, asee::singular_factor(s, r.sigma_min, r.sigma_away) + 1e-15) << c;
       if (r.joint_limit) {
         EXPECT_EQ(r.scale_keep, r.scale) << c;
       }

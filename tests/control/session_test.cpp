@@ -130,7 +130,50 @@ TEST(ScanSession, ForceAboveTheCapRetractsInTheSameTick) {
   }
   EXPECT_LT(v, 0.0);
   w.run(0.2);
-  EXPECT_LT(w.v_axis(), -0.9 * w.session.settings().retract_floor);
+  EXPECT_LT(w.v_axis(), -0.9 * w.session.settings().cap_retract_speed);
+}
+
+// The operator's full slide with the probe held tilted 20 deg from the skin's normal (K_p = 0),
+// toward the side where the slide would go into the body: the tip goes no faster into the body
+// (along the normal) than without the slide, where in the tilted probe's own x-y plane it would
+// add sin(20 deg) of the slide speed.
+TEST(ScanSession, ASlideNeverGoesIntoTheBody) {
+  const double tilt = 20.0 * 3.14159265358979 / 180.0;
+  double into[2] = {0, 0}, settled[2] = {0, 0}, moved[2] = {0, 0};
+  for (int slide = 0; slide < 2; ++slide) {
+    static asee::ScanSession session;
+    Script w(session);
+    asee::ProbeControllerSettings<double> c = rig_settings();
+    c.orientation.kp = 0.0;  // the probe stays tilted (validate accepts it)
+    ASSERT_EQ(session.configure(c, joint_path()), Status::kOk);
+    w.tick();
+    // The skin's normal, fixed in the base frame: 20 deg from the start's probe axis, toward +x.
+    const Eigen::Vector3d n_base = w.session.pose().linear() * Eigen::Vector3d(std::sin(tilt), 0.0, std::cos(tilt));
+    const auto step = [&] {
+      w.normal = (w.session.pose().linear().transpose() * n_base).cast<float>();  // as the cameras see it
+      w.tick();
+    };
+    w.in.request.start = true;
+    w.force = 3.0;
+    for (int k = 0; k < 1000; ++k) step();
+    ASSERT_EQ(w.out.state, SessionState::kScanning);
+    w.in.joystick.x = slide;  // along probe +x: the normal's side
+    into[slide] = -1.0;
+    for (int k = 0; k < 500; ++k) {
+      step();
+      const Eigen::Vector3d v = w.out.tip_twist_base.head<3>();
+      into[slide] = std::max(into[slide], v.dot(n_base));
+      if (k >= 200) settled[slide] = std::max(settled[slide], v.dot(n_base));  // the slide at full speed
+      moved[slide] = std::max(moved[slide], (v - v.dot(n_base) * n_base).norm());
+    }
+  }
+  const double speed = asee::TeleopSettings{}.max_slide_speed;
+  EXPECT_GT(moved[1], 0.5 * speed);  // it does slide
+  // At full speed: the same as without the slide, to numerics. While the stream ramps onto it,
+  // its jerk-limited joints leave the straight twist line by a little (measured: 4 % of the
+  // uncut sin(tilt) share, 0.26 of 6.8 mm/s; uncut, the settled share is 7.5 mm/s).
+  EXPECT_LE(settled[1], settled[0] + 1e-6 * speed) << settled[1] << " vs " << settled[0];
+  EXPECT_LE(into[1], into[0] + 0.1 * speed * std::sin(tilt)) << into[1] << " vs " << into[0];
 }
 
 TEST(ScanSession, EachFaultHasItsCauseAndEndsOnlyOnReset) {
@@ -198,6 +241,54 @@ TEST(ScanSession, ANoisyReadingInTheAirDoesNotHoldTheRetraction) {
     w.tick();
   }
   EXPECT_EQ(w.out.state, SessionState::kHome);
+}
+
+// The return that keeps meeting the skin (a fourth touch on the way home) and the retraction of
+// an arm that barely follows its command (held by a hand, 1 % of the command) each end in
+// kStalled, with the arm at rest.
+TEST(ScanSession, NoProgressOffTheSkinOrHomeIsAStallFault) {
+  for (const bool held : {false, true}) {
+    SCOPED_TRACE(held ? "held arm" : "touching on the way home");
+    static asee::ScanSession session;
+    Script w(session);
+    ASSERT_TRUE(start_scanning(w));
+    w.in.request.finish = true;
+    int touches = 0;
+    double stalled_at = -1;
+    const double finish = w.t;
+    for (int k = 0; k < 15000 && w.out.state != SessionState::kFault; ++k) {
+      if (held) {
+        w.force = 3.0;  // still on the skin: the retraction goes on
+        const Vector7 q = w.in.q;
+        w.tick();
+        w.in.q = q + 0.01 * (w.in.q - q);
+      } else {
+        // Touching again each time the return begins; off the skin once it retracts.
+        if (w.out.state == SessionState::kReturning && w.force < 1.0) {
+          w.force = 2.0;
+          ++touches;
+        } else if (w.out.state == SessionState::kLeaving && w.force > 1.0 && w.t - finish > 0.05) {
+          w.force = 0.1;
+        }
+        w.tick();
+      }
+      if (w.out.state == SessionState::kFault) stalled_at = w.t;
+    }
+    EXPECT_EQ(w.out.state, SessionState::kFault);
+    EXPECT_EQ(w.out.fault, FaultCause::kStalled);
+    EXPECT_EQ(w.out.status, Status::kFault);
+    if (held) {
+      // A window of stall_time without progress, after at most one window already begun.
+      EXPECT_GE(stalled_at - finish, w.session.settings().stall_time);
+      EXPECT_LE(stalled_at - finish, 2.0 * w.session.settings().stall_time + 0.01);
+    } else {
+      EXPECT_EQ(touches, 4);  // three more returns were tried, the fourth touch ends it
+    }
+    w.force = 0.1;
+    w.run(1.0);
+    EXPECT_TRUE(w.out.qdot.isZero(0.0));
+    EXPECT_EQ(w.out.state, SessionState::kFault);
+  }
 }
 
 TEST(ScanSession, StaleOrFrozenJointsBrake) {

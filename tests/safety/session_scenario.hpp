@@ -305,12 +305,15 @@ inline SessionRun run_session(const asee::RobotModel& m, CommandKind path, int i
       const double skin_speed = t < 4.0 ? 0.04 : 0.0;  // the body's own motion along -normal_in
       if (V.head<3>().dot(skin.normal_in) + skin_speed < 0) r.cap_reaction = t + ArmModel::kT - first_cap_reading;
     }
-    if (trace)
-      std::fprintf(trace, "%.3f,%s,%s,%s,%.4f,%.4f,%.3f,%.5f,%.5f,%.5f,%d,%d,%d,%.4f,%.5f,%.5f\n", t,
+    if (trace) {
+      std::fprintf(trace, "%.3f,%s,%s,%s,%.4f,%.4f,%.3f,%.5f,%.5f,%.5f,%d,%d,%d,%.4f,%.5f,%.5f", t,
                    asee::to_string(out.state), asee::to_string(out.fault), asee::to_string(out.status), f,
                    out.force_normal, std::acos(std::clamp(z.dot(skin.normal_in), -1.0, 1.0)) / kDeg, p.x(), p.y(),
                    p.z(), out.flags.new_frame ? 1 : 0, out.flags.frame_rejected ? 1 : 0, out.flags.control_step ? 1 : 0,
                    out.guard.scale, out.guard.sigma_min, session.last_control().twist_body(2));
+      for (int j = 0; j < 7; ++j) std::fprintf(trace, ",%.4f", arm.q()(j));
+      std::fprintf(trace, "\n");
+    }
     r.time = t + ArmModel::kT;
     if (r.refused && t > 0.5) break;
     if (r.home && t > r.home_time + 0.2) break;

@@ -13,14 +13,15 @@
 //   joint guard held the retraction or the return (a joint at its soft limit, a singularity).
 //   each fault's own goal (its cause, its timing, its safe motion), but for the body rising
 //   into the probe, whose cap reaction within 20 ms is measured and printed, not asserted.
-//   by hand (DISABLED_RandomSettings*): every real-valued setting of the session and the
-//   controller at once, drawn at random from what validate_session accepts: 0 reflexes and the
-//   force at or below the cap plus the force sensor's own error.
+//   every real-valued setting of the session and the controller at once (RandomSettings*),
+//   drawn at random from what validate_session accepts: 0 reflexes and the force at or below
+//   the cap plus the force sensor's own error.
 // Each run's world (skin, cameras, force sensor) is drawn from a family and printed with it.
 //   ASEE_SESSION_RUNS   starts per path for the workflow (default 100); faults use an eighth
 //   ASEE_SESSION_DRAWS  settings drawn per path for the combined sweep (default 24)
 //   ASEE_SESSION_SEED   another family of draws for it (default 0)
 //   ASEE_SESSION_TRACE=FILE with ASEE_SESSION_RUN=I: only run I, one CSV line per 1 ms to FILE
+//   ASEE_SESSION_FAULT=NAME (e.g. body_rises): the trace is that fault's run
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -71,7 +72,9 @@ SessionRun run_traced(const asee::RobotModel& m, CommandKind path, int i, Fault 
                       const asee::SessionSettings* ss = nullptr,
                       const asee::ProbeControllerSettings<double>* c = nullptr) {
   const char* file = std::getenv("ASEE_SESSION_TRACE");
-  std::FILE* trace = file && only_run() == i ? std::fopen(file, "w") : nullptr;
+  const char* only_fault = std::getenv("ASEE_SESSION_FAULT");
+  const bool this_fault = !only_fault || std::string(only_fault) == fault_name(fault);
+  std::FILE* trace = file && only_run() == i && this_fault ? std::fopen(file, "w") : nullptr;
   const SessionRun r = run_session(m, path, i, fault, SessionScenario{}, ss, trace, c);
   if (trace) std::fclose(trace);
   return r;
@@ -425,7 +428,7 @@ void check_random_settings(CommandKind path) {
         ++under_way;
       }
     }
-    if (scanned > 0 || only_run() >= 0) {
+    if (scanned > 0 || (only_run() >= 0 && k >= only_run() / 16)) {  // ASEE_SESSION_RUN: up to its draw
       ++kept;
     } else {
       ++refusing_draws;
@@ -441,11 +444,10 @@ void check_random_settings(CommandKind path) {
               runs_done, worst_margin, home, ends.c_str(), under_way);
 }
 
-// Not yet in the default suite (docs/safety.md, "Settings in combination"): on the FR3's
-// Cartesian path a fast turn with the singular band at its narrowest still reflexes at the
-// wrist (1 of 15 arm, path and seed families). Run by hand:
-//   build/tests/asee_safety_fr3 --gtest_also_run_disabled_tests --gtest_filter='Session.*RandomSettings*'
-TEST(Session, DISABLED_RandomSettingsCartesian) { check_random_settings(CommandKind::kCartesian); }
-TEST(Session, DISABLED_RandomSettingsJoint) { check_random_settings(CommandKind::kJoint); }
+// In the default suite at ASEE_SESSION_SEED 0; other families by hand (docs/safety.md,
+// "Settings in combination"):
+//   ASEE_SESSION_SEED=3 build/tests/asee_safety_fr3 --gtest_filter='Session.RandomSettings*'
+TEST(Session, RandomSettingsCartesian) { check_random_settings(CommandKind::kCartesian); }
+TEST(Session, RandomSettingsJoint) { check_random_settings(CommandKind::kJoint); }
 
 }  // namespace

@@ -55,6 +55,7 @@ struct JointGuardReport {
   double scale_keep = 1.0;     ///< factor applied to V_keep [-], in [scale, 1]
   double sigma_min = 0.0;      ///< smallest singular value of the tip Jacobian [m/rad]
   bool near_singular = false;  ///< sigma_min < singular_threshold: slowed (or stopped)
+  bool sigma_away = false;     ///< near a singularity, the task raises sigma_min: not slowed
   bool joint_limit = false;    ///< a joint at its soft limit was asked to go further: stopped there
   bool velocity_bound = false; ///< a joint velocity bound scaled the twist
   /// The bound that scaled the twist is a joint's braking curve toward its soft limit: the arm
@@ -170,23 +171,19 @@ Scalar task_scale(const Eigen::Matrix<Scalar, 7, 1>& a, const Eigen::Matrix<Scal
 /// threshold), points along the gradient of sigma_min projected into the null space of J, so
 /// the tip stays still (moving along the smallest singular direction as well moved the tip into
 /// the skin while the slowed task could not retract as fast: tests/safety sweep, elbow starts,
-/// 10.7 N against the 10 N cap). The gradient is exact, d sigma_min / d q_k = u^T (dJ/dq_k) v,
-/// with dJ/dq_k from J itself (a revolute chain, reference point at the tip: column i < k gets
-/// [z_i x Jv_k; 0], column i >= k gets [z_k x Jv_i; z_k x z_i]). Without it a start at a
+/// 10.7 N against the 10 N cap). The gradient is exact (sigma_gradient). Without it a start at a
 /// singularity (sigma_min <= singular_stop) never moved, and one near it crept (tests/safety
 /// sweep, joint path: most of the unsettled runs whose aligned pose is reachable). Zero when
 /// sigma_min >= singular_threshold; scaled into [lo, hi].
+/// The gradient of sigma_min over q [m/rad per rad], exact: d sigma_min / d q_k = u^T (dJ/dq_k) v,
+/// u and v the smallest singular pair of J (u from the eigen-decomposition `es` of J J^T), with
+/// dJ/dq_k from J itself (a revolute chain, reference point at the tip: column i < k gets
+/// [z_i x Jv_k; 0], column i >= k gets [z_k x Jv_i; z_k x z_i]). Zero where v is undefined.
 template <class Scalar>
-Eigen::Matrix<Scalar, 7, 1> singular_escape(const Eigen::Matrix<Scalar, 6, 7>& J,
-                                            const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Scalar, 6, 6>>& es,
-                                            const JointGuardSettings& s, const Eigen::Matrix<Scalar, 7, 1>& lo,
-                                            const Eigen::Matrix<Scalar, 7, 1>& hi) {
+Eigen::Matrix<Scalar, 7, 1> sigma_gradient(const Eigen::Matrix<Scalar, 6, 7>& J,
+                                           const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Scalar, 6, 6>>& es) {
   using Vector7 = Eigen::Matrix<Scalar, 7, 1>;
   using Vector3 = Eigen::Matrix<Scalar, 3, 1>;
-  using std::sqrt;
-  const Scalar l0 = es.eigenvalues()(0);
-  const Scalar sigma = l0 > Scalar(0) ? sqrt(l0) : Scalar(0);
-  if (!(sigma < Scalar(s.singular_threshold)) || !(s.nullspace_max > 0.0)) return Vector7::Zero();
   const Eigen::Matrix<Scalar, 6, 1> u = es.eigenvectors().col(0);
   Vector7 v = J.transpose() * u;
   const Scalar vn = v.norm();
@@ -203,6 +200,20 @@ Eigen::Matrix<Scalar, 7, 1> singular_escape(const Eigen::Matrix<Scalar, 6, 7>& J
     }
     g(k) = gk;
   }
+  return g;
+}
+
+template <class Scalar>
+Eigen::Matrix<Scalar, 7, 1> singular_escape(const Eigen::Matrix<Scalar, 6, 7>& J,
+                                            const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Scalar, 6, 6>>& es,
+                                            const JointGuardSettings& s, const Eigen::Matrix<Scalar, 7, 1>& lo,
+                                            const Eigen::Matrix<Scalar, 7, 1>& hi) {
+  using Vector7 = Eigen::Matrix<Scalar, 7, 1>;
+  using std::sqrt;
+  const Scalar l0 = es.eigenvalues()(0);
+  const Scalar sigma = l0 > Scalar(0) ? sqrt(l0) : Scalar(0);
+  if (!(sigma < Scalar(s.singular_threshold)) || !(s.nullspace_max > 0.0)) return Vector7::Zero();
+  Vector7 g = sigma_gradient(J, es);
   // Within the null space: remove all six right singular vectors (v_min too: moving along it
   // moves the tip, into the skin where the slowed task cannot retract as fast).
   for (int j = 0; j < 6; ++j) {
@@ -311,8 +322,14 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
   const Eigen::Matrix<Scalar, 6, 6> Ainv = es.eigenvectors() * w.asDiagonal() * es.eigenvectors().transpose();
   const Eigen::Matrix<Scalar, 7, 6> Jp = J_tip.transpose() * Ainv;
   const Vector7 task = Jp * V_tip;
-  // Near a singularity: the task's factor, which the null-space term shares (see above).
-  const double r_singular = rep.sigma_min < s.singular_threshold ? singular_factor(s, rep.sigma_min, sigma_rising) : 1.0;
+  // Near a singularity: the task's factor, which the null-space term shares (see above). A task
+  // that raises sigma_min (its rate along sigma_gradient) is not slowed: the trend of the
+  // caller's previous calls alone missed it where the slowed motion ran along the singular
+  // neighbourhood, and a retraction there crept at 2 % of its speed until the stall fault
+  // (tests/safety session sweep, stretched-arm starts: 3-5 of ~40 runs per arm and path).
+  if (rep.sigma_min < s.singular_threshold) rep.sigma_away = detail::sigma_gradient(J_tip, es).dot(task) > Scalar(0);
+  const double r_singular =
+      rep.sigma_min < s.singular_threshold ? singular_factor(s, rep.sigma_min, sigma_rising || rep.sigma_away) : 1.0;
   Vector7 n = Vector7::Zero();
   if (nullspace && r_singular > 0.0) {
     Vector7 z;

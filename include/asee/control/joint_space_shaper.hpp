@@ -266,7 +266,8 @@ class JointSpaceShaper {
     const Eigen::LDLT<Eigen::Matrix<Scalar, 6, 6>> ldlt(A);
     if (ldlt.info() != Eigen::Success) return false;
     const auto pinv = [&](const Vector6& x) -> Vector7 { return J_.transpose() * ldlt.solve(x); };
-    const Scalar r_guard = Scalar(singular_factor(settings_.guard, rep.sigma_min, sigma_trend_.rising()));
+    const Scalar r_guard =
+        Scalar(singular_factor(settings_.guard, rep.sigma_min, sigma_trend_.rising() || rep.sigma_away));
     if (!(r_guard > Scalar(0))) return false;
     const bool held = twist_line_valid_;  // the line was followed last period
     // The slowdown moves the joint image by (r - r_prev) / r_prev of the line: no more per period

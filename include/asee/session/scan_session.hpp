@@ -286,6 +286,7 @@ class ScanSession {
           out.flags.perception_hold = true;
         } else if (have_normal) {
           out.flags.tilt_limited = limit_tilt(n_probe, b);
+          slide_along_skin(n_probe, b);
         } else {
           b(3) = b(4) = 0;
         }
@@ -293,9 +294,11 @@ class ScanSession {
         // Above the cap the retraction holds until the laws have seen a reading at or below it.
         if (force_fresh && F > sf.force_cap) cap_latched_ = true;
         if (cap_latched_) {
-          b.setZero();
-          b(2) = -v_retract;
+          // Off the skin as the finish leaves it (retract): where a joint's bound blocks -z, a
+          // free direction or no motion, never the push the blocked -z would leave.
           out.flags.force_cap = true;
+          retract(in.q, v_retract, true);
+          break;
         }
         set_body_target(b);
         break;
@@ -558,6 +561,17 @@ class ScanSession {
     }
   }
 
+  /// The operator's slide (b's x and y, eq. (7)) never goes into the body: its part along the
+  /// normal n_probe (into the body), where positive, is taken out, so a probe still tilted on
+  /// the skin slides along it and the force law alone presses. Sliding in the tilted probe's own
+  /// x-y plane went sin(tilt) of the slide into the skin (the combined settings sweep, FR3 joint:
+  /// 54 mm/s into 2.8 N/mm skin at a 30 deg tilt, 56 N against a 25 N cap).
+  static void slide_along_skin(const Vector3& n_probe, Vector6& b) {
+    const Vector3 slide(b(0), b(1), 0.0);
+    const double into = slide.dot(n_probe);
+    if (into > 0.0) b.head<3>() -= into * n_probe;
+  }
+
   /// The tilt part of the body twist b (omega_x, omega_y) turns the probe toward n_probe only,
   /// and no faster than K_p of eq. (2) times the angle left: between frames this is eq. (2)'s
   /// P term at 1 kHz, so the probe comes to rest on the normal and never turns past it. True
@@ -578,12 +592,12 @@ class ScanSession {
     return (limited - w).norm() > 1e-9;
   }
 
-  /// Retraction speed [m/s] for a contact force F [N]: at least retract_floor and the
-  /// controller's retract_speed, faster the deeper above the cap, at most max_linear_speed.
+  /// Retraction speed [m/s] for a contact force F [N]: above the cap cap_retract_speed, else
+  /// the larger of retract_floor and the controller's retract_speed; at most max_linear_speed.
   double retract_speed(double F) const {
     const SafetySettings& sf = ctrl_.settings().safety;
-    double v = std::max(sf.retract_speed, settings_.retract_floor);
-    if (std::isfinite(F) && F > sf.force_cap) v += settings_.retract_gain * (F - sf.force_cap);
+    const double v = std::isfinite(F) && F > sf.force_cap ? settings_.cap_retract_speed
+                                                          : std::max(sf.retract_speed, settings_.retract_floor);
     return std::min(v, sf.max_linear_speed);
   }
 

@@ -31,11 +31,15 @@ struct SessionSettings {
   double force_lost = 0.1;
   /// Hard tier: a contact force above this multiple of the controller's cap is a fault [-].
   double hard_cap_factor = 1.5;
-  /// The slowest retraction, whatever the controller's retract_speed [m/s]: above the cap, on
-  /// the way off the skin, and in a fault.
+  /// The slowest retraction, whatever the controller's retract_speed [m/s]: on the way off the
+  /// skin and in a fault.
   double retract_floor = 0.02;
-  /// Extra retraction speed per newton above the cap [m/(N s)]: a deep press leaves faster.
-  double retract_gain = 0.005;
+  /// The retraction above the cap [m/s], at least retract_floor, at most max_linear_speed. A
+  /// speed that grew with the excess (retract_floor plus 5 mm/s per N) matched a body rising
+  /// 40 mm/s into the probe only 4 N above the cap (the session sweep's body-rises fault: up to
+  /// 13.9 N against 10 N; 10.9 N at 50 mm/s). Faster is not safer: at the arm's 1.5-1.8 m/s the
+  /// probe left and met the skin again harder (the combined sweep, FR3 joint: 29.6 N against 25).
+  double cap_retract_speed = 0.05;
   /// No new normal for this long: the tilt is held and teleop stops; the force law goes on [s].
   double perception_hold = 0.25;
   /// No new normal for this long: fault, and the probe leaves the skin [s].
@@ -101,12 +105,12 @@ void visit_session_settings(S& s, F&& f) {
   f(SettingInfo{"session/hard_cap_factor", "hard-cap-factor", "1", "contact force above this times the cap: fault",
                 Range::closed(1.1, 3)},
     s.hard_cap_factor);
-  f(SettingInfo{"session/retract_floor", "retract-floor", "m/s", "slowest retraction above the cap and off the skin",
+  f(SettingInfo{"session/retract_floor", "retract-floor", "m/s", "slowest retraction off the skin and in a fault",
                 Range::closed(0.005, 0.05)},
     s.retract_floor);
-  f(SettingInfo{"session/retract_gain", "retract-gain", "m/(N s)", "extra retraction speed per newton above the cap",
-                Range::closed(0, 0.05)},
-    s.retract_gain);
+  f(SettingInfo{"session/cap_retract_speed", "cap-retract-speed", "m/s", "retraction above the cap",
+                Range::closed(0.005, 0.1)},
+    s.cap_retract_speed);
   f(SettingInfo{"session/perception_hold", "perception-hold", "s", "no new normal this long: tilt held, teleop off",
                 Range::above(0, 2)},
     s.perception_hold);
@@ -181,6 +185,8 @@ std::string validate_session(const SessionSettings& s, const ProbeControllerSett
   if (std::string why = validate(c); !why.empty()) return why;
   if (!(s.force_lost > s.force_timeout)) return "session/force_lost must exceed session/force_timeout";
   if (!(s.perception_lost > s.perception_hold)) return "session/perception_lost must exceed session/perception_hold";
+  if (!(s.cap_retract_speed >= s.retract_floor))
+    return "session/cap_retract_speed must be at least session/retract_floor";
   if (!(s.retract_floor <= c.safety.max_linear_speed))
     return "session/retract_floor must not exceed safety/max_linear_speed";
   if (!(s.frame_max_age >= s.stale_after)) return "session/frame_max_age must be at least session/stale_after";
