@@ -14,6 +14,6 @@ namespace asee {
 template Status guard_tip_twist<double>(const RobotModel&, const JointGuardSettings&, const Eigen::Matrix<double, 6, 7>&,
                                         const Eigen::Matrix<double, 7, 1>&, const Eigen::Matrix<double, 6, 1>&, bool,
                                         Eigen::Matrix<double, 7, 1>&, Eigen::Matrix<double, 6, 1>&, JointGuardReport&,
-                                        bool, const Eigen::Matrix<double, 6, 1>&);
+                                        bool, const Eigen::Matrix<double, 6, 1>&, const Eigen::Matrix<double, 7, 1>*);
 
 }  // namespace asee

@@ -4,7 +4,9 @@
 // shaper's finite differences against the limits, and the written status contract of
 // ProbeController, one status at a time. The robot's inverse is Eigen's complete orthogonal
 // decomposition here, not the library's.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <Eigen/Dense>
@@ -400,6 +402,74 @@ TEST(JointGuard, FadesTheNullSpaceTermWhileSigmaFalls) {
   ASSERT_GE(falling.sigma_min, s.singular_threshold);
   EXPECT_LT((qf - qr).norm(), 1e-15);
   EXPECT_GT(qf.norm(), 1e-3);
+}
+
+// The task comes first on the joint path: the null-space term (centering, written out again
+// here) never cuts the twist below what the bounds leave the task alone, though its projection
+// can push a joint toward the soft limit it brakes at. Random poses with a joint inside its
+// braking zone, random twists; the robot's inverse is Eigen's complete orthogonal
+// decomposition. The draws must include poses where the centering alone would have cut the task.
+TEST(JointGuard, TheNullSpaceTermNeverCutsTheTask) {
+  const asee::RobotModel m = asee::panda_model();
+  const asee::JointGuardSettings s;
+  const int n = seed_count(400);
+  int checked = 0, centering_would_cut = 0;
+  for (int c = 0; c < n; ++c) {
+    std::mt19937_64 g = rng_for(0x7A5CF1, c);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    V7 q;
+    for (int i = 0; i < 7; ++i) q(i) = 0.5 * (m.q_min[i] + m.q_max[i]) + 0.7 * u(g) * 0.5 * (m.q_max[i] - m.q_min[i]);
+    const int j = static_cast<int>(std::floor(3.5 * (u(g) + 1.0))) % 7;  // this joint in its braking zone
+    const bool top = u(g) > 0;
+    const double into = 0.02 * (0.5 * (u(g) + 1.0));                     // 0-20 mm rad short of the soft limit
+    q(j) = top ? m.q_max[j] - s.limit_margin - into : m.q_min[j] + s.limit_margin + into;
+    const Eigen::Matrix<double, 6, 7> J = tip_jacobian(q);
+    if (Eigen::JacobiSVD<Eigen::Matrix<double, 6, 7>>(J).singularValues()(5) < 2 * s.singular_threshold) continue;
+    V6 V;
+    for (int i = 0; i < 3; ++i) V(i) = 0.03 * u(g);
+    for (int i = 3; i < 6; ++i) V(i) = 0.3 * u(g);
+    V7 lo, hi;
+    asee::joint_velocity_bounds(m, s, q, lo, hi);
+    const V7 a = robot_qdot(q, V);
+    const auto scale_of = [&](const V7& b) {  // largest x in [0, 1] with lo <= x a + b <= hi
+      double x = 1.0;
+      for (int i = 0; i < 7; ++i) {
+        if (b(i) > hi(i) + 1e-12 || b(i) < lo(i) - 1e-12) return 0.0;
+        if (a(i) > 0) x = std::min(x, (hi(i) - b(i)) / a(i));
+        if (a(i) < 0) x = std::min(x, (lo(i) - b(i)) / a(i));
+      }
+      return std::max(x, 0.0);
+    };
+    const double alone = scale_of(V7::Zero());
+    // The centering term of JointGuardSettings, projected into the null space and scaled into the bounds.
+    V7 z;
+    for (int i = 0; i < 7; ++i) {
+      const double mid = 0.5 * (m.q_min[i] + m.q_max[i]), half = 0.5 * (m.q_max[i] - m.q_min[i]);
+      z(i) = std::clamp(s.nullspace_gain * (mid - q(i)) / half, -s.nullspace_max, s.nullspace_max);
+    }
+    V7 b = z - robot_qdot(q, J * z);
+    double fit = 1.0;
+    for (int i = 0; i < 7; ++i) {
+      if (b(i) > 0) fit = std::min(fit, hi(i) / b(i));
+      if (b(i) < 0) fit = std::min(fit, lo(i) / b(i));
+    }
+    b *= std::max(fit, 0.0);
+    if (scale_of(b) < alone - 1e-6) ++centering_would_cut;
+    V7 qd;
+    V6 Vo;
+    asee::JointGuardReport r;
+    ASSERT_NE(asee::guard_tip_twist(m, s, J, q, V, true, qd, Vo, r), Status::kNonFiniteInput);
+    ++checked;
+    EXPECT_GE(r.scale, alone - 1e-9) << c;
+    EXPECT_LT((J * qd - Vo).norm(), 1e-9 * (1 + qd.norm())) << c;
+    for (int i = 0; i < 7; ++i) {
+      EXPECT_LE(qd(i), hi(i) + 1e-12) << c << " joint " << i;
+      EXPECT_GE(qd(i), lo(i) - 1e-12) << c << " joint " << i;
+    }
+  }
+  EXPECT_GT(checked, n / 2);
+  EXPECT_GT(centering_would_cut, 0) << "no draw where the centering takes the task's room";
+  std::printf("null space vs task: %d poses, centering alone would cut the task in %d\n", checked, centering_would_cut);
 }
 
 // ---- the 1 kHz shaper -----------------------------------------------------------------------

@@ -291,6 +291,47 @@ TEST(ScanSession, NoProgressOffTheSkinOrHomeIsAStallFault) {
   }
 }
 
+// A probe that never touched the skin since the start has nothing to leave: when its
+// retraction is held for stall_time (a landing the guard stopped short of the skin near a
+// singularity), it returns home from there instead of faulting; still held, that return stalls.
+TEST(ScanSession, ALeavingThatNeverTouchedTheSkinReturnsHomeWhenHeld) {
+  static asee::ScanSession session;
+  Script w(session);
+  w.in.request.start = true;
+  w.run(0.3);
+  ASSERT_EQ(w.out.state, SessionState::kLanding);  // in the air (0.1 N), 20 cm above the skin
+  w.in.request.finish = true;
+  const double finish = w.t;
+  double returning_at = -1;
+  const auto held_tick = [&] {
+    const Vector7 q = w.in.q;
+    w.tick();
+    w.in.q = q + 0.01 * (w.in.q - q);
+  };
+  for (int k = 0; k < 6000 && returning_at < 0; ++k) {
+    held_tick();
+    ASSERT_NE(w.out.state, SessionState::kFault) << w.t;
+    if (w.out.state == SessionState::kReturning) returning_at = w.t;
+  }
+  const double T = w.session.settings().stall_time;
+  ASSERT_GT(returning_at, 0.0);
+  EXPECT_GE(returning_at - finish, T);
+  EXPECT_LE(returning_at - finish, 2.0 * T + 0.01);
+  for (int k = 0; k < 6000 && w.out.state == SessionState::kReturning; ++k) held_tick();
+  EXPECT_EQ(w.out.state, SessionState::kFault);
+  EXPECT_EQ(w.out.fault, FaultCause::kStalled);
+  // One that touched it faults at once (NoProgressOffTheSkinOrHomeIsAStallFault); a free arm
+  // that never touched it leaves and goes home.
+  static asee::ScanSession free_session;
+  Script f(free_session);
+  f.in.request.start = true;
+  f.run(0.3);
+  f.in.request.finish = true;
+  for (int k = 0; k < 20000 && f.out.state != SessionState::kHome; ++k) f.tick();
+  EXPECT_EQ(f.out.state, SessionState::kHome);
+  EXPECT_EQ(f.out.fault, FaultCause::kNone);
+}
+
 TEST(ScanSession, StaleOrFrozenJointsBrake) {
   for (const bool frozen : {false, true}) {
     SCOPED_TRACE(frozen ? "frozen" : "stale");

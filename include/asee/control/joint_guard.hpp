@@ -274,6 +274,8 @@ void saturate_in_null_space(const Eigen::Matrix<Scalar, 6, 7>& J, const Eigen::M
 /// joint's bound cuts the task, that joint held at its bound while the other six carry it
 /// (detail::saturate_in_null_space); J qdot = V_out either way.
 /// `sigma_rising`: sigma_min has risen since the caller's previous call (singular_factor).
+/// `q_center` (null: mid-range), where the joint path's null-space term centers the joints
+/// (the session's return: the start's joints).
 /// `V_keep`, a part of V_tip (zero: none): once the whole twist is scaled, this part gets back
 /// as much of its speed as every joint bound allows, at most the singular slowdown, and none
 /// while a joint at its soft limit is pushed further (joint_limit): V_out = scale V_tip +
@@ -293,7 +295,8 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
                        const Eigen::Matrix<Scalar, 7, 1>& q, const Eigen::Matrix<Scalar, 6, 1>& V_tip, bool nullspace,
                        Eigen::Matrix<Scalar, 7, 1>& qdot, Eigen::Matrix<Scalar, 6, 1>& V_out, JointGuardReport& rep,
                        bool sigma_rising = false,
-                       const Eigen::Matrix<Scalar, 6, 1>& V_keep = Eigen::Matrix<Scalar, 6, 1>::Zero()) {
+                       const Eigen::Matrix<Scalar, 6, 1>& V_keep = Eigen::Matrix<Scalar, 6, 1>::Zero(),
+                       const Eigen::Matrix<Scalar, 7, 1>* q_center = nullptr) {
   using Vector7 = Eigen::Matrix<Scalar, 7, 1>;
   using std::sqrt;
   qdot.setZero();
@@ -334,7 +337,8 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
   if (nullspace && r_singular > 0.0) {
     Vector7 z;
     for (int i = 0; i < 7; ++i) {
-      const Scalar mid = Scalar(0.5 * (m.q_min[i] + m.q_max[i])), half = Scalar(0.5 * (m.q_max[i] - m.q_min[i]));
+      const Scalar mid = q_center ? (*q_center)(i) : Scalar(0.5 * (m.q_min[i] + m.q_max[i]));
+      const Scalar half = Scalar(0.5 * (m.q_max[i] - m.q_min[i]));
       Scalar zi = Scalar(s.nullspace_gain) * (mid - q(i)) / half;
       const Scalar zmax = Scalar(s.nullspace_max);
       z(i) = zi > zmax ? zmax : (zi < -zmax ? -zmax : zi);
@@ -351,6 +355,20 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
   Vector7 a = task, b = n;
   int critical = -1;
   Scalar scale = detail::task_scale(a, b, lo, hi, critical);
+  // The task first: where the null-space term (centering, the way out of a singularity) takes
+  // a bound the task needs, it gets only what the task leaves. Its projection can push a joint
+  // toward the soft limit it is braking at (centering q1 of the Panda at its lower limit gave it
+  // -0.0019 rad/s, all of that joint's room), and the retraction there stood still (session
+  // sweep, Panda joint run 62).
+  if (nullspace && scale < Scalar(1) && b.cwiseAbs().maxCoeff() > Scalar(0)) {
+    int crit_task = -1;
+    const Scalar s_task = detail::task_scale(a, Vector7::Zero().eval(), lo, hi, crit_task);
+    if (s_task > scale) {
+      scale = s_task;
+      critical = crit_task;
+      b *= scale_into_bounds<Scalar>(b, scale * a, lo, hi);
+    }
+  }
   if (nullspace && critical >= 0 && rep.sigma_min >= s.singular_threshold)
     detail::saturate_in_null_space(J_tip, V_tip, lo, hi, Scalar(s.singular_threshold), critical, P, a, b, scale);
   rep.velocity_bound = scale < Scalar(1);
@@ -403,7 +421,7 @@ extern template Status guard_tip_twist<double>(const RobotModel&, const JointGua
                                                const Eigen::Matrix<double, 6, 7>&, const Eigen::Matrix<double, 7, 1>&,
                                                const Eigen::Matrix<double, 6, 1>&, bool, Eigen::Matrix<double, 7, 1>&,
                                                Eigen::Matrix<double, 6, 1>&, JointGuardReport&, bool,
-                                               const Eigen::Matrix<double, 6, 1>&);
+                                               const Eigen::Matrix<double, 6, 1>&, const Eigen::Matrix<double, 7, 1>*);
 #endif
 
 }  // namespace asee

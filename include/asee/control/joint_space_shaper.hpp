@@ -146,6 +146,7 @@ class JointSpaceShaper {
     drift_ratio_ = -1;
     twist_line_valid_ = false;
     joint_target_ = false;
+    has_center_ = false;
     r_line_ = 1;
     sigma_trend_ = SigmaTrend{};
   }
@@ -162,6 +163,14 @@ class JointSpaceShaper {
     target_twist_ = V;
     return Status::kOk;
   }
+
+  /// Where the joint path's null-space term centers the joints [rad] (JointGuardSettings::
+  /// nullspace_gain), instead of mid-range, until clear_nullspace_center() or reset().
+  void set_nullspace_center(const Vector7& q) {
+    center_ = q;
+    has_center_ = q.allFinite();
+  }
+  void clear_nullspace_center() { has_center_ = false; }
 
   /// New target in joint space [rad/s] (e.g. the return home). Bounded like a twist target.
   Status set_target_qdot(const Vector7& qd) {
@@ -196,8 +205,8 @@ class JointSpaceShaper {
         Vector6 V = target_twist_;
         limit_cartesian_velocity(V);
         Vector6 V_out;
-        st = guard_tip_twist(model_, settings_.guard, J_, q, V, joint_path_,
-                             qd_target, V_out, out.guard, sigma_trend_.rising());
+        st = guard_tip_twist(model_, settings_.guard, J_, q, V, joint_path_, qd_target, V_out, out.guard,
+                             sigma_trend_.rising(), Vector6::Zero().eval(), has_center_ ? &center_ : nullptr);
         on_line = out.guard.sigma_min > settings_.guard.singular_stop && V_out.allFinite();
         if (on_line) on_line = twist_line_step(V_out, qd_target, out.guard, lo, hi);
         if (!on_line) twist_line_valid_ = false;
@@ -419,6 +428,8 @@ class JointSpaceShaper {
   Scalar drift_ratio_ = -1;                       // the last period's drift ratio (-1: none)
   bool twist_line_valid_ = false;
   bool joint_target_ = false;
+  Vector7 center_ = Vector7::Zero();  // the null-space term's center (has_center_) [rad]
+  bool has_center_ = false;
   Scalar r_line_ = 1;          // the slowdown the line's joint image carries
   SigmaTrend sigma_trend_{};   // sigma_min over the periods (singular_factor)
 };

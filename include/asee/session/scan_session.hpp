@@ -22,7 +22,8 @@
 // started: on both paths by aiming the tip at its start pose (on the joint path the joints may
 // end elsewhere on their self-motion: the shaper's null-space centering moves them, not the tip).
 // A retraction or return the joint guard holds without progress for stall_time is a fault
-// (kStalled): a joint at its soft limit or a singularity leaves no way that is safe.
+// (kStalled): a joint at its soft limit or a singularity leaves no way that is safe (but a
+// retraction of a probe that has not touched the skin since the start: it returns from there).
 // A start is refused, with a message naming the joint, when a joint lies inside
 // its soft band (JointGuardSettings::limit_margin): the session never moves a joint toward a
 // limit it is already past; and near a singularity (sigma_min below the guard's threshold),
@@ -172,6 +173,7 @@ class ScanSession {
     have_prev_q_ = false;
     frozen_travel_ = 0;
     stall_since_ = nan();
+    touched_ = false;
     refusal_[0] = '\0';
   }
 
@@ -234,6 +236,7 @@ class ScanSession {
     // stale tick neither adds nor clears).
     if (force_fresh) touch_ticks_ = F >= contact ? std::min(touch_ticks_ + 1, kTouchTicks) : 0;
     const bool touching = touch_ticks_ >= kTouchTicks;
+    if (touching && state_ != SessionState::kHome) touched_ = true;
 
     // --- requests ---------------------------------------------------------------------------
     if (in.request.stop && state_ != SessionState::kFault) enter_fault(FaultCause::kStopRequested);
@@ -275,6 +278,7 @@ class ScanSession {
     }
 
     // --- this tick's target -----------------------------------------------------------------
+    shaper_.clear_nullspace_center();  // mid-range, but on the return (return_step)
     const double v_retract = retract_speed(F);
     switch (state_) {
       case SessionState::kLanding:
@@ -307,7 +311,7 @@ class ScanSession {
         if (force_fresh && F > sf.force_cap) out.flags.force_cap = true;
         if (left_skin(touching, settings_.leave_clearance)) {
           state_ = SessionState::kReturning;
-          return_step();
+          return_step(in.q);
         } else if (retracted_too_far()) {
           enter_fault(FaultCause::kContactPersists);
           brake();
@@ -326,7 +330,7 @@ class ScanSession {
           state_ = SessionState::kLeaving;
           begin_retraction();
           retract(in.q, v_retract, touching);
-        } else if (return_step()) {
+        } else if (return_step(in.q)) {
           reset_to_home();
           brake();
         }
@@ -358,9 +362,19 @@ class ScanSession {
     // Leaving or returning without progress over stall_time: a fault that says so (the guard's
     // stop stays: the arm brakes to rest).
     if (state_ == SessionState::kLeaving || state_ == SessionState::kReturning) {
-      const double e = progress_measure();
+      double e = progress_measure();
       if (!(now - stall_since_ < settings_.stall_time)) {  // a new window (or the first)
-        if (std::isfinite(stall_since_) && stall_state_ == state_ && stalled(e)) enter_fault(FaultCause::kStalled);
+        if (std::isfinite(stall_since_) && stall_state_ == state_ && stalled(e)) {
+          if (state_ == SessionState::kLeaving && !touched_) {
+            // Not on the skin since the start: nothing to leave, home from here (a landing the
+            // guard held short of the skin near a singularity, whose retraction ran into it:
+            // session sweep, Panda Cartesian run 50).
+            state_ = SessionState::kReturning;
+            e = progress_measure();
+          } else {
+            enter_fault(FaultCause::kStalled);
+          }
+        }
         stall_since_ = now;
         stall_ref_ = e;
         stall_tip_ = T_.translation();
@@ -483,8 +497,10 @@ class ScanSession {
     last_normal_stamp_ = last_control_ = nan();
     normal_sigma_ = 0;
     frame_pending_ = cap_latched_ = false;
+    touched_ = false;
     start_time_ = in.now;
     start_T_ = T_;
+    start_q_ = in.q;
     start_tip_ = T_.translation();
     state_ = SessionState::kLanding;
   }
@@ -603,8 +619,6 @@ class ScanSession {
 
   /// True once the force has stayed below `contact` over `need` [m] of travel since the last
   /// contact (or since the anchor, without a fresh reading).
-  /// Or, out of contact, once the tip is no deeper along the start's probe axis than it started
-  /// (the operator's start pose was off the skin).
   bool left_skin(bool touching, double need) {
     if (touching) {
       anchor_ = T_.translation();
@@ -655,44 +669,9 @@ class ScanSession {
       if (st == Status::kNonFiniteInput) return 0.0;
       return rep.scale * d_probe.dot(d0) * (V.head<3>().norm() / v);
     };
-    // The linear part v R d plus the rotation about the tip w of least norm with
-    // (J^+ [v R d; w])_i = 0 for every joint i whose bound the lift alone exceeds (at most 3:
-    // w has 3 components), bounded by max_angular_speed (the whole twist scaled, the shares
-    // stay 0). False when no joint is blocked or the rotation cannot free them.
-    const auto with_turn = [&](const Vector3& d_probe, Vector6& V) {
-      V << v * (T_.linear() * d_probe), Vector3::Zero();
-      if (!invertible) return false;
-      Eigen::Matrix3d Rw = Eigen::Matrix3d::Zero();
-      Eigen::Vector3d b = Eigen::Vector3d::Zero();
-      bool taken[7] = {false, false, false, false, false, false, false};
-      int k = 0;
-      for (int pass = 0; pass < 2; ++pass) {
-        const Vector7 share = J.transpose() * ldlt.solve(V);
-        for (int i = 0; i < 7 && k < 3; ++i) {
-          if (taken[i] || !(share(i) > hi(i) + 1e-12 || share(i) < lo(i) - 1e-12)) continue;
-          taken[i] = true;
-          // Row i of J^+ = J^T (J J^T)^-1: (J J^T)^-1 J e_i, symmetric.
-          const Vector6 row = ldlt.solve(J.col(i));
-          Rw.row(k) = row.tail<3>().transpose();
-          // Its share: half its bound, or, inside its soft band (bound 0), a crawl away from the
-          // limit (1 mrad/s): exactly 0 would be cut by the guard on round-off.
-          const double bound = share(i) > hi(i) ? hi(i) : lo(i), out = share(i) > hi(i) ? 1.0 : -1.0;
-          const double target = out * bound > 0 ? 0.5 * bound : -out * std::min(1e-3, 0.5 * std::fabs(out > 0 ? lo(i) : hi(i)));
-          b(k) = row.head<3>().dot(V.head<3>()) - target;
-          ++k;
-        }
-        if (k == 0) return false;
-        const Eigen::JacobiSVD<Eigen::Matrix3d> svd(Rw, Eigen::ComputeFullU | Eigen::ComputeFullV);
-        const Eigen::Vector3d sv = svd.singularValues();
-        if (!(sv(0) > 0)) return false;
-        // Least-norm w with Rw w = -b, blocked rows only (the rest of Rw is zero).
-        Eigen::Vector3d w = Eigen::Vector3d::Zero();
-        const Eigen::Vector3d ub = svd.matrixU().transpose() * (-b);
-        for (int c = 0; c < 3; ++c)
-          if (sv(c) > 1e-6 * sv(0)) w += (ub(c) / sv(c)) * svd.matrixV().col(c);
-        if ((Rw * w + b).norm() > 1e-9 * std::max(1.0, b.norm())) return false;  // not freed
-        V.tail<3>() = w;
-      }
+    // The turn bounded: |w| <= max_angular_speed (the whole twist scaled, a freed joint's share
+    // stays 0), and no corner of the probe face into the body.
+    const auto bound_turn = [&](Vector6& V) {
       const double wn = V.tail<3>().norm();
       if (!std::isfinite(wn)) return false;
       if (wn > w_max) V *= w_max / wn;
@@ -707,6 +686,28 @@ class ScanSession {
       }
       return true;
     };
+    // The linear part v R d plus the rotation about the tip that frees the blocked joints
+    // (turn_to_free), bounded.
+    const auto with_turn = [&](const Vector3& d_probe, Vector6& V) {
+      V << v * (T_.linear() * d_probe), Vector3::Zero();
+      return invertible && turn_to_free(J, ldlt, lo, hi, V) && bound_turn(V);
+    };
+    // Near a singularity, where the lift alone lowers sigma_min (the guard slows it toward
+    // zero), the least turn about the tip that makes sigma_min rise instead: its rate is
+    // grad(sigma_min) . J^+ [v; w] (detail::sigma_gradient), linear in w (Panda Cartesian run
+    // 58: a landing near the wrist singularity crept off the skin at 0.04 % of its speed).
+    const auto with_escape = [&](const Vector3& d_probe, Vector6& V) {
+      V << v * (T_.linear() * d_probe), Vector3::Zero();
+      if (!invertible) return false;
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(J * J.transpose());
+      if (es.info() != Eigen::Success || !(es.eigenvalues()(0) < g.singular_threshold * g.singular_threshold))
+        return false;
+      const Vector6 c = ldlt.solve(J * detail::sigma_gradient(J, es));  // (J^+)^T grad
+      const double rate = c.dot(V), cw = c.tail<3>().squaredNorm();
+      if (!(rate < 0.0) || !(cw > 0.0)) return false;
+      V.tail<3>() = (-1.1 * rate / cw) * c.tail<3>();  // rises at a tenth of the fall it replaces
+      return bound_turn(V);
+    };
     Vector6 best;
     best << v * (T_.linear() * d0), Vector3::Zero();
     double kept = kept_by(best, d0);
@@ -719,6 +720,7 @@ class ScanSession {
     };
     Vector6 V;
     if (kept < 0.5 && with_turn(d0, V)) consider(V, d0);
+    if (kept < 0.5 && with_escape(d0, V)) consider(V, d0);
     // The least tilt that keeps half the speed: the tip slides along the skin by tan(tilt) of
     // what it rises while still in contact.
     if (kept < 0.5) {
@@ -744,6 +746,46 @@ class ScanSession {
     shaper_.set_target_tip_twist(best);
   }
 
+  /// V's rotation about the tip w changed by the least amount that leaves every joint whose
+  /// bound V's share exceeds (J^+ V, eq. (5) undamped, ldlt of J J^T; at most 3: w has 3
+  /// components) half its bound, or, inside its soft band (bound 0), a crawl away from the
+  /// limit (1 mrad/s): exactly 0 would be cut by the guard on round-off. Two passes, for a joint
+  /// the first turn blocks. False when no joint is blocked or the turn cannot free them.
+  static bool turn_to_free(const Eigen::Matrix<double, 6, 7>& J, const Eigen::LDLT<Eigen::Matrix<double, 6, 6>>& ldlt,
+                           const Vector7& lo, const Vector7& hi, Vector6& V) {
+    const Vector3 w0 = V.tail<3>();
+    Eigen::Matrix3d Rw = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    bool taken[7] = {false, false, false, false, false, false, false};
+    int k = 0;
+    for (int pass = 0; pass < 2; ++pass) {
+      const Vector7 share = J.transpose() * ldlt.solve(V);
+      for (int i = 0; i < 7 && k < 3; ++i) {
+        if (taken[i] || !(share(i) > hi(i) + 1e-12 || share(i) < lo(i) - 1e-12)) continue;
+        taken[i] = true;
+        // Row i of J^+ = J^T (J J^T)^-1: (J J^T)^-1 J e_i, symmetric.
+        const Vector6 row = ldlt.solve(J.col(i));
+        Rw.row(k) = row.tail<3>().transpose();
+        const double bound = share(i) > hi(i) ? hi(i) : lo(i), out = share(i) > hi(i) ? 1.0 : -1.0;
+        const double target = out * bound > 0 ? 0.5 * bound : -out * std::min(1e-3, 0.5 * std::fabs(out > 0 ? lo(i) : hi(i)));
+        b(k) = row.head<3>().dot(V.head<3>()) + row.tail<3>().dot(w0) - target;
+        ++k;
+      }
+      if (k == 0) return false;
+      const Eigen::JacobiSVD<Eigen::Matrix3d> svd(Rw, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      const Eigen::Vector3d sv = svd.singularValues();
+      if (!(sv(0) > 0)) return false;
+      // Least-norm change dw with Rw dw = -b, blocked rows only (the rest of Rw is zero).
+      Eigen::Vector3d dw = Eigen::Vector3d::Zero();
+      const Eigen::Vector3d ub = svd.matrixU().transpose() * (-b);
+      for (int c = 0; c < 3; ++c)
+        if (sv(c) > 1e-6 * sv(0)) dw += (ub(c) / sv(c)) * svd.matrixV().col(c);
+      if ((Rw * dw + b).norm() > 1e-9 * std::max(1.0, b.norm())) return false;  // not freed
+      V.tail<3>() = w0 + dw;
+    }
+    return V.allFinite();
+  }
+
   void brake() { shaper_.set_target_qdot(Vector7::Zero()); }
 
   /// Body twist in the probe frame of this tick (eq. (7)) to the tip twist in the base frame.
@@ -760,7 +802,7 @@ class ScanSession {
   /// way (the joints' straight line bends the tip's path: with q_dot = return_gain (q_start - q)
   /// on the joint path the session sweep's tips dragged up to 113 mm along the skin), and on the
   /// Cartesian path it would never end: the robot's own inverse drops its null-space part.
-  bool return_step() {
+  bool return_step(const Vector7& q) {
     const SessionSettings& s = settings_;
     const Vector3 ep = start_T_.translation() - T_.translation();
     const Eigen::AngleAxisd aa(start_T_.linear() * T_.linear().transpose());
@@ -771,6 +813,32 @@ class ScanSession {
     saturate_norm(v, s.return_max_speed);
     saturate_norm(w, s.return_max_rot);
     V << v, w;
+    // A joint whose bound blocks the way home (at or braking toward its soft limit; on the
+    // Cartesian path the robot's own inverse gives it a share): the tip's path stays, the turn
+    // about it changes least to free the joint (FR3 Cartesian run 39: joint 7 in its band after
+    // the twist, the return stopped 3 mm off the skin). Off the skin, a rotation about the tip
+    // leaves the tip where the return puts it. Not on the joint path: there the guard holds a
+    // joint at its bound while the other six carry the whole twist, and the turn traded the
+    // return's rotation for the held joint's (session sweep, joint path: 7 returns stalled that
+    // went home without it).
+    // On the joint path the self-motion goes toward the start's joints rather than mid-range:
+    // where the return arrives the arm was before, clear of its limits (session sweep, FR3
+    // joint run 26: joints 1 and 4 at their soft limits, home only with it).
+    if (settings_.path == CommandPath::kJointVelocity) shaper_.set_nullspace_center(start_q_);
+    if (settings_.path == CommandPath::kCartesianVelocity) {
+      Eigen::Matrix<double, 6, 7> J;
+      Eigen::Isometry3d T;
+      ctrl_.kinematics().jacobian(q, J, T);
+      const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(J * J.transpose());
+      Vector7 lo, hi;
+      joint_velocity_bounds(ctrl_.settings().robot, ctrl_.settings().joint_guard, q, lo, hi);
+      Vector6 Vf = V;
+      if (ldlt.info() == Eigen::Success && turn_to_free(J, ldlt, lo, hi, Vf)) {
+        const double wn = Vf.tail<3>().norm(), w_max = ctrl_.settings().safety.max_angular_speed;
+        if (wn > w_max) Vf *= w_max / wn;
+        V = Vf;
+      }
+    }
     shaper_.set_target_tip_twist(V);
     return false;
   }
@@ -816,6 +884,7 @@ class ScanSession {
   Eigen::Isometry3d T_ = Eigen::Isometry3d::Identity();        // base_T_probe at this tick's q
   Eigen::Isometry3d start_T_ = Eigen::Isometry3d::Identity();  // at the start request
   Vector3 start_tip_ = Vector3::Zero();
+  Vector7 start_q_ = Vector7::Zero();  // the joints at the start request
   double stall_since_ = nan();  // start of the progress window (leaving, returning) [s]
   double stall_ref_ = 0;        // progress_measure() then
   Vector3 stall_tip_ = Vector3::Zero();  // the tip then
@@ -825,6 +894,7 @@ class ScanSession {
   Vector3 retract_from_ = Vector3::Zero();  // where this retraction began
   static constexpr int kTouchTicks = 5;     // readings in a row that say the probe is on the skin
   int touch_ticks_ = 0;
+  bool touched_ = false;  // on the skin (touching) at some tick since the start
   Vector7 prev_q_ = Vector7::Zero();
   bool have_prev_q_ = false;
   double frozen_travel_ = 0;  // commanded joint travel with q unchanged [rad]
