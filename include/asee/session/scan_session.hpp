@@ -819,8 +819,8 @@ class ScanSession {
     // the twist, the return stopped 3 mm off the skin). Off the skin, a rotation about the tip
     // leaves the tip where the return puts it. Not on the joint path: there the guard holds a
     // joint at its bound while the other six carry the whole twist, and the turn traded the
-    // return's rotation for the held joint's (session sweep, joint path: 7 returns stalled that
-    // went home without it).
+    // return's rotation for the held joint's (session sweep, joint path: Panda run 74, iiwa 14
+    // runs 24, 46, 81 stalled with it and went home without it).
     // On the joint path the self-motion goes toward the start's joints rather than mid-range:
     // where the return arrives the arm was before, clear of its limits (session sweep, FR3
     // joint run 26: joints 1 and 4 at their soft limits, home only with it).
