@@ -66,6 +66,12 @@ struct Script {
   void run(double seconds) {
     for (const double end = t + seconds; t < end - 1e-9;) tick();
   }
+  // A tick of an arm that the joint guard (or a joint at its limit) holds: 1 % of the command.
+  void held_tick() {
+    const Vector7 q = in.q;
+    tick();
+    in.q = q + 0.01 * (in.q - q);
+  }
   // Probe-tip velocity along the probe axis [m/s] (> 0: into the body).
   double v_axis() const { return out.tip_twist_base.head<3>().dot(session.pose().linear().col(2)); }
 };
@@ -259,9 +265,7 @@ TEST(ScanSession, NoProgressOffTheSkinOrHomeIsAStallFault) {
     for (int k = 0; k < 15000 && w.out.state != SessionState::kFault; ++k) {
       if (held) {
         w.force = 3.0;  // still on the skin: the retraction goes on
-        const Vector7 q = w.in.q;
-        w.tick();
-        w.in.q = q + 0.01 * (w.in.q - q);
+        w.held_tick();
       } else {
         // Touching again each time the return begins; off the skin once it retracts.
         if (w.out.state == SessionState::kReturning && w.force < 1.0) {
@@ -303,13 +307,8 @@ TEST(ScanSession, ALeavingThatNeverTouchedTheSkinReturnsHomeWhenHeld) {
   w.in.request.finish = true;
   const double finish = w.t;
   double returning_at = -1;
-  const auto held_tick = [&] {
-    const Vector7 q = w.in.q;
-    w.tick();
-    w.in.q = q + 0.01 * (w.in.q - q);
-  };
   for (int k = 0; k < 6000 && returning_at < 0; ++k) {
-    held_tick();
+    w.held_tick();
     ASSERT_NE(w.out.state, SessionState::kFault) << w.t;
     if (w.out.state == SessionState::kReturning) returning_at = w.t;
   }
@@ -317,7 +316,7 @@ TEST(ScanSession, ALeavingThatNeverTouchedTheSkinReturnsHomeWhenHeld) {
   ASSERT_GT(returning_at, 0.0);
   EXPECT_GE(returning_at - finish, T);
   EXPECT_LE(returning_at - finish, 2.0 * T + 0.01);
-  for (int k = 0; k < 6000 && w.out.state == SessionState::kReturning; ++k) held_tick();
+  for (int k = 0; k < 6000 && w.out.state == SessionState::kReturning; ++k) w.held_tick();
   EXPECT_EQ(w.out.state, SessionState::kFault);
   EXPECT_EQ(w.out.fault, FaultCause::kStalled);
   // One that touched it faults at once (NoProgressOffTheSkinOrHomeIsAStallFault); a free arm

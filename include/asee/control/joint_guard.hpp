@@ -207,13 +207,14 @@ template <class Scalar>
 Eigen::Matrix<Scalar, 7, 1> singular_escape(const Eigen::Matrix<Scalar, 6, 7>& J,
                                             const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Scalar, 6, 6>>& es,
                                             const JointGuardSettings& s, const Eigen::Matrix<Scalar, 7, 1>& lo,
-                                            const Eigen::Matrix<Scalar, 7, 1>& hi) {
+                                            const Eigen::Matrix<Scalar, 7, 1>& hi,
+                                            const Eigen::Matrix<Scalar, 7, 1>& gradient) {
   using Vector7 = Eigen::Matrix<Scalar, 7, 1>;
   using std::sqrt;
   const Scalar l0 = es.eigenvalues()(0);
   const Scalar sigma = l0 > Scalar(0) ? sqrt(l0) : Scalar(0);
   if (!(sigma < Scalar(s.singular_threshold)) || !(s.nullspace_max > 0.0)) return Vector7::Zero();
-  Vector7 g = sigma_gradient(J, es);
+  Vector7 g = gradient;
   // Within the null space: remove all six right singular vectors (v_min too: moving along it
   // moves the tip, into the skin where the slowed task cannot retract as fast).
   for (int j = 0; j < 6; ++j) {
@@ -314,8 +315,11 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
   Vector7 lo, hi;
   BrakingBounds braking;
   joint_velocity_bounds(m, s, q, lo, hi, &braking);
+  // The gradient of sigma_min near a singularity, once: the way out below and sigma_away.
+  const bool near = rep.sigma_min < s.singular_threshold;
+  const Vector7 gradient = near ? detail::sigma_gradient(J_tip, es) : Vector7::Zero();
   // On the joint path, near a singularity, the joints also climb out of it (singular_escape).
-  const Vector7 escape = nullspace ? detail::singular_escape(J_tip, es, s, lo, hi) : Vector7::Zero();
+  const Vector7 escape = nullspace ? detail::singular_escape(J_tip, es, s, lo, hi, gradient) : Vector7::Zero();
   if (rep.sigma_min <= s.singular_stop) {
     rep.near_singular = true;
     qdot = escape;
@@ -330,9 +334,8 @@ Status guard_tip_twist(const RobotModel& m, const JointGuardSettings& s, const E
   // caller's previous calls alone missed it where the slowed motion ran along the singular
   // neighbourhood, and a retraction there crept at 2 % of its speed until the stall fault
   // (tests/safety session sweep, stretched-arm starts: 3-5 of ~40 runs per arm and path).
-  if (rep.sigma_min < s.singular_threshold) rep.sigma_away = detail::sigma_gradient(J_tip, es).dot(task) > Scalar(0);
-  const double r_singular =
-      rep.sigma_min < s.singular_threshold ? singular_factor(s, rep.sigma_min, sigma_rising || rep.sigma_away) : 1.0;
+  if (near) rep.sigma_away = gradient.dot(task) > Scalar(0);
+  const double r_singular = near ? singular_factor(s, rep.sigma_min, sigma_rising || rep.sigma_away) : 1.0;
   Vector7 n = Vector7::Zero();
   if (nullspace && r_singular > 0.0) {
     Vector7 z;
