@@ -81,16 +81,20 @@ endif()
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-add_library(asee_project_flags INTERFACE)
-target_compile_options(asee_project_flags INTERFACE -Wall -Wextra -Wpedantic)
+# asee_own_flags: the warnings (and the sanitizers); asee_project_flags: those and the
+# precompiled instances (asee::instances, above), linked as a consumer would. A test binary
+# whose checks must see every line of the library compiled under its own definitions (the
+# control tests: Eigen's malloc check, NaN-initialised matrices) takes asee_own_flags alone.
+add_library(asee_own_flags INTERFACE)
+target_compile_options(asee_own_flags INTERFACE -Wall -Wextra -Wpedantic)
 if(ASEE_ENABLE_SANITIZERS)
-  target_compile_options(asee_project_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                                      -fno-sanitize-recover=undefined)
-  target_link_options(asee_project_flags INTERFACE -fsanitize=address,undefined)
+  target_compile_options(asee_own_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                  -fno-sanitize-recover=undefined)
+  target_link_options(asee_own_flags INTERFACE -fsanitize=address,undefined)
 endif()
-target_compile_options(asee_instances PRIVATE $<TARGET_PROPERTY:asee_project_flags,INTERFACE_COMPILE_OPTIONS>)
-# Our own binaries link the precompiled instances (asee::instances, above) as a consumer would.
-target_link_libraries(asee_project_flags INTERFACE asee_instances)
+target_compile_options(asee_instances PRIVATE $<TARGET_PROPERTY:asee_own_flags,INTERFACE_COMPILE_OPTIONS>)
+add_library(asee_project_flags INTERFACE)
+target_link_libraries(asee_project_flags INTERFACE asee_own_flags asee_instances)
 
 # The simulated rig (examples/sim) and the reference app's session and experiment headers
 # (examples/app): header-only and build-time only, never installed. Tests, benchmarks and

@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: MIT
 // asee::instances: the one translation unit that compiles what include/asee/core/instances.hpp
-// takes out of its consumers' (the surface fits' bodies, and guard_tip_twist<double>).
+// takes out of its consumers' (the surface fits' bodies, guard_tip_twist<double> and
+// ScanSession's member functions).
 #define ASEE_BUILDING_INSTANCES
 #include "asee/control/joint_guard.hpp"
 #include "asee/perception/surface_fits.hpp"
+#include "asee/session/scan_session.hpp"
 
 #if !defined(ASEE_USE_INSTANCES)
 #error "cmake/instances.cpp is compiled by the asee_instances target, which defines ASEE_USE_INSTANCES"

@@ -9,10 +9,11 @@ option(ASEE_LIBRARY_TESTS_ONLY "Register only the library's unit, law and oracle
 
 option(ASEE_UNITY_TESTS "Compile each test binary's sources as one translation unit" ON)
 
-# asee_add_test(<name> SOURCES <files...> [PCL] [LIBS <libs...>] [PREFIX <ctest name prefix>])
+# asee_add_test(<name> SOURCES <files...> [PCL] [HEADER_ONLY] [LIBS <libs...>] [PREFIX <prefix>])
 # A few focused binaries; each TEST becomes one ctest entry (named <PREFIX><Suite>.<Test>).
+# HEADER_ONLY: without asee::instances, so that the binary compiles every body it runs itself.
 function(asee_add_test name)
-  cmake_parse_arguments(ARG "PCL" "PREFIX" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "PCL;HEADER_ONLY" "PREFIX" "SOURCES;LIBS" ${ARGN})
   if(ARG_PCL AND NOT PCL_FOUND)
     message(STATUS "asee: ${name} needs PCL; skipped")
     return()
@@ -25,7 +26,12 @@ function(asee_add_test name)
   if(ASEE_UNITY_TESTS)
     set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   endif()
-  target_link_libraries(${name} PRIVATE asee::asee asee_project_flags GTest::gtest GTest::gtest_main ${ARG_LIBS})
+  if(ARG_HEADER_ONLY)
+    set(_flags asee_own_flags)
+  else()
+    set(_flags asee_project_flags)
+  endif()
+  target_link_libraries(${name} PRIVATE asee::asee ${_flags} GTest::gtest GTest::gtest_main ${ARG_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE ASEE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(ARG_PCL)
@@ -44,17 +50,19 @@ set(_asee_control_sources control/laws_test.cpp control/kinematics_test.cpp cont
   control/controller_test.cpp control/no_malloc_test.cpp control/joint_guard_test.cpp control/force_tare_test.cpp
   control/workflow_test.cpp control/session_test.cpp)
 # Eigen's allocation check must be live in these binaries: EIGEN_RUNTIME_NO_MALLOC on every TU
-# (one definition of Eigen's inline code) and NDEBUG removed so eigen_assert fires.
+# (one definition of Eigen's inline code) and NDEBUG removed so eigen_assert fires; header-only,
+# so that the session's tick and the joint guard are compiled here, under these definitions,
+# not taken from asee::instances.
 # The plain build runs them as control.*; the sanitizer build (CI's second pass) runs the same
 # tests as control_rt.*, the real-time hygiene variant: every Eigen matrix initialised to NaN,
 # so a fixed-size matrix the control code reads before writing shows up as NaN and fails the
 # laws. One compile of the control tests per build.
 if(NOT ASEE_ENABLE_SANITIZERS)
-  asee_add_test(asee_control_test PREFIX "control." SOURCES ${_asee_control_sources})
+  asee_add_test(asee_control_test HEADER_ONLY PREFIX "control." SOURCES ${_asee_control_sources})
   target_compile_definitions(asee_control_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
   target_compile_options(asee_control_test PRIVATE -UNDEBUG)
 else()
-  asee_add_test(asee_control_rt_test PREFIX "control_rt." SOURCES ${_asee_control_sources})
+  asee_add_test(asee_control_rt_test HEADER_ONLY PREFIX "control_rt." SOURCES ${_asee_control_sources})
   target_compile_definitions(asee_control_rt_test PRIVATE EIGEN_RUNTIME_NO_MALLOC EIGEN_INITIALIZE_MATRICES_BY_NAN)
   target_compile_options(asee_control_rt_test PRIVATE -UNDEBUG)
 endif()

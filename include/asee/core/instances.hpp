@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Precompiled instances, opt-in. Linking the installed target asee::instances (a small static
 // library) defines ASEE_USE_INSTANCES for the consumer: the heaviest pieces of the default
-// pipeline, the tip estimator's surface fits (its 9x9 generalized eigenproblem) and the joint
-// guard for double, are then compiled once, into that library, and a consumer's translation
-// unit sees only their declarations (most of the compile time of a file that runs Pipeline<>:
-// docs/performance.md). Without it (asee::asee alone) every header stays self-contained.
+// pipeline and session, the tip estimator's surface fits (its 9x9 generalized eigenproblem),
+// the joint guard for double and ScanSession's member functions, are then compiled once, into
+// that library, and a consumer's translation unit sees only their declarations (most of the
+// compile time of a file that runs Pipeline<> or a ScanSession: docs/performance.md). Without it (asee::asee alone) every header stays self-contained.
 //
 //   ASEE_INSTANCE_INLINE  `inline` header-only; nothing when the bodies live in the library.
 //   ASEE_INSTANCE_BODIES  1 where the bodies are compiled: header-only, and the library's own

@@ -14,7 +14,7 @@
 #include <limits>
 #include <type_traits>
 
-#include "asee/pipeline/perception_pipeline.hpp"
+#include "asee/pipeline/perception_result.hpp"
 
 namespace asee {
 
