@@ -7,7 +7,7 @@ set -euo pipefail
 
 packages=(
   cmake g++ make ninja-build          # the build (the presets use Ninja)
-  g++-11                              # the gcc11 phase: the library's tests with Debian 12's oldest GCC
+  g++-11                              # builds the asan phase: Debian 12's oldest GCC, and its libasan6
   libeigen3-dev                       # the library's only dependency
   libpcl-dev                          # PCL adapter, PCL oracle tests, the benchmark's PCL chain
   libgtest-dev libgmock-dev           # the tests
