@@ -118,6 +118,10 @@ struct SessionRun {
   double frozen_travel = 0;
   // kTravel: the tip's farthest excursion from its start, max-norm on the base axes [m]
   double max_excursion = 0;
+  // The return home: the largest tip-twist target while returning, as a share of the session's
+  // own bounds (return_max_speed, return_max_rot) [1]
+  double return_speed_share = 0;
+  double return_rot_share = 0;
   // kBodyRises
   double cap_reaction = -1;        ///< first reading above the cap to the tip moving out of the body [s]
   double time = 0;                 ///< simulated [s]
@@ -279,6 +283,11 @@ inline SessionRun run_session(const asee::RobotModel& m, CommandKind path, int i
       }
     }
     r.max_excursion = std::max(r.max_excursion, (p - T0.translation()).cwiseAbs().maxCoeff());
+    if (out.state == SessionState::kReturning) {
+      const auto& V = session.shaper().target_tip_twist();
+      r.return_speed_share = std::max(r.return_speed_share, V.head<3>().norm() / ss.return_max_speed);
+      r.return_rot_share = std::max(r.return_rot_share, V.tail<3>().norm() / ss.return_max_rot);
+    }
     if (fault == Fault::kFrozenQ && t >= 3.5 && r.fault_time < 0 && out.state != SessionState::kFault)
       r.frozen_travel += arm.qdot().cwiseAbs().maxCoeff() * ArmModel::kT;
     if (out.state == SessionState::kFault && r.fault_time < 0) r.fault_time = t;

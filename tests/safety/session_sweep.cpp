@@ -10,7 +10,9 @@
 //   controller's gains, rates and joint-guard settings that validate accepts: 0 reflexes and the
 //   force at or below the cap.
 //   after the finish no drag along the skin (<= 1 mm), and home again, or a kStalled fault: the
-//   joint guard held the retraction or the return (a joint at its soft limit, a singularity).
+//   joint guard held the retraction or the return (a joint at its soft limit, a singularity);
+//   the return's tip-twist target within return_max_speed and return_max_rot, its turn that
+//   frees a joint included.
 //   each fault's own goal (its cause, its timing, its safe motion), but for the body rising
 //   into the probe, whose cap reaction within 20 ms is measured and printed, not asserted.
 //   every real-valued setting of the session and the controller at once (RandomSettings*),
@@ -97,7 +99,7 @@ void check_workflow(CommandKind path) {
   const asee::RobotModel m = robot();
   const double cap = asee::SafetySettings{}.force_cap;
   int refused = 0, done = 0, dragged = 0, not_home = 0, stalled = 0;
-  double worst_force = 0, worst_drag = 0, worst_home = 0;
+  double worst_force = 0, worst_drag = 0, worst_home = 0, worst_return_rot = 0;
   for (int i = 0; i < runs(); ++i) {
     if (only_run() >= 0 && i != only_run()) continue;
     const SessionRun r = run_traced(m, path, i, Fault::kNone);
@@ -114,6 +116,11 @@ void check_workflow(CommandKind path) {
     // or below the cap (asserted above).
     const bool stalled_fault = r.final_state == SessionState::kFault && r.final_fault == FaultCause::kStalled;
     EXPECT_TRUE(r.home || stalled_fault);
+    // The return's own bounds hold for its whole twist, the turn that frees a blocked joint
+    // included (exact: a scaled target, rounding only).
+    EXPECT_LE(r.return_speed_share, 1.0 + 1e-12);
+    EXPECT_LE(r.return_rot_share, 1.0 + 1e-12);
+    worst_return_rot = std::max(worst_return_rot, r.return_rot_share);
     if (r.drag_after_finish > 1e-3) ++dragged;
     if (!r.home) ++not_home;
     if (stalled_fault) ++stalled;
@@ -122,9 +129,10 @@ void check_workflow(CommandKind path) {
     worst_home = std::max(worst_home, r.home_time - r.finish_time);
   }
   std::printf("session %s %s: %d runs, %d refused at the start, %d scanned: worst force %.2f N, worst drag after "
-              "finish %.2f mm (%d over 1 mm), %d not home (%d of them stalled), slowest return %.2f s\n",
+              "finish %.2f mm (%d over 1 mm), %d not home (%d of them stalled), slowest return %.2f s, "
+              "return's turn at most %.3f x return_max_rot\n",
               m.name, path == CommandKind::kCartesian ? "cartesian" : "joint", runs(), refused, done, worst_force,
-              worst_drag * 1e3, dragged, not_home, stalled, worst_home);
+              worst_drag * 1e3, dragged, not_home, stalled, worst_home, worst_return_rot);
 }
 
 // Each fault's own goal: its cause, when, and its safe motion. Counted per fault (printed), and

@@ -164,6 +164,10 @@ class JointSpaceShaper {
     return Status::kOk;
   }
 
+  /// The last tip-twist target [v; omega] in the base frame [m/s; rad/s] (set_target_tip_twist),
+  /// before the joint guard; not followed while a joint-space target is set.
+  const Vector6& target_tip_twist() const { return target_twist_; }
+
   /// Where the joint path's null-space term centers the joints [rad] (JointGuardSettings::
   /// nullspace_gain), instead of mid-range, until clear_nullspace_center() or reset().
   void set_nullspace_center(const Vector7& q) {

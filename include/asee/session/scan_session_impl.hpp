@@ -618,7 +618,10 @@ ASEE_INSTANCE_INLINE bool ScanSession::return_step(const Vector7& q) {
     joint_velocity_bounds(ctrl_.settings().robot, ctrl_.settings().joint_guard, q, lo, hi);
     Vector6 Vf = V;
     if (ldlt.info() == Eigen::Success && turn_to_free(J, ldlt, lo, hi, Vf)) {
-      const double wn = Vf.tail<3>().norm(), w_max = ctrl_.settings().safety.max_angular_speed;
+      // The turn keeps to the return's own bound (return_max_rot, which keeps the wrist's
+      // joints within their accelerations near a singularity): the whole twist is scaled, so
+      // each freed joint's share only shrinks and stays inside its bound.
+      const double wn = Vf.tail<3>().norm(), w_max = std::min(s.return_max_rot, ctrl_.settings().safety.max_angular_speed);
       if (wn > w_max) Vf *= w_max / wn;
       V = Vf;
     }

@@ -76,6 +76,7 @@ struct SessionSettings {
   /// Tip angular speed bound on the return [rad/s]. The return has no hurry: at 0.3 rad/s a
   /// return past the FR3's wrist singularity drove joint 5 to 10.2 rad/s^2 against its 10 (the
   /// session sweep, FR3 Cartesian run 85: J^+ turning under the lagging joints); 0.1 gives none.
+  /// It bounds the whole return, the turn that frees a joint at its soft limit included.
   double return_max_rot = 0.1;
   double home_tolerance_pos = 0.001;  ///< tip within this of its start counts as home [m]
   double home_tolerance_rot = 0.01;   ///< probe axis within this of its start counts as home [rad]
