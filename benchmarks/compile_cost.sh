@@ -1,18 +1,21 @@
 #!/bin/sh
 # SPDX-License-Identifier: MIT
 # Compile cost of a consumer's file that runs the default Pipeline<> (tests/consumer/pipeline.cpp;
-# SRC=tests/consumer/readme_session.cpp: the README's ScanSession), as a consumer compiles it: no project flags, -O2. "header-only" links asee::asee; "instances"
-# links asee::instances, which adds only -DASEE_USE_INSTANCES (include/asee/core/instances.hpp).
+# SRC=tests/consumer/readme_session.cpp: the README's ScanSession; a relative SRC is taken from
+# the checkout's root), as a consumer compiles it: no project flags, -O2. "header-only" links
+# asee::asee; "instances" links asee::instances, which adds only -DASEE_USE_INSTANCES
+# (include/asee/core/instances.hpp).
 # CPU seconds (user + sys, so another job on the machine matters less than for wall time), the
 # median of RUNS runs of each, the two alternated. docs/performance.md reports its output.
-#   benchmarks/compile_cost.sh [RUNS]      CXX, CXXFLAGS (default -O2), EIGEN_CFLAGS and SRC override
+#   benchmarks/compile_cost.sh [RUNS]    CXX, CXXFLAGS (default -O2), EIGEN_CFLAGS and SRC override
 set -eu
 root=$(cd "$(dirname "$0")/.." && pwd)
 runs=${1:-3}
 cxx=${CXX:-g++}
 flags=${CXXFLAGS:--O2}
 eigen=${EIGEN_CFLAGS:-$(pkg-config --cflags eigen3 2>/dev/null || echo -I/usr/include/eigen3)}
-src=${SRC:-$root/tests/consumer/pipeline.cpp}
+src=${SRC:-tests/consumer/pipeline.cpp}
+case $src in /*) ;; *) src=$root/$src ;; esac
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 

@@ -4,7 +4,8 @@
 // pipeline and session, the tip estimator's surface fits (its 9x9 generalized eigenproblem),
 // the joint guard for double and ScanSession's member functions, are then compiled once, into
 // that library, and a consumer's translation unit sees only their declarations (most of the
-// compile time of a file that runs Pipeline<> or a ScanSession: docs/performance.md). Without it (asee::asee alone) every header stays self-contained.
+// compile time of a file that runs Pipeline<> or a ScanSession: docs/performance.md). Without
+// it (asee::asee alone) every header stays self-contained.
 //
 //   ASEE_INSTANCE_INLINE  `inline` header-only; nothing when the bodies live in the library.
 //   ASEE_INSTANCE_BODIES  1 where the bodies are compiled: header-only, and the library's own
