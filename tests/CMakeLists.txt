@@ -48,7 +48,7 @@ endfunction()
 asee_add_test(asee_core_test SOURCES core/traits_test.cpp core/settings_test.cpp)
 set(_asee_control_sources control/laws_test.cpp control/kinematics_test.cpp control/shaper_test.cpp
   control/controller_test.cpp control/no_malloc_test.cpp control/joint_guard_test.cpp control/force_tare_test.cpp
-  control/workflow_test.cpp control/session_test.cpp)
+  control/workflow_test.cpp control/session_test.cpp control/force_rate_test.cpp)
 # Eigen's allocation check must be live in these binaries: EIGEN_RUNTIME_NO_MALLOC on every TU
 # (one definition of Eigen's inline code) and NDEBUG removed so eigen_assert fires; header-only,
 # so that the session's tick and the joint guard are compiled here, under these definitions,

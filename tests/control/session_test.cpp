@@ -139,6 +139,56 @@ TEST(ScanSession, ForceAboveTheCapRetractsInTheSameTick) {
   EXPECT_LT(w.v_axis(), -0.9 * w.session.settings().cap_retract_speed);
 }
 
+// Skin rising into the probe at 40 mm/s on 3 N/mm: 120 N/s. The cap acts on the force kCapLead
+// (0.1 s) ahead: once the slope's window (20 ms) holds only the rise, the prediction is at
+// least F + 6 N, past the cap, so the retraction starts within 20 ms of the rise, at 5.4 N at the
+// latest (10 ms in, 4.2 N, the window's slope 65 N/s). A reading of the
+// cap never comes.
+TEST(ScanSession, ForceRisingFastRetractsBeforeTheCap) {
+  static asee::ScanSession session;
+  Script w(session);
+  ASSERT_TRUE(start_scanning(w));
+  w.frames = false;
+  const double rate = 120.0;
+  static_assert(asee::ScanSession::kCapLead >= 0.05, "the bounds below need a lead of 0.05 s or more");
+  double at = -1;
+  for (int k = 0; k < 100 && at < 0; ++k) {
+    w.force = 3.0 + rate * 1e-3 * k;
+    w.tick();
+    if (w.out.flags.force_cap) at = w.force;
+  }
+  ASSERT_GT(at, 0.0);
+  EXPECT_GE(at, 3.0 + rate * 0.005);  // the slope needs half a window
+  EXPECT_LE(at, 3.0 + rate * 0.020 + 1e-9);
+  EXPECT_EQ(w.out.status, Status::kForceCapExceeded);
+  // The rise goes on for 40 ms more (to at most 10.2 N): the retraction holds, and the tip moves
+  // out within them.
+  bool held = true;
+  for (int k = 0; k < 40; ++k) {
+    w.force += rate * 1e-3;
+    w.tick();
+    held = held && w.out.flags.force_cap;
+  }
+  EXPECT_TRUE(held);
+  EXPECT_LT(w.v_axis(), 0.0);
+}
+
+// Breathing under a resting probe, 5 mm at 0.25 Hz on 3 N/mm: at most 12 N/s, 1.2 N of lead. From 3 N to 8 N at 12 N/s, the cap stays off: the lead does not turn
+// the scan's own force changes into retractions.
+TEST(ScanSession, ASlowRiseDoesNotTriggerTheCap) {
+  static asee::ScanSession session;
+  Script w(session);
+  ASSERT_TRUE(start_scanning(w));
+  w.frames = false;
+  bool cap = false;
+  for (int k = 0; k <= 416; ++k) {
+    w.force = 3.0 + 12.0 * 1e-3 * k;
+    w.tick();
+    cap = cap || w.out.flags.force_cap;
+  }
+  EXPECT_FALSE(cap);
+}
+
 // The operator's full slide with the probe held tilted 20 deg from the skin's normal (K_p = 0),
 // toward the side where the slide would go into the body: the tip goes no faster into the body
 // (along the normal) than without the slide, where in the tilted probe's own x-y plane it would

@@ -52,6 +52,7 @@
 #include "asee/core/instances.hpp"
 #include "asee/core/status.hpp"
 #include "asee/pipeline/workflow.hpp"
+#include "asee/session/force_rate.hpp"
 #include "asee/session/perception_mailbox.hpp"
 #include "asee/session/pose_history.hpp"
 #include "asee/session/session_settings.hpp"
@@ -131,6 +132,14 @@ struct SessionOutput {
 
 class ScanSession {
  public:
+  /// The cap acts on the force predicted this far ahead at its rising rate (ForceRate: the slope
+  /// of the last 20 ms of readings) [s]: the retraction starts before a reading reaches the cap,
+  /// since the 1 kHz stream needs 23-45 ms to reverse within its shares of the arm's limits (the
+  /// session sweep's body-rises fault without a lead: 10.0-11.6 N against 10 N; with 0.05 s up
+  /// to 9.7 N, with 0.1 s 9.5 N). Breathing (about 12 N/s on 3 N/mm skin) adds 1.2 N. A
+  /// constant, not a setting: only the value measured here is known to be safe.
+  static constexpr double kCapLead = 0.1;
+
   using Vector3 = Eigen::Vector3d;
   using Vector6 = Eigen::Matrix<double, 6, 1>;
   using Vector7 = Eigen::Matrix<double, 7, 1>;
@@ -219,9 +228,10 @@ class ScanSession {
   /// when it changed the command by more than numerics.
   bool limit_tilt(const Vector3& n_probe, Vector6& b) const;
 
-  /// Retraction speed [m/s] for a contact force F [N]: above the cap cap_retract_speed, else
-  /// the larger of retract_floor and the controller's retract_speed; at most max_linear_speed.
-  double retract_speed(double F) const;
+  /// Retraction speed [m/s]: above the cap (a fresh reading with its lead, kCapLead,
+  /// or the cap's retraction latched) cap_retract_speed, else the larger of retract_floor and the
+  /// controller's retract_speed; at most max_linear_speed.
+  double retract_speed(bool above_cap) const;
 
   /// True once the force has stayed below `contact` over `need` [m] of travel since the last
   /// contact (or since the anchor, without a fresh reading).
@@ -306,6 +316,8 @@ class ScanSession {
   double frame_near_dz_ = nan();
   bool frame_pending_ = false;  // a usable frame not yet given to the laws
   bool cap_latched_ = false;    // above the cap since the laws last saw the force
+  ForceRate force_rate_{};      // of the fresh readings along the normal
+  double cap_lead_force_ = 0;   // this tick's cap_lead x the rising rate [N]
   std::array<char, 200> refusal_{};
 };
 

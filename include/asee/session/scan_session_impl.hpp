@@ -37,6 +37,8 @@ ASEE_INSTANCE_INLINE void ScanSession::reset() {
   normal_sigma_ = 0;
   frame_near_dz_ = nan();
   frame_pending_ = cap_latched_ = false;
+  force_rate_.clear();
+  cap_lead_force_ = 0;
   have_prev_q_ = false;
   frozen_travel_ = 0;
   stall_since_ = nan();
@@ -91,6 +93,15 @@ ASEE_INSTANCE_INLINE Status ScanSession::tick(const SessionInput& in, SessionOut
                                : nan();
   out.force_normal = F;
   out.flags.force_stale = !force_fresh;
+  // The cap acts on the force kCapLead ahead at its rising rate: the stream needs tens of ms to
+  // reverse, and skin rising into the probe must not reach the cap meanwhile.
+  if (force_fresh) {
+    force_rate_.push(in.force_stamp, F);
+  } else {
+    force_rate_.clear();
+  }
+  cap_lead_force_ = force_fresh ? kCapLead * std::max(0.0, force_rate_.rate()) : 0.0;
+  const double F_lead = F + cap_lead_force_;
   if (have_normal) out.tilt_error = std::atan2(n_probe.head<2>().norm(), n_probe.z());
   const SafetySettings& sf = ctrl_.settings().safety;
   const double contact = ctrl_.settings().force.contact_force;
@@ -142,7 +153,7 @@ ASEE_INSTANCE_INLINE Status ScanSession::tick(const SessionInput& in, SessionOut
 
   // --- this tick's target -----------------------------------------------------------------
   shaper_.clear_nullspace_center();  // mid-range, but on the return (return_step)
-  const double v_retract = retract_speed(F);
+  const double v_retract = retract_speed(force_fresh && F_lead > sf.force_cap);
   switch (state_) {
     case SessionState::kLanding:
     case SessionState::kScanning: {
@@ -158,20 +169,20 @@ ASEE_INSTANCE_INLINE Status ScanSession::tick(const SessionInput& in, SessionOut
         b(3) = b(4) = 0;
       }
       if (!force_fresh) b(0) = b(1) = b(2) = b(5) = 0;
-      // Above the cap the retraction holds until the laws have seen a reading at or below it.
-      if (force_fresh && F > sf.force_cap) cap_latched_ = true;
+      // Above the cap (with its lead) the retraction holds until the laws see the force back at F~.
+      if (force_fresh && F_lead > sf.force_cap) cap_latched_ = true;
       if (cap_latched_) {
         // Off the skin as the finish leaves it (retract): where a joint's bound blocks -z, a
         // free direction or no motion, never the push the blocked -z would leave.
         out.flags.force_cap = true;
-        retract(in.q, v_retract, true);
+        retract(in.q, retract_speed(true), true);
         break;
       }
       set_body_target(b);
       break;
     }
     case SessionState::kLeaving:
-      if (force_fresh && F > sf.force_cap) out.flags.force_cap = true;
+      if (force_fresh && F_lead > sf.force_cap) out.flags.force_cap = true;
       if (left_skin(touching, settings_.leave_clearance)) {
         state_ = SessionState::kReturning;
         return_step(in.q);
@@ -207,7 +218,7 @@ ASEE_INSTANCE_INLINE Status ScanSession::tick(const SessionInput& in, SessionOut
         } else {
           retract(in.q, v_retract, false);
         }
-      } else if (fault_ == FaultCause::kStalled && q_ok && force_fresh && F > sf.force_cap) {
+      } else if (fault_ == FaultCause::kStalled && q_ok && force_fresh && F_lead > sf.force_cap) {
         // Stalled on the skin: the cap stays live (the guard still stops a push or a joint
         // toward its limit).
         out.flags.force_cap = true;
@@ -392,7 +403,14 @@ ASEE_INSTANCE_INLINE void ScanSession::control_step(const SessionInput& in, cons
   ci.q = in.q;
   control_status_ = ctrl_.update(ci, control_);
   last_control_ = in.now;
-  if (std::isfinite(control_.force_normal)) cap_latched_ = control_.force_normal > ctrl_.settings().safety.force_cap;
+  // Latched, the cap's retraction holds until the laws see the force (with its lead) back at the
+  // reference F~ of eq. (4): released at the cap, the stream turned back toward the skin each
+  // frame and the force climbed a newton a frame over a body rising into the probe (session
+  // sweep, Panda Cartesian run 48: 10.9 N).
+  if (std::isfinite(control_.force_normal)) {
+    const double F_lead = control_.force_normal + cap_lead_force_;
+    cap_latched_ = F_lead > (cap_latched_ ? ctrl_.settings().force.force_ref : ctrl_.settings().safety.force_cap);
+  }
   frame_pending_ = false;
   if (control_status_ == Status::kDegenerate) {
     enter_fault(FaultCause::kKinematics);
@@ -423,10 +441,9 @@ ASEE_INSTANCE_INLINE bool ScanSession::limit_tilt(const Vector3& n_probe, Vector
   return (limited - w).norm() > 1e-9;
 }
 
-ASEE_INSTANCE_INLINE double ScanSession::retract_speed(double F) const {
+ASEE_INSTANCE_INLINE double ScanSession::retract_speed(bool above_cap) const {
   const SafetySettings& sf = ctrl_.settings().safety;
-  const double v = std::isfinite(F) && F > sf.force_cap ? settings_.cap_retract_speed
-                                                        : std::max(sf.retract_speed, settings_.retract_floor);
+  const double v = above_cap ? settings_.cap_retract_speed : std::max(sf.retract_speed, settings_.retract_floor);
   return std::min(v, sf.max_linear_speed);
 }
 
