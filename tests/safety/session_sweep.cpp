@@ -28,7 +28,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <random>
+#include <sstream>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -377,10 +379,32 @@ Draw draw_settings(const asee::RobotModel& m, std::mt19937_64& rng) {
     asee::visit_session_settings(d.session, pick);
     asee::visit_controller_settings(d.controller, pick);
   };
-  draw();
+  if (const char* given = std::getenv("ASEE_SESSION_SETTINGS")) {
+    // A draw as its line prints it ("key=value ..."), every time, to replay one run with
+    // ASEE_SESSION_RUN; the rest stay at their defaults.
+    std::istringstream in(given);
+    for (std::string kv; in >> kv;) {
+      const std::size_t eq = kv.find('=');
+      bool found = false;
+      const auto set = [&](const asee::SettingInfo& info, auto& field) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(field)>, double>) {
+          if (eq != std::string::npos && kv.compare(0, eq, info.key) == 0 && std::strlen(info.key) == eq) {
+            field = std::stod(kv.substr(eq + 1));
+            found = true;
+          }
+        }
+      };
+      asee::visit_session_settings(d.session, set);
+      asee::visit_controller_settings(d.controller, set);
+      EXPECT_TRUE(found) << "ASEE_SESSION_SETTINGS: no setting " << kv;
+    }
+  } else {
+    draw();
+  }
   // A rule between settings refused the draw: draw again the setting its message names first
   // ("<key> must ..."), and everything again after 200 such tries.
-  for (std::string why = asee::validate_session(d.session, d.controller); !why.empty() && d.tries < 100000;
+  for (std::string why = asee::validate_session(d.session, d.controller);
+       !why.empty() && d.tries < 100000 && !std::getenv("ASEE_SESSION_SETTINGS");
        why = asee::validate_session(d.session, d.controller)) {
     ++d.tries;
     only = d.tries % 200 == 0 ? "" : why.substr(0, why.find(' '));
@@ -455,6 +479,7 @@ void check_random_settings(CommandKind path) {
 // In the default suite at ASEE_SESSION_SEED 0; other families by hand (docs/safety.md,
 // "Settings in combination"):
 //   ASEE_SESSION_SEED=3 build/tests/asee_safety_fr3 --gtest_filter='Session.RandomSettings*'
+// One run of one draw again: ASEE_SESSION_SETTINGS="<the draw's line>" ASEE_SESSION_RUN=<run>.
 TEST(Session, RandomSettingsCartesian) { check_random_settings(CommandKind::kCartesian); }
 TEST(Session, RandomSettingsJoint) { check_random_settings(CommandKind::kJoint); }
 
