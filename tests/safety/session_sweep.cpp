@@ -28,7 +28,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <random>
 #include <sstream>
 #include <string>
@@ -379,7 +378,8 @@ Draw draw_settings(const asee::RobotModel& m, std::mt19937_64& rng) {
     asee::visit_session_settings(d.session, pick);
     asee::visit_controller_settings(d.controller, pick);
   };
-  if (const char* given = std::getenv("ASEE_SESSION_SETTINGS")) {
+  const char* given = std::getenv("ASEE_SESSION_SETTINGS");
+  if (given) {
     // A draw as its line prints it ("key=value ..."), every time, to replay one run with
     // ASEE_SESSION_RUN; the rest stay at their defaults.
     std::istringstream in(given);
@@ -388,7 +388,7 @@ Draw draw_settings(const asee::RobotModel& m, std::mt19937_64& rng) {
       bool found = false;
       const auto set = [&](const asee::SettingInfo& info, auto& field) {
         if constexpr (std::is_same_v<std::decay_t<decltype(field)>, double>) {
-          if (eq != std::string::npos && kv.compare(0, eq, info.key) == 0 && std::strlen(info.key) == eq) {
+          if (eq != std::string::npos && kv.substr(0, eq) == info.key) {
             field = std::stod(kv.substr(eq + 1));
             found = true;
           }
@@ -404,7 +404,7 @@ Draw draw_settings(const asee::RobotModel& m, std::mt19937_64& rng) {
   // A rule between settings refused the draw: draw again the setting its message names first
   // ("<key> must ..."), and everything again after 200 such tries.
   for (std::string why = asee::validate_session(d.session, d.controller);
-       !why.empty() && d.tries < 100000 && !std::getenv("ASEE_SESSION_SETTINGS");
+       !why.empty() && d.tries < 100000 && !given;
        why = asee::validate_session(d.session, d.controller)) {
     ++d.tries;
     only = d.tries % 200 == 0 ? "" : why.substr(0, why.find(' '));

@@ -213,7 +213,8 @@ class ScanSession {
   /// sign rule keeps z >= 0 for a normal the probe can reach). False when there is none.
   bool normal_in_probe(Vector3& n_probe) const;
 
-  void control_step(const SessionInput& in, const Vector3& n_probe, bool have_normal);
+  /// The laws on this tick's input; `lead` [N] is this tick's kCapLead x the force's rising rate.
+  void control_step(const SessionInput& in, const Vector3& n_probe, bool have_normal, double lead);
 
   /// The operator's slide (b's x and y, eq. (7)) never goes into the body: its part along the
   /// normal n_probe (into the body), where positive, is taken out, so a probe still tilted on
@@ -317,7 +318,6 @@ class ScanSession {
   bool frame_pending_ = false;  // a usable frame not yet given to the laws
   bool cap_latched_ = false;    // above the cap since the laws last saw the force
   ForceRate force_rate_{};      // of the fresh readings along the normal
-  double cap_lead_force_ = 0;   // this tick's cap_lead x the rising rate [N]
   std::array<char, 200> refusal_{};
 };
 

@@ -38,7 +38,6 @@ ASEE_INSTANCE_INLINE void ScanSession::reset() {
   frame_near_dz_ = nan();
   frame_pending_ = cap_latched_ = false;
   force_rate_.clear();
-  cap_lead_force_ = 0;
   have_prev_q_ = false;
   frozen_travel_ = 0;
   stall_since_ = nan();
@@ -100,10 +99,10 @@ ASEE_INSTANCE_INLINE Status ScanSession::tick(const SessionInput& in, SessionOut
   } else {
     force_rate_.clear();
   }
-  cap_lead_force_ = force_fresh ? kCapLead * std::max(0.0, force_rate_.rate()) : 0.0;
-  const double F_lead = F + cap_lead_force_;
+  const double lead = force_fresh ? kCapLead * std::max(0.0, force_rate_.rate()) : 0.0;
   if (have_normal) out.tilt_error = std::atan2(n_probe.head<2>().norm(), n_probe.z());
   const SafetySettings& sf = ctrl_.settings().safety;
+  const bool above_cap = force_fresh && F + lead > sf.force_cap;
   const double contact = ctrl_.settings().force.contact_force;
   // On the skin: kTouchTicks fresh readings in a row at or above the contact force, so that a
   // noisy reading in the air neither holds a retraction on nor counts as touching again (a
@@ -147,13 +146,13 @@ ASEE_INSTANCE_INLINE Status ScanSession::tick(const SessionInput& in, SessionOut
 
   // --- the laws: once per frame, or every stale_after without one --------------------------
   if (in_task() && (frame_pending_ || !(now - last_control_ < settings_.stale_after))) {
-    control_step(in, n_probe, have_normal);
+    control_step(in, n_probe, have_normal, lead);
     out.flags.control_step = true;
   }
 
   // --- this tick's target -----------------------------------------------------------------
   shaper_.clear_nullspace_center();  // mid-range, but on the return (return_step)
-  const double v_retract = retract_speed(force_fresh && F_lead > sf.force_cap);
+  const double v_retract = retract_speed(above_cap);
   switch (state_) {
     case SessionState::kLanding:
     case SessionState::kScanning: {
@@ -170,7 +169,7 @@ ASEE_INSTANCE_INLINE Status ScanSession::tick(const SessionInput& in, SessionOut
       }
       if (!force_fresh) b(0) = b(1) = b(2) = b(5) = 0;
       // Above the cap (with its lead) the retraction holds until the laws see the force back at F~.
-      if (force_fresh && F_lead > sf.force_cap) cap_latched_ = true;
+      if (above_cap) cap_latched_ = true;
       if (cap_latched_) {
         // Off the skin as the finish leaves it (retract): where a joint's bound blocks -z, a
         // free direction or no motion, never the push the blocked -z would leave.
@@ -182,7 +181,7 @@ ASEE_INSTANCE_INLINE Status ScanSession::tick(const SessionInput& in, SessionOut
       break;
     }
     case SessionState::kLeaving:
-      if (force_fresh && F_lead > sf.force_cap) out.flags.force_cap = true;
+      if (above_cap) out.flags.force_cap = true;
       if (left_skin(touching, settings_.leave_clearance)) {
         state_ = SessionState::kReturning;
         return_step(in.q);
@@ -218,7 +217,7 @@ ASEE_INSTANCE_INLINE Status ScanSession::tick(const SessionInput& in, SessionOut
         } else {
           retract(in.q, v_retract, false);
         }
-      } else if (fault_ == FaultCause::kStalled && q_ok && force_fresh && F_lead > sf.force_cap) {
+      } else if (fault_ == FaultCause::kStalled && q_ok && above_cap) {
         // Stalled on the skin: the cap stays live (the guard still stops a push or a joint
         // toward its limit).
         out.flags.force_cap = true;
@@ -387,7 +386,8 @@ ASEE_INSTANCE_INLINE bool ScanSession::normal_in_probe(Vector3& n_probe) const {
   return n_probe.allFinite();
 }
 
-ASEE_INSTANCE_INLINE void ScanSession::control_step(const SessionInput& in, const Vector3& n_probe, bool have_normal) {
+ASEE_INSTANCE_INLINE void ScanSession::control_step(const SessionInput& in, const Vector3& n_probe, bool have_normal,
+                                                    double lead) {
   ControlInput<double> ci;
   ci.normal_smoothed = true;
   ci.normal_valid = have_normal;
@@ -408,7 +408,7 @@ ASEE_INSTANCE_INLINE void ScanSession::control_step(const SessionInput& in, cons
   // frame and the force climbed a newton a frame over a body rising into the probe (session
   // sweep, Panda Cartesian run 48: 10.9 N).
   if (std::isfinite(control_.force_normal)) {
-    const double F_lead = control_.force_normal + cap_lead_force_;
+    const double F_lead = control_.force_normal + lead;
     cap_latched_ = F_lead > (cap_latched_ ? ctrl_.settings().force.force_ref : ctrl_.settings().safety.force_cap);
   }
   frame_pending_ = false;
